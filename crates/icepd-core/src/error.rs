@@ -1,0 +1,25 @@
+//! Errors as values; the binding turns them into Python exceptions once.
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Error {
+    /// The model cannot be built as asked (message says why).
+    Invalid(String),
+    /// The integration blew up: a non-finite or runaway velocity.
+    Unstable { step: u64, time: f64, particle: usize, position: [f64; 3], speed: f64 },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Invalid(m) => write!(f, "{m}"),
+            Error::Unstable { step, time, particle, position, speed } => write!(
+                f,
+                "unstable at step {step} (t = {time:.6e} s): particle {particle} at ({:.4e}, {:.4e}, {:.4e}) m has speed {speed:.3e} m/s",
+                position[0], position[1], position[2]
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Error {}

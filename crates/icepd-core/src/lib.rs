@@ -1,0 +1,18 @@
+//! icepd-core: the peridynamics engine of icepd. No Python here; see `crates/icepd-py` for the
+//! binding. Formulas cite `physics.md` (the project's physics reference).
+
+pub mod boundary;
+pub mod error;
+pub mod integrate;
+pub mod lattice;
+pub mod load;
+pub mod material;
+pub mod morton;
+pub mod neighbors;
+pub mod observe;
+pub mod shape;
+pub mod simulation;
+pub mod time_fn;
+
+pub use error::Error;
+pub use simulation::{BodyParams, Simulation};

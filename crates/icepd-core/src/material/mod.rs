@@ -1,0 +1,2 @@
+//! Material models: one file per formulation.
+pub mod pmb;

@@ -1,0 +1,81 @@
+//! History quantities: energies, damage, broken bonds, reactions. Sums over particles run in fixed
+//! blocks, then in block order, so they are bit-identical on any number of threads.
+
+use crate::material::pmb;
+use crate::neighbors::{BLOCK, GROUP};
+use crate::simulation::Simulation;
+use rayon::prelude::*;
+
+/// Deterministic parallel sum of `f(i)` over `0..n`.
+pub fn fixed_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let parts: Vec<f64> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| (b * BLOCK..((b + 1) * BLOCK).min(n)).map(&f).sum::<f64>())
+        .collect();
+    parts.iter().sum()
+}
+
+pub fn kinetic_energy(sim: &Simulation) -> f64 {
+    fixed_sum(sim.len(), |i| {
+        let v = sim.vel[i];
+        let m = sim.bodies[sim.body[i] as usize].density * sim.cur[i][3];
+        0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    })
+}
+
+/// Strain energy density per particle (J/m³).
+pub fn energy_density(sim: &Simulation) -> Vec<f64> {
+    pmb::energy_density(&sim.cur, &sim.fam, &sim.body, sim.params())
+}
+
+pub fn strain_energy(sim: &Simulation) -> f64 {
+    let w = energy_density(sim);
+    fixed_sum(sim.len(), |i| w[i] * sim.cur[i][3])
+}
+
+/// Damage index per particle, `φ_i = 1 − Σ μ V_j / Σ V_j` (physics.md §2).
+pub fn damage(sim: &Simulation) -> Vec<f64> {
+    let fam = &sim.fam;
+    (0..sim.len())
+        .into_par_iter()
+        .with_min_len(BLOCK)
+        .map(|i| {
+            let (mut all, mut alive) = (0.0, 0.0);
+            for g in fam.groups(i) {
+                for lane in 0..GROUP {
+                    let slot = g * GROUP + lane;
+                    let j = fam.nbr[slot] as usize;
+                    if j == i {
+                        continue; // padding
+                    }
+                    let v = sim.cur[j][3];
+                    all += v;
+                    if fam.alive[g] >> lane & 1 == 1 {
+                        alive += v;
+                    }
+                }
+            }
+            if all > 0.0 {
+                1.0 - alive / all
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+pub fn broken_bond_fraction(sim: &Simulation) -> f64 {
+    if sim.fam.bonds == 0 {
+        return 0.0;
+    }
+    1.0 - sim.fam.alive_bonds() as f64 / sim.fam.bonds as f64
+}
+
+/// Total momentum Σ ρ V v.
+pub fn momentum(sim: &Simulation) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    for k in 0..3 {
+        p[k] = fixed_sum(sim.len(), |i| sim.bodies[sim.body[i] as usize].density * sim.cur[i][3] * sim.vel[i][k]);
+    }
+    p
+}

@@ -1,0 +1,264 @@
+//! A model ready to advance: particles (sorted along a Morton curve, bodies contiguous), their
+//! families, boundary conditions and loads, and the velocity-Verlet loop.
+
+use crate::boundary::Constraint;
+use crate::error::Error;
+use crate::integrate::{kick, kick_drift, stable_dt};
+use crate::load::Load;
+use crate::material::pmb::{self, BondParams};
+use crate::morton;
+use crate::neighbors::{survey, BodyRange, Families};
+use rayon::prelude::*;
+
+/// One body's material and discretisation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyParams {
+    pub density: f64,
+    pub bond: BondParams,
+}
+
+pub struct Simulation {
+    /// Current position and volume per particle.
+    pub cur: Vec<[f64; 4]>,
+    pub x0: Vec<[f64; 3]>,
+    pub vel: Vec<[f64; 3]>,
+    /// Total force density (internal + loads) at the current step.
+    pub force: Vec<[f64; 3]>,
+    pub body: Vec<u16>,
+    pub bodies: Vec<BodyParams>,
+    pub body_ranges: Vec<std::ops::Range<usize>>,
+    /// Directed bonds per body at the start.
+    pub body_bonds: Vec<u64>,
+    pub fam: Families,
+    /// `order[k]` is the input index of sorted particle k.
+    pub order: Vec<u32>,
+    pub constraints: Vec<Constraint>,
+    pub loads: Vec<Load>,
+    pub dt: f64,
+    pub step: u64,
+    /// Stable time step estimate (physics.md §3), minimum over particles.
+    pub stable_dt: f64,
+    /// A speed above this counts as a runaway (instability).
+    pub speed_limit: f64,
+    params: Vec<BondParams>,
+    inv_rho: Vec<f64>,
+    initialised: bool,
+}
+
+/// Particles sorted by (body, Morton code), with each body's contiguous range.
+struct Prepared {
+    order: Vec<u32>,
+    x0: Vec<[f64; 3]>,
+    vols: Vec<f64>,
+    body: Vec<u16>,
+    body_ranges: Vec<std::ops::Range<usize>>,
+    ranges: Vec<BodyRange>,
+}
+
+fn prepare(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> Prepared {
+    let h = bodies.iter().map(|b| b.bond.spacing).fold(f64::INFINITY, f64::min);
+    let order = morton::order(points, body, h);
+    let x0: Vec<[f64; 3]> = order.iter().map(|&k| points[k as usize]).collect();
+    let vols: Vec<f64> = order.iter().map(|&k| volumes[k as usize]).collect();
+    let body: Vec<u16> = order.iter().map(|&k| body[k as usize]).collect();
+    let mut body_ranges = vec![0..0; bodies.len()];
+    let mut start = 0;
+    for (b, r) in body_ranges.iter_mut().enumerate() {
+        let end = start + body[start..].iter().take_while(|&&x| x as usize == b).count();
+        *r = start..end;
+        start = end;
+    }
+    let ranges = body_ranges
+        .iter()
+        .zip(bodies)
+        .map(|(r, b)| BodyRange { range: r.clone(), horizon: b.bond.horizon, spacing: b.bond.spacing })
+        .collect();
+    Prepared { order, x0, vols, body, body_ranges, ranges }
+}
+
+/// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
+/// step and the bytes a full model would hold.
+pub struct ModelSurvey {
+    pub body_bonds: Vec<u64>,
+    pub stable_dt: f64,
+    pub bytes: usize,
+}
+
+pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> ModelSurvey {
+    let p = prepare(points, volumes, body, bodies);
+    let sv = survey(&p.x0, &p.vols, &p.ranges);
+    let mut body_bonds = vec![0u64; bodies.len()];
+    let mut groups = 0usize;
+    let mut stable = f64::INFINITY;
+    for i in 0..p.x0.len() {
+        let b = p.body[i] as usize;
+        body_bonds[b] += sv.counts[i] as u64;
+        groups += (sv.counts[i] as usize).div_ceil(crate::neighbors::GROUP);
+        stable = stable.min(stable_dt(bodies[b].density, &bodies[b].bond, sv.stiffness[i]));
+    }
+    let n = p.x0.len();
+    let bytes = groups * (crate::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES;
+    ModelSurvey { body_bonds, stable_dt: stable, bytes }
+}
+
+/// Bytes of per-particle state: position+volume, reference position, velocity, force, body id.
+const PARTICLE_BYTES: usize = 32 + 24 + 24 + 24 + 2;
+
+/// How many steps pass between instability checks inside `advance`.
+const CHECK_EVERY: u64 = 32;
+
+impl Simulation {
+    /// Build from points in any order; `body[i]` indexes `bodies`.
+    pub fn new(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> Result<Self, Error> {
+        let n = points.len();
+        if volumes.len() != n || body.len() != n {
+            return Err(Error::Invalid("points, volumes and body ids differ in length".into()));
+        }
+        if n == 0 {
+            return Err(Error::Invalid("the model has no particles".into()));
+        }
+        if n > u32::MAX as usize {
+            return Err(Error::Invalid("more than 2^32 particles".into()));
+        }
+        if let Some(&b) = body.iter().find(|&&b| b as usize >= bodies.len()) {
+            return Err(Error::Invalid(format!("body id {b} has no parameters")));
+        }
+        let Prepared { order, x0, vols, body, body_ranges, ranges } = prepare(points, volumes, body, bodies);
+        let sv = survey(&x0, &vols, &ranges);
+        let fam = Families::build(&x0, &sv.counts, &ranges);
+        let body_bonds =
+            body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();
+        let stable = (0..n)
+            .map(|i| {
+                let b = &bodies[body[i] as usize];
+                stable_dt(b.density, &b.bond, sv.stiffness[i])
+            })
+            .fold(f64::INFINITY, f64::min);
+        let cur: Vec<[f64; 4]> = x0.iter().zip(&vols).map(|(p, &v)| [p[0], p[1], p[2], v]).collect();
+        let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
+        Ok(Simulation {
+            cur,
+            x0,
+            vel: vec![[0.0; 3]; n],
+            force: vec![[0.0; 3]; n],
+            body,
+            params: bodies.iter().map(|b| b.bond).collect(),
+            bodies: bodies.to_vec(),
+            body_ranges,
+            body_bonds,
+            fam,
+            order,
+            constraints: Vec::new(),
+            loads: Vec::new(),
+            dt: 0.0,
+            step: 0,
+            stable_dt: stable,
+            speed_limit: f64::INFINITY,
+            inv_rho,
+            initialised: false,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.cur.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cur.is_empty()
+    }
+
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    fn compute_forces(&mut self, t: f64) {
+        pmb::forces(&self.cur, &mut self.fam, &self.body, &self.params, &mut self.force);
+        for load in &self.loads {
+            let b = load.density_at(t);
+            for &i in &load.indices {
+                let f = &mut self.force[i as usize];
+                for k in 0..3 {
+                    f[k] += b[k];
+                }
+            }
+        }
+    }
+
+    fn initialise(&mut self) {
+        if !self.initialised {
+            let t = self.time();
+            for c in &self.constraints {
+                c.set_velocity(t, &mut self.vel);
+            }
+            self.compute_forces(t);
+            self.initialised = true;
+        }
+    }
+
+    /// Advance `steps` velocity-Verlet steps of `self.dt`.
+    pub fn advance(&mut self, steps: u64) -> Result<(), Error> {
+        if !(self.dt > 0.0) {
+            return Err(Error::Invalid("time step not set".into()));
+        }
+        self.initialise();
+        let dt = self.dt;
+        for s in 0..steps {
+            let t = self.time();
+            let body = &self.body;
+            let inv_rho = &self.inv_rho;
+            self.cur.par_iter_mut().zip(&mut self.vel).zip(&self.force).enumerate().with_min_len(1024).for_each(
+                |(i, ((c, v), f))| kick_drift(c, v, f, inv_rho[body[i] as usize], dt),
+            );
+            for c in &mut self.constraints {
+                c.drift(t + 0.5 * dt, dt, &self.x0, &mut self.cur, &mut self.vel);
+            }
+            self.step += 1;
+            let t1 = self.time();
+            self.compute_forces(t1);
+            let body = &self.body;
+            let inv_rho = &self.inv_rho;
+            self.vel.par_iter_mut().zip(&self.force).enumerate().with_min_len(1024).for_each(|(i, (v, f))| {
+                kick(v, f, inv_rho[body[i] as usize], dt)
+            });
+            for c in &self.constraints {
+                c.set_velocity(t1, &mut self.vel);
+            }
+            if (s + 1) % CHECK_EVERY == 0 || s + 1 == steps {
+                self.check_stability()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The first particle (in sorted order) with a non-finite or runaway velocity, as an error.
+    pub fn check_stability(&self) -> Result<(), Error> {
+        let lim2 = self.speed_limit * self.speed_limit;
+        let bad = self.vel.par_iter().zip(&self.cur).position_first(|(v, c)| {
+            let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            !(v2 <= lim2) || !c[0].is_finite() || !c[1].is_finite() || !c[2].is_finite()
+        });
+        match bad {
+            None => Ok(()),
+            Some(i) => {
+                let v = self.vel[i];
+                Err(Error::Unstable {
+                    step: self.step,
+                    time: self.time(),
+                    particle: self.order[i] as usize,
+                    position: self.x0[i],
+                    speed: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+                })
+            }
+        }
+    }
+
+    pub fn params(&self) -> &[BondParams] {
+        &self.params
+    }
+
+    /// Bytes held by the model's arrays.
+    pub fn bytes(&self) -> usize {
+        let n = self.cur.capacity();
+        self.fam.bytes() + n * PARTICLE_BYTES
+    }
+}

@@ -1,0 +1,352 @@
+//! Thin PyO3 binding of icepd-core: array conversion and error mapping only, no physics.
+
+use icepd_core::boundary::Constraint;
+use icepd_core::lattice;
+use icepd_core::load::Load;
+use icepd_core::material::pmb::{self, BondParams};
+use icepd_core::observe;
+use icepd_core::shape::Shape;
+use icepd_core::simulation::{survey_model, BodyParams, Simulation as CoreSim};
+use icepd_core::time_fn::TimeFn;
+use icepd_core::Error;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+create_exception!(_core, InstabilityError, PyRuntimeError);
+
+fn to_py(e: Error) -> PyErr {
+    match e {
+        Error::Invalid(m) => PyValueError::new_err(m),
+        Error::Unstable { step, time, particle, position, speed } => {
+            let msg = e.to_string();
+            InstabilityError::new_err((msg, step, time, particle, position.to_vec(), speed))
+        }
+    }
+}
+
+fn shape(kind: &str, p: &[f64]) -> PyResult<Shape> {
+    let v3 = |k: usize| [p[k], p[k + 1], p[k + 2]];
+    let need = |n: usize| {
+        if p.len() == n {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!("shape {kind} takes {n} numbers, got {}", p.len())))
+        }
+    };
+    match kind {
+        "box" => need(6).map(|_| Shape::Box { min: v3(0), max: v3(3) }),
+        "sphere" => need(4).map(|_| Shape::Sphere { center: v3(0), radius: p[3] }),
+        "cylinder" => {
+            need(8)?;
+            Shape::cylinder(v3(0), v3(3), p[6], p[7]).ok_or_else(|| PyValueError::new_err("cylinder axis is zero"))
+        }
+        _ => Err(PyValueError::new_err(format!("unknown shape {kind}"))),
+    }
+}
+
+fn time_fn(kind: &str, a: Vec<f64>, b: Vec<f64>) -> PyResult<TimeFn> {
+    match kind {
+        "constant" => Ok(TimeFn::Constant),
+        "ramp" => Ok(TimeFn::Ramp { duration: a[0] }),
+        "half_sine" => Ok(TimeFn::HalfSine { duration: a[0] }),
+        "table" => Ok(TimeFn::Table { t: a, v: b }),
+        _ => Err(PyValueError::new_err(format!("unknown time function {kind}"))),
+    }
+}
+
+fn points3(a: &PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 3]>> {
+    let v = a.as_array();
+    if v.ncols() != 3 {
+        return Err(PyValueError::new_err("points must have 3 columns"));
+    }
+    Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+fn array3<'py>(py: Python<'py>, v: &[[f64; 3]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flatten().copied().collect();
+    flat.into_pyarray(py).reshape([v.len(), 3])
+}
+
+/// Lattice cell centres of a shape (case-format.md "Lattice").
+#[pyfunction]
+fn lattice_points<'py>(py: Python<'py>, kind: &str, params: Vec<f64>, spacing: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let s = shape(kind, &params)?;
+    let pts = py.detach(|| lattice::lattice(&s, spacing));
+    array3(py, &pts)
+}
+
+/// Which points lie inside a shape.
+#[pyfunction]
+fn contains<'py>(py: Python<'py>, kind: &str, params: Vec<f64>, points: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let s = shape(kind, &params)?;
+    let m: Vec<bool> = points3(&points)?.into_iter().map(|p| s.contains(p)).collect();
+    Ok(m.into_pyarray(py))
+}
+
+#[pyfunction]
+fn bulk_modulus(youngs: f64, poisson: f64) -> f64 {
+    pmb::bulk_modulus(youngs, poisson)
+}
+
+#[pyfunction]
+fn bond_constant(bulk: f64, horizon: f64) -> f64 {
+    pmb::bond_constant(bulk, horizon)
+}
+
+#[pyfunction]
+fn lattice_modulus_ratio(horizon_in_spacings: f64) -> f64 {
+    pmb::lattice_modulus_ratio(horizon_in_spacings)
+}
+
+#[pyfunction]
+fn critical_stretch(fracture_energy: f64, bulk: f64, horizon: f64) -> f64 {
+    pmb::critical_stretch(fracture_energy, bulk, horizon)
+}
+
+/// Body parameters from Python tuples (density, c, horizon, spacing, s0, s0c).
+fn body_params(bodies: Vec<(f64, f64, f64, f64, f64, f64)>) -> Vec<BodyParams> {
+    bodies
+        .into_iter()
+        .map(|(density, c, horizon, spacing, s0, s0c)| BodyParams {
+            density,
+            bond: BondParams { c, horizon, spacing, s0, s0c },
+        })
+        .collect()
+}
+
+fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))
+}
+
+/// Bond counts per body, stable dt and model bytes, without building the families.
+#[pyfunction]
+fn survey(
+    py: Python<'_>,
+    points: PyReadonlyArray2<f64>,
+    volumes: PyReadonlyArray1<f64>,
+    body: PyReadonlyArray1<u16>,
+    bodies: Vec<(f64, f64, f64, f64, f64, f64)>,
+    threads: usize,
+) -> PyResult<(Vec<u64>, f64, usize)> {
+    let pts = points3(&points)?;
+    let vols = volumes.as_slice()?.to_vec();
+    let ids = body.as_slice()?.to_vec();
+    let bp = body_params(bodies);
+    let pool = pool(threads)?;
+    let s = py.detach(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp)));
+    Ok((s.body_bonds, s.stable_dt, s.bytes))
+}
+
+/// A model ready to advance in time; see `icepd_core::Simulation`.
+#[pyclass]
+struct Simulation {
+    sim: CoreSim,
+    pool: rayon::ThreadPool,
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        points: PyReadonlyArray2<f64>,
+        volumes: PyReadonlyArray1<f64>,
+        body: PyReadonlyArray1<u16>,
+        bodies: Vec<(f64, f64, f64, f64, f64, f64)>,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let pts = points3(&points)?;
+        let vols = volumes.as_slice()?.to_vec();
+        let ids = body.as_slice()?.to_vec();
+        let bp = body_params(bodies);
+        let pool = pool(threads)?;
+        let sim = py.detach(|| pool.install(|| CoreSim::new(&pts, &vols, &ids, &bp))).map_err(to_py)?;
+        Ok(Simulation { sim, pool })
+    }
+
+    #[getter]
+    fn particles(&self) -> usize {
+        self.sim.len()
+    }
+    #[getter]
+    fn bonds(&self) -> u64 {
+        self.sim.fam.bonds
+    }
+    /// Directed bonds per body.
+    fn body_bonds(&self) -> Vec<u64> {
+        self.sim.body_bonds.clone()
+    }
+    #[getter]
+    fn bytes(&self) -> usize {
+        self.sim.bytes()
+    }
+    #[getter]
+    fn stable_dt(&self) -> f64 {
+        self.sim.stable_dt
+    }
+    #[getter]
+    fn get_dt(&self) -> f64 {
+        self.sim.dt
+    }
+    #[setter]
+    fn set_dt(&mut self, dt: f64) {
+        self.sim.dt = dt;
+    }
+    #[getter]
+    fn step(&self) -> u64 {
+        self.sim.step
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+    #[setter]
+    fn set_speed_limit(&mut self, v: f64) {
+        self.sim.speed_limit = v;
+    }
+
+    fn reference_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array3(py, &self.sim.x0)
+    }
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p: Vec<[f64; 3]> = self.sim.cur.iter().map(|c| [c[0], c[1], c[2]]).collect();
+        array3(py, &p)
+    }
+    fn displacements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let u: Vec<[f64; 3]> =
+            self.sim.cur.iter().zip(&self.sim.x0).map(|(c, x)| [c[0] - x[0], c[1] - x[1], c[2] - x[2]]).collect();
+        array3(py, &u)
+    }
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array3(py, &self.sim.vel)
+    }
+    /// Force density (internal + loads) per particle, N/m³.
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array3(py, &self.sim.force)
+    }
+    fn volumes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.sim.cur.iter().map(|c| c[3]).collect::<Vec<f64>>().into_pyarray(py)
+    }
+    fn body_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u16>> {
+        self.sim.body.clone().into_pyarray(py)
+    }
+    /// Input index of each (sorted) particle.
+    fn order<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.sim.order.clone().into_pyarray(py)
+    }
+    fn damage<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let d = self.pool.install(|| observe::damage(&self.sim));
+        d.into_pyarray(py)
+    }
+    fn energy_density<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let d = self.pool.install(|| observe::energy_density(&self.sim));
+        d.into_pyarray(py)
+    }
+
+    fn set_velocity(&mut self, indices: Vec<u32>, v: [f64; 3]) -> PyResult<()> {
+        for i in indices {
+            *self.sim.vel.get_mut(i as usize).ok_or_else(|| PyValueError::new_err("index out of range"))? = v;
+        }
+        Ok(())
+    }
+
+    /// Set every particle's velocity from an (n, 3) array.
+    fn set_velocities(&mut self, v: PyReadonlyArray2<f64>) -> PyResult<()> {
+        let v = points3(&v)?;
+        if v.len() != self.sim.len() {
+            return Err(PyValueError::new_err("velocities must have one row per particle"));
+        }
+        self.sim.vel = v;
+        Ok(())
+    }
+
+    /// Add a prescribed-velocity constraint; returns its index for `reactions()`.
+    #[pyo3(signature = (indices, mask, velocity, time_kind, time_a=vec![0.0], time_b=vec![]))]
+    fn add_constraint(
+        &mut self,
+        indices: Vec<u32>,
+        mask: [bool; 3],
+        velocity: [f64; 3],
+        time_kind: &str,
+        time_a: Vec<f64>,
+        time_b: Vec<f64>,
+    ) -> PyResult<usize> {
+        let n = self.sim.len() as u32;
+        if indices.iter().any(|&i| i >= n) {
+            return Err(PyValueError::new_err("index out of range"));
+        }
+        let time = time_fn(time_kind, time_a, time_b)?;
+        self.sim.constraints.push(Constraint { indices, mask, velocity, time, displacement: [0.0; 3] });
+        Ok(self.sim.constraints.len() - 1)
+    }
+
+    #[pyo3(signature = (indices, force, region_volume, time_kind, time_a=vec![0.0], time_b=vec![]))]
+    fn add_load(
+        &mut self,
+        indices: Vec<u32>,
+        force: [f64; 3],
+        region_volume: f64,
+        time_kind: &str,
+        time_a: Vec<f64>,
+        time_b: Vec<f64>,
+    ) -> PyResult<()> {
+        let n = self.sim.len() as u32;
+        if indices.iter().any(|&i| i >= n) {
+            return Err(PyValueError::new_err("index out of range"));
+        }
+        let time = time_fn(time_kind, time_a, time_b)?;
+        self.sim.loads.push(Load::new(indices, force, region_volume, time));
+        Ok(())
+    }
+
+    /// Advance `steps` steps without holding the GIL.
+    fn advance(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
+        let Simulation { sim, pool } = self;
+        py.detach(|| pool.install(|| sim.advance(steps))).map_err(to_py)
+    }
+
+    /// History quantities at the current step.
+    fn observe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let sim = &self.sim;
+        let (ke, se, bf, dm) = py.detach(|| {
+            self.pool.install(|| {
+                let d = observe::damage(sim);
+                let dm = if d.is_empty() { 0.0 } else { observe::fixed_sum(d.len(), |i| d[i]) / d.len() as f64 };
+                (observe::kinetic_energy(sim), observe::strain_energy(sim), observe::broken_bond_fraction(sim), dm)
+            })
+        });
+        let out = PyDict::new(py);
+        out.set_item("kinetic_energy", ke)?;
+        out.set_item("strain_energy", se)?;
+        out.set_item("broken_bond_fraction", bf)?;
+        out.set_item("damage_mean", dm)?;
+        let reactions: Vec<[f64; 3]> = sim.constraints.iter().map(|c| c.reaction(&sim.force, &sim.cur)).collect();
+        out.set_item("reactions", reactions)?;
+        Ok(out)
+    }
+
+    fn momentum(&self) -> [f64; 3] {
+        self.pool.install(|| observe::momentum(&self.sim))
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(lattice_points, m)?)?;
+    m.add_function(wrap_pyfunction!(contains, m)?)?;
+    m.add_function(wrap_pyfunction!(bulk_modulus, m)?)?;
+    m.add_function(wrap_pyfunction!(bond_constant, m)?)?;
+    m.add_function(wrap_pyfunction!(critical_stretch, m)?)?;
+    m.add_function(wrap_pyfunction!(lattice_modulus_ratio, m)?)?;
+    m.add_function(wrap_pyfunction!(survey, m)?)?;
+    m.add_class::<Simulation>()?;
+    m.add("InstabilityError", m.py().get_type::<InstabilityError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

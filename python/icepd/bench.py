@@ -1,0 +1,80 @@
+"""`icepd bench`: bond-updates per second of the whole PMB step (update and force passes) on standard
+ice blocks (simple cubic, δ = 3.015 Δx), per thread count; medians of several timed batches."""
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from . import _core
+
+BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in performance-notes.md
+
+
+def machine():
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    flags = ""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            txt = fh.read()
+        flags = "avx512f" if "avx512f" in txt else ("avx2" if "avx2" in txt else "")
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "simd": flags, "python": platform.python_version()}
+
+
+def block(n, threads, dx=1e-3):
+    pts = _core.lattice_points("box", [0, 0, 0, n * dx, n * dx, n * dx], dx)
+    k = _core.bulk_modulus(7e9, 0.25)
+    d = 3.015 * dx
+    sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
+                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"))], threads)
+    sim.dt = 0.5 * sim.stable_dt
+    # a small homogeneous stretching so that bonds carry force (nothing breaks: s0 = 1)
+    x = sim.reference_positions()
+    sim.set_velocities(0.01 * (x - x.mean(axis=0)) / (n * dx))
+    return sim
+
+
+def time_block(sim, batch_seconds=0.5, batches=5):
+    sim.advance(2)
+    t0 = time.perf_counter()
+    sim.advance(1)
+    per_step = max(time.perf_counter() - t0, 1e-6)
+    k = max(1, int(batch_seconds / per_step))
+    rates = []
+    for _ in range(batches):
+        t0 = time.perf_counter()
+        sim.advance(k)
+        rates.append(sim.bonds * k / (time.perf_counter() - t0))
+    return statistics.median(rates), k * batches
+
+
+def bench(quick=False, threads=None, progress=True):
+    sizes = BLOCKS[:1] if quick else BLOCKS
+    threads = threads or sorted({1, os.cpu_count() or 1})
+    out = []
+    for n in sizes:
+        for t in threads:
+            sim = block(n, t)
+            rate, steps = time_block(sim, batches=3 if quick else 5)
+            rec = {"model": "pmb", "particles": sim.particles, "bonds": sim.bonds, "threads": t, "steps": steps,
+                   "bond_updates_per_second": rate, "bytes_per_particle": sim.bytes / sim.particles}
+            out.append(rec)
+            if progress:
+                print(f"pmb  {rec['particles']:>9,} particles  {t} threads  {rate:.3e} bond-updates/s  "
+                      f"{rec['bytes_per_particle']:.0f} B/particle", file=sys.stdout, flush=True)
+            del sim
+    return out

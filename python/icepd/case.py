@@ -1,0 +1,432 @@
+"""Case files: load a TOML case, validate it against the v1 contract, resolve defaults.
+
+Every problem raises :class:`CaseError` naming the file, the dotted key and the reason. Unknown keys
+are errors. The result is a plain, fully resolved :class:`Case` that :mod:`icepd.model` builds from.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import CaseError
+
+COMPONENTS = ("x", "y", "z")
+FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force")
+NOT_YET = {
+    "structures": "rigid structures are not supported in this version yet",
+    "interfaces": "interfaces between bodies are not supported in this version yet",
+    "contact": "contact is not supported in this version yet",
+}
+
+
+@dataclass
+class Shape:
+    kind: str  # box | cylinder | sphere | points
+    params: list  # numbers for the core (see icepd._core.lattice_points) or [] for points
+    points: object = None  # (n,4) array x,y,z,volume for points files
+
+
+@dataclass
+class TimeFunction:
+    kind: str  # constant | ramp | half_sine | table
+    a: list = field(default_factory=lambda: [0.0])
+    b: list = field(default_factory=list)
+
+    def value(self, t):
+        import numpy as np
+
+        if self.kind == "constant":
+            return 1.0
+        if self.kind == "ramp":
+            return min(max(t / self.a[0], 0.0), 1.0)
+        if self.kind == "half_sine":
+            return math.sin(math.pi * t / self.a[0]) if 0 <= t <= self.a[0] else 0.0
+        return float(np.interp(t, self.a, self.b))
+
+
+@dataclass
+class Material:
+    name: str
+    model: str
+    density: float
+    youngs_modulus: float
+    poissons_ratio: float
+    fracture_energy: float | None
+    critical_stretch: float | None
+    compressive_critical_stretch: float | None
+
+
+@dataclass
+class Body:
+    name: str
+    material: str
+    spacing: float
+    horizon: float  # in multiples of spacing, as in the file
+    shape: Shape
+    velocity: list
+    holes: list = field(default_factory=list)  # shapes whose particles are removed (notches, voids)
+    bond_constant: str = "calibrated"  # or "analytical" (c = 18k/(πδ⁴) exactly, as LAMMPS examples)
+
+
+@dataclass
+class Boundary:
+    name: str | None
+    body: str
+    region: Shape
+    mask: list  # three bools
+    velocity: list  # three floats
+    time: TimeFunction
+    key: str  # e.g. "boundaries[0]" for messages
+
+
+@dataclass
+class Load:
+    name: str | None
+    body: str
+    region: Shape
+    force: list
+    time: TimeFunction
+    key: str
+
+
+@dataclass
+class Case:
+    path: Path
+    title: str
+    end: float
+    dt: float | None
+    safety: float
+    history_every: float | None
+    frame_every: float | None
+    fields: list
+    materials: dict
+    bodies: dict
+    boundaries: list
+    loads: list
+    raw: dict = field(repr=False, default_factory=dict)
+
+
+class _V:
+    """Validation helpers bound to one file."""
+
+    def __init__(self, path):
+        self.file = Path(path).name if path else "<case>"
+        self.dir = Path(path).parent if path else Path(".")
+
+    def err(self, key, reason):
+        raise CaseError(self.file, key, reason)
+
+    def table(self, v, key, allowed, required=()):
+        if not isinstance(v, dict):
+            self.err(key, f"must be a table, got {_kind(v)}")
+        for k in v:
+            if k not in allowed:
+                hint = f" (allowed: {', '.join(sorted(allowed))})" if allowed else ""
+                self.err(f"{key}.{k}" if key else k, f"unknown key{hint}")
+        for k in required:
+            if k not in v:
+                self.err(f"{key}.{k}" if key else k, "is required")
+        return v
+
+    def number(self, v, key, positive=False, nonneg=False):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.err(key, f"must be a number, got {_kind(v)}")
+        v = float(v)
+        if not math.isfinite(v):
+            self.err(key, f"must be finite, got {v}")
+        if positive and not v > 0:
+            self.err(key, f"must be positive, got {v:g}")
+        if nonneg and v < 0:
+            self.err(key, f"must not be negative, got {v:g}")
+        return v
+
+    def string(self, v, key, choices=None):
+        if not isinstance(v, str):
+            self.err(key, f"must be a string, got {_kind(v)}")
+        if choices is not None and v not in choices:
+            self.err(key, f"must be one of {', '.join(repr(c) for c in choices)}, got {v!r}")
+        return v
+
+    def vec3(self, v, key):
+        if not isinstance(v, list) or len(v) != 3:
+            self.err(key, f"must be a list of 3 numbers, got {_kind(v)}")
+        return [self.number(x, f"{key}[{i}]") for i, x in enumerate(v)]
+
+    def file_path(self, v, key):
+        name = self.string(v, key)
+        p = (self.dir / name).resolve()
+        if not p.is_file():
+            self.err(key, f"file not found: {name} (looked in {self.dir})")
+        return p
+
+    def shape(self, v, key, allow_points=True):
+        kinds = ("box", "cylinder", "sphere") + (("points",) if allow_points else ())
+        if not isinstance(v, dict) or len(v) != 1:
+            self.err(key, f"must be a table with exactly one of {', '.join(kinds)}")
+        (kind, spec), = v.items()
+        if kind not in kinds:
+            self.err(f"{key}.{kind}", f"unknown shape (allowed: {', '.join(kinds)})")
+        k = f"{key}.{kind}"
+        if kind == "points":
+            return Shape("points", [], _read_points(self, self.file_path(spec, k), k))
+        if kind == "box":
+            self.table(spec, k, {"min", "max"}, ("min", "max"))
+            lo, hi = self.vec3(spec["min"], f"{k}.min"), self.vec3(spec["max"], f"{k}.max")
+            for i in range(3):
+                if not hi[i] > lo[i]:
+                    self.err(f"{k}.max", f"must exceed min in every component (component {COMPONENTS[i]}: {hi[i]:g} <= {lo[i]:g})")
+            return Shape("box", lo + hi)
+        if kind == "sphere":
+            self.table(spec, k, {"center", "radius"}, ("center", "radius"))
+            return Shape("sphere", self.vec3(spec["center"], f"{k}.center") + [self.number(spec["radius"], f"{k}.radius", positive=True)])
+        self.table(spec, k, {"base", "axis", "radius", "length"}, ("base", "axis", "radius", "length"))
+        axis = self.vec3(spec["axis"], f"{k}.axis")
+        if math.hypot(*axis) == 0:
+            self.err(f"{k}.axis", "must not be the zero vector")
+        return Shape("cylinder", self.vec3(spec["base"], f"{k}.base") + axis + [
+            self.number(spec["radius"], f"{k}.radius", positive=True),
+            self.number(spec["length"], f"{k}.length", positive=True)])
+
+    def time_fn(self, v, key):
+        if v == "constant":
+            return TimeFunction("constant")
+        if not isinstance(v, dict) or len(v) != 1:
+            self.err(key, 'must be "constant" or a table with one of ramp, half_sine, table')
+        (kind, spec), = v.items()
+        k = f"{key}.{kind}"
+        if kind in ("ramp", "half_sine"):
+            self.table(spec, k, {"duration"}, ("duration",))
+            return TimeFunction(kind, [self.number(spec["duration"], f"{k}.duration", positive=True)])
+        if kind == "table":
+            t, f = _read_table(self, self.file_path(spec, k), k)
+            return TimeFunction("table", t, f)
+        self.err(k, "unknown time function (allowed: constant, ramp, half_sine, table)")
+
+
+def _kind(v):
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+def _numeric_rows(v, path, key, ncols, names):
+    try:
+        with open(path, newline="") as fh:
+            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+    except (OSError, UnicodeDecodeError) as e:
+        v.err(key, f"cannot read {path.name}: {e}")
+    if rows:
+        try:
+            [float(c) for c in rows[0]]
+        except ValueError:
+            rows = rows[1:]  # header
+    if not rows:
+        v.err(key, f"{path.name} has no data rows (columns {names})")
+    out = []
+    for n, r in enumerate(rows, 1):
+        if len(r) != ncols:
+            v.err(key, f"{path.name} row {n}: expected {ncols} columns ({names}), got {len(r)}")
+        try:
+            vals = [float(c) for c in r]
+        except ValueError:
+            v.err(key, f"{path.name} row {n}: not a number")
+        if not all(math.isfinite(x) for x in vals):
+            v.err(key, f"{path.name} row {n}: values must be finite")
+        out.append(vals)
+    return out
+
+
+def _read_points(v, path, key):
+    import numpy as np
+
+    rows = np.array(_numeric_rows(v, path, key, 4, "x,y,z,volume"))
+    if (rows[:, 3] <= 0).any():
+        v.err(key, f"{path.name}: every volume must be positive")
+    return rows
+
+
+def _read_table(v, path, key):
+    rows = _numeric_rows(v, path, key, 2, "t,factor")
+    t = [r[0] for r in rows]
+    if len(t) < 2:
+        v.err(key, f"{path.name}: needs at least 2 rows")
+    if any(b <= a for a, b in zip(t, t[1:])):
+        v.err(key, f"{path.name}: times must increase strictly")
+    return t, [r[1] for r in rows]
+
+
+def _name(v, s, key):
+    v.string(s, key)
+    if not s or not all(c.isalnum() or c in "_-" for c in s):
+        v.err(key, f"names may hold letters, digits, '_' and '-' only, got {s!r}")
+    return s
+
+
+def load(path) -> Case:
+    """Read and validate a case file."""
+    path = Path(path)
+    v = _V(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise CaseError(path, None, "file not found") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise CaseError(path, None, f"cannot read: {e}") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise CaseError(v.file, None, f"not valid TOML: {e}") from None
+    return from_dict(raw, path)
+
+
+def from_dict(raw: dict, path=None) -> Case:
+    """Validate a case given as a dict (as parsed from TOML); `path` anchors relative file names."""
+    v = _V(path)
+    top = {"title", "time", "output", "materials", "bodies", "boundaries", "loads"} | set(NOT_YET)
+    v.table(raw, "", top, ("time", "materials", "bodies"))
+    for k, why in NOT_YET.items():
+        if k in raw:
+            v.err(k, why)
+    title = v.string(raw.get("title", ""), "title")
+
+    t = v.table(raw["time"], "time", {"end", "dt", "safety"}, ("end",))
+    end = v.number(t["end"], "time.end", positive=True)
+    dt = v.number(t["dt"], "time.dt", positive=True) if "dt" in t else None
+    safety = v.number(t.get("safety", 0.7), "time.safety", positive=True)
+    if safety > 1:
+        v.err("time.safety", f"must be at most 1, got {safety:g}")
+
+    o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields"})
+    hist = v.number(o["history_every"], "output.history_every", positive=True) if "history_every" in o else None
+    frame = v.number(o["frame_every"], "output.frame_every", positive=True) if "frame_every" in o else None
+    fields = o.get("fields", ["damage", "displacement", "velocity"])
+    if not isinstance(fields, list):
+        v.err("output.fields", f"must be a list of strings, got {_kind(fields)}")
+    for i, f in enumerate(fields):
+        v.string(f, f"output.fields[{i}]", FIELDS)
+
+    mats = {}
+    mt = raw["materials"]
+    if not isinstance(mt, dict):
+        v.err("materials", f"must be a table of named materials, got {_kind(mt)}")
+    if not mt:
+        v.err("materials", "needs at least one material")
+    for name, m in mt.items():
+        k = f"materials.{_name(v, name, 'materials')}"
+        mats[name] = _material(v, name, m, k)
+
+    bodies = {}
+    bt = raw["bodies"]
+    if not isinstance(bt, dict):
+        v.err("bodies", f"must be a table of named bodies, got {_kind(bt)}")
+    if not bt:
+        v.err("bodies", "needs at least one body")
+    for name, b in bt.items():
+        k = f"bodies.{_name(v, name, 'bodies')}"
+        v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant"},
+                ("material", "spacing", "horizon", "shape"))
+        mat = v.string(b["material"], f"{k}.material")
+        if mat not in mats:
+            v.err(f"{k}.material", f"no material named {mat!r} (have: {', '.join(mats)})")
+        spacing = v.number(b["spacing"], f"{k}.spacing", positive=True)
+        horizon = v.number(b["horizon"], f"{k}.horizon", positive=True)
+        if horizon < 1.0:
+            v.err(f"{k}.horizon", f"is in multiples of spacing and must be at least 1 (3.015 is usual), got {horizon:g}")
+        if horizon > 10:
+            v.err(f"{k}.horizon", f"is in multiples of spacing; {horizon:g} is unreasonably large (3.015 is usual)")
+        holes = b.get("holes", [])
+        if not isinstance(holes, list):
+            v.err(f"{k}.holes", f"must be a list of shapes, got {_kind(holes)}")
+        bodies[name] = Body(name, mat, spacing, horizon, v.shape(b["shape"], f"{k}.shape"),
+                            v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
+                            [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
+                            v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant",
+                                     ("calibrated", "analytical")))
+
+    boundaries, names = [], set()
+    bl = raw.get("boundaries", [])
+    if not isinstance(bl, list):
+        v.err("boundaries", "must be an array of tables ([[boundaries]])")
+    for i, b in enumerate(bl):
+        k = f"boundaries[{i}]"
+        v.table(b, k, {"name", "body", "region", "fixed", "velocity", "time"}, ("body", "region"))
+        name = _unique(v, b, k, names)
+        body = _body_ref(v, b, k, bodies)
+        region = v.shape(b["region"], f"{k}.region", allow_points=False)
+        if ("fixed" in b) == ("velocity" in b):
+            v.err(k, "needs exactly one of fixed or velocity")
+        if "fixed" in b:
+            if "time" in b:
+                v.err(f"{k}.time", "applies to a prescribed velocity, not to fixed components")
+            fx = b["fixed"]
+            if not isinstance(fx, list) or not fx:
+                v.err(f"{k}.fixed", 'must be a non-empty list of components, e.g. ["x", "y", "z"]')
+            for j, c in enumerate(fx):
+                v.string(c, f"{k}.fixed[{j}]", COMPONENTS)
+            mask, vel = [c in fx for c in COMPONENTS], [0.0, 0.0, 0.0]
+        else:
+            vv = b["velocity"]
+            if isinstance(vv, dict):
+                v.table(vv, f"{k}.velocity", set(COMPONENTS))
+                if not vv:
+                    v.err(f"{k}.velocity", "names no component")
+                mask = [c in vv for c in COMPONENTS]
+                vel = [v.number(vv[c], f"{k}.velocity.{c}") if c in vv else 0.0 for c in COMPONENTS]
+            else:
+                mask, vel = [True] * 3, v.vec3(vv, f"{k}.velocity")
+        tf = v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant")
+        boundaries.append(Boundary(name, body, region, mask, vel, tf, k))
+
+    loads = []
+    ll = raw.get("loads", [])
+    if not isinstance(ll, list):
+        v.err("loads", "must be an array of tables ([[loads]])")
+    for i, b in enumerate(ll):
+        k = f"loads[{i}]"
+        v.table(b, k, {"name", "body", "region", "force", "time"}, ("body", "region", "force"))
+        name = _unique(v, b, k, names)
+        loads.append(Load(name, _body_ref(v, b, k, bodies), v.shape(b["region"], f"{k}.region", allow_points=False),
+                          v.vec3(b["force"], f"{k}.force"),
+                          v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant"), k))
+
+    return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
+                mats, bodies, boundaries, loads, raw)
+
+
+def _material(v, name, m, k):
+    v.table(m, k, {"model", "density", "youngs_modulus", "poissons_ratio", "fracture_energy",
+                   "critical_stretch", "compressive_critical_stretch"}, ("model", "density", "youngs_modulus"))
+    model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
+    if model == "lps":
+        v.err(f"{k}.model", "the state-based model 'lps' is not supported in this version yet; use 'pmb'")
+    density = v.number(m["density"], f"{k}.density", positive=True)
+    e = v.number(m["youngs_modulus"], f"{k}.youngs_modulus", positive=True)
+    nu = v.number(m.get("poissons_ratio", 0.25), f"{k}.poissons_ratio")
+    if model == "pmb" and abs(nu - 0.25) > 1e-12:
+        v.err(f"{k}.poissons_ratio", f"bond-based PD (pmb) in 3-D admits only 0.25, got {nu:g}; omit it or use model = \"lps\"")
+    if ("fracture_energy" in m) == ("critical_stretch" in m):
+        v.err(k, "needs exactly one of fracture_energy or critical_stretch")
+    g0 = v.number(m["fracture_energy"], f"{k}.fracture_energy", positive=True) if "fracture_energy" in m else None
+    s0 = v.number(m["critical_stretch"], f"{k}.critical_stretch", positive=True) if "critical_stretch" in m else None
+    sc = (v.number(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch", positive=True)
+          if "compressive_critical_stretch" in m else None)
+    return Material(name, model, density, e, nu, g0, s0, sc)
+
+
+def _unique(v, b, k, names):
+    if "name" not in b:
+        return None
+    n = _name(v, b["name"], f"{k}.name")
+    if n in names:
+        v.err(f"{k}.name", f"{n!r} is used twice")
+    names.add(n)
+    return n
+
+
+def _body_ref(v, b, k, bodies):
+    name = v.string(b["body"], f"{k}.body")
+    if name not in bodies:
+        v.err(f"{k}.body", f"no body named {name!r} (have: {', '.join(bodies)})")
+    return name

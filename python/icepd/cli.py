@@ -1,0 +1,118 @@
+"""The `icepd` command: run, check, bench, validate.
+
+Exit status (case-format.md): 0 completed, 2 invalid case (one line), 3 simulation failed,
+130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+
+def _threads(n):
+    return 0 if n is None else n
+
+
+def cmd_run(a):
+    from .case import load
+    from .run import run
+
+    case = load(a.case)
+    res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite)
+    s = res.summary
+    print(f"completed: {s['particles']} particles, {s['bonds']} bonds, {s['steps']} steps in "
+          f"{s['wall_seconds']:.1f} s ({s['bond_updates_per_second']:.3g} bond-updates/s) -> {a.out}")
+    return 0
+
+
+def cmd_check(a):
+    from .case import load
+    from .estimate import check_report
+
+    case = load(a.case)
+    rep = check_report(case, threads=_threads(a.threads))
+    if a.json:
+        print(json.dumps(rep, indent=2))
+    else:
+        print(f"case          {a.case}" + (f"  ({case.title})" if case.title else ""))
+        print(f"particles     {rep['particles']:,}")
+        print(f"bonds         {rep['bonds']:,} (directed)")
+        print(f"memory        {rep['memory_bytes'] / 2**20:,.1f} MiB (estimated peak)")
+        print(f"stable dt     {rep['stable_dt']:.4e} s")
+        print(f"dt            {rep['dt']:.4e} s ({'given' if case.dt else f'safety {case.safety} x stable'})")
+        print(f"steps         {rep['steps']:,}")
+        print(f"run time      ~{rep['run_seconds_estimate']:.3g} s at {rep['rate_estimate']:.3g} bond-updates/s "
+              f"({rep['threads_used']} threads, measured on a small block now)")
+        for name, b in rep["bodies"].items():
+            print(f"body {name}: {b['particles']:,} particles, {b['bonds']:,} bonds, horizon {b['horizon']:.4g} m, "
+                  f"c = {b['bond_constant']:.4g}, s0 = {b['critical_stretch']:.4g}")
+    return 0
+
+
+def cmd_bench(a):
+    from .bench import bench
+
+    res = bench(quick=a.quick, threads=a.threads, progress=not a.json)
+    if a.json:
+        print(json.dumps(res, indent=2))
+    return 0
+
+
+def cmd_validate(a):
+    from .validate import validate
+
+    ok = validate(a.names, quick=a.quick, out=a.output, threads=_threads(a.threads))
+    return 0 if ok else 1
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="icepd", description="Peridynamics for ice fracture and ice-structure interaction")
+    p.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = p.add_subparsers(dest="cmd")
+    r = sub.add_parser("run", help="run a case into a run folder")
+    r.add_argument("case")
+    r.add_argument("--out", required=True, help="run folder to write")
+    r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    r.add_argument("--overwrite", action="store_true", help="replace the outputs of a previous run in --out")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
+    c.add_argument("case")
+    c.add_argument("--json", action="store_true")
+    c.add_argument("--threads", type=int)
+    b = sub.add_parser("bench", help="time the PMB step on standard ice blocks")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--quick", action="store_true", help="the smallest block only")
+    b.add_argument("--threads", type=int, nargs="*", help="thread counts (default: 1 and all cores)")
+    v = sub.add_parser("validate", help="run registered validation cases and write docs/validation.md")
+    v.add_argument("names", nargs="*", help="cases to run (default: all)")
+    v.add_argument("--quick", action="store_true", help="coarse variants that fit in CI")
+    v.add_argument("--output", default=None, help="markdown file to write (default docs/validation.md for full runs)")
+    v.add_argument("--threads", type=int)
+    a = p.parse_args(argv)
+    if a.version:
+        from . import __version__
+
+        print(f"icepd {__version__}")
+        return 0
+    if a.cmd is None:
+        p.print_help()
+        return 2
+    from .errors import CaseError, SimulationFailed
+
+    try:
+        return {"run": cmd_run, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
+    except CaseError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except SimulationFailed as e:
+        print(f"failed: {e}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

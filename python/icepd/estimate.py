@@ -1,0 +1,61 @@
+"""`icepd check`: sizes, memory estimate, time step and a run-time estimate, without building bonds."""
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from . import _core
+from .model import survey
+
+# Bytes per particle beyond the model's own arrays at the peak: the input copies made while the
+# model is built and the per-frame output arrays (measured, docs/performance.md "memory estimate").
+TRANSIENT_BYTES_PER_PARTICLE = 250
+
+
+def rss_bytes():
+    """Current resident set size of this process."""
+    try:
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return 0
+
+
+def calibrate_rate(threads=0, n=24, steps=8):
+    """Bond-updates/s of the PMB step on a small block, measured now."""
+    dx = 1e-3
+    pts = _core.lattice_points("box", [0, 0, 0, n * dx, n * dx, n * dx], dx)
+    k = _core.bulk_modulus(7e9, 0.25)
+    d = 3.015 * dx
+    sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
+                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"))], threads)
+    sim.dt = 0.5 * sim.stable_dt
+    sim.advance(1)
+    t0 = time.perf_counter()
+    sim.advance(steps)
+    return sim.bonds * steps / (time.perf_counter() - t0)
+
+
+def check_report(case, threads=0):
+    base = rss_bytes()
+    infos, stable, dt, steps, nbytes = survey(case, threads)
+    particles = sum(i.particles for i in infos)
+    bonds = sum(i.bonds for i in infos)
+    rate = calibrate_rate(threads)
+    return {
+        "particles": particles,
+        "bonds": bonds,
+        "memory_bytes": int(base + nbytes + TRANSIENT_BYTES_PER_PARTICLE * particles),
+        "model_bytes": int(nbytes),
+        "stable_dt": stable,
+        "dt": dt,
+        "steps": steps,
+        "rate_estimate": rate,
+        "run_seconds_estimate": bonds * steps / rate,
+        "threads_used": threads or os.cpu_count(),
+        "bodies": {i.name: {"particles": i.particles, "bonds": i.bonds, "horizon": i.horizon,
+                            "bond_constant": i.bond_constant, "critical_stretch": i.critical_stretch}
+                   for i in infos},
+    }

@@ -1,0 +1,61 @@
+"""history.csv: one row per `history_every` (case-format.md "Run folder"), appended and flushed as
+the run goes so that finished rows survive a crash."""
+from __future__ import annotations
+
+import numpy as np
+
+BASE = ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
+
+
+def columns(model):
+    cols = list(BASE)
+    for name, _ in model.boundary_names:
+        cols += [f"{name}.fx", f"{name}.fy", f"{name}.fz"]
+    return cols
+
+
+def row(model):
+    sim = model.sim
+    obs = sim.observe()
+    vals = [sim.time, sim.step, obs["kinetic_energy"], obs["strain_energy"], obs["broken_bond_fraction"],
+            obs["damage_mean"]]
+    for _, k in model.boundary_names:
+        vals += list(obs["reactions"][k])
+    return vals
+
+
+def fmt(v):
+    return str(v) if isinstance(v, int) else repr(float(v))
+
+
+class HistoryWriter:
+    """Appends rows to history.csv and keeps them in memory as arrays."""
+
+    def __init__(self, path, cols):
+        self.cols = cols
+        self.rows = []
+        self.fh = open(path, "w", newline="") if path else None
+        if self.fh:
+            self.fh.write(",".join(cols) + "\n")
+            self.fh.flush()
+
+    def add(self, vals):
+        self.rows.append(vals)
+        if self.fh:
+            self.fh.write(",".join(fmt(v) for v in vals) + "\n")
+            self.fh.flush()
+
+    def close(self):
+        if self.fh:
+            self.fh.close()
+            self.fh = None
+
+    def arrays(self):
+        data = np.array(self.rows, dtype=float).reshape(len(self.rows), len(self.cols))
+        return {c: data[:, i] for i, c in enumerate(self.cols)}
+
+
+def read(path):
+    """history.csv as a dict of numpy arrays."""
+    data = np.genfromtxt(path, delimiter=",", names=True, deletechars="", ndmin=1)
+    return {n: np.atleast_1d(data[n]) for n in data.dtype.names}

@@ -1,0 +1,157 @@
+"""Build the engine model from a validated case: lattices, materials' derived constants, regions,
+boundary conditions, loads and the time step."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+from .case import Case, Shape
+from .errors import CaseError
+
+
+@dataclass
+class BodyInfo:
+    name: str
+    index: int
+    particles: int
+    spacing: float  # m
+    horizon: float  # m
+    bond_constant: float
+    critical_stretch: float
+    compressive_critical_stretch: float | None
+    density: float
+    wave_speed: float
+    bonds: int = 0
+
+
+@dataclass
+class Model:
+    case: Case
+    sim: object  # icepd._core.Simulation
+    bodies: list
+    boundary_names: list  # (name, constraint index) for named boundaries
+    dt: float
+    steps: int
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def particles(self):
+        return self.sim.particles
+
+
+def derived(case: Case):
+    """Per-body derived constants (physics.md §2) in case order."""
+    out = []
+    for idx, (name, b) in enumerate(case.bodies.items()):
+        m = case.materials[b.material]
+        delta = b.horizon * b.spacing
+        k = _core.bulk_modulus(m.youngs_modulus, m.poissons_ratio)
+        c = _core.bond_constant(k, delta)
+        if b.bond_constant == "calibrated":
+            c /= _core.lattice_modulus_ratio(b.horizon)  # docs/theory.md "Lattice-calibrated micromodulus"
+        s0 = m.critical_stretch if m.critical_stretch is not None else _core.critical_stretch(m.fracture_energy, k, delta)
+        out.append(BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
+                            math.sqrt(m.youngs_modulus / m.density)))
+    return out
+
+
+def body_points(case: Case, infos):
+    """Points, volumes and body ids of every body, in case order."""
+    pts, vols, ids = [], [], []
+    for info, (name, b) in zip(infos, case.bodies.items()):
+        if b.shape.kind == "points":
+            p, v = b.shape.points[:, :3], b.shape.points[:, 3]
+        else:
+            p = _core.lattice_points(b.shape.kind, b.shape.params, b.spacing)
+            v = np.full(len(p), b.spacing ** 3)
+        for h in b.holes:
+            keep = ~_core.contains(h.kind, h.params, p)
+            p, v = p[keep], v[keep]
+        if len(p) == 0:
+            raise CaseError(case.path.name, f"bodies.{name}.shape",
+                            f"holds no particle at spacing {b.spacing:g} m (make the shape larger or the spacing smaller)")
+        if len(p) > 2**31:
+            raise CaseError(case.path.name, f"bodies.{name}", f"has {len(p)} particles, more than the engine takes")
+        info.particles = len(p)
+        pts.append(p)
+        vols.append(v)
+        ids.append(np.full(len(p), info.index, dtype=np.uint16))
+    return np.concatenate(pts), np.concatenate(vols), np.concatenate(ids)
+
+
+def core_params(infos):
+    return [(i.density, i.bond_constant, i.horizon, i.spacing, i.critical_stretch,
+             i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf)
+            for i in infos]
+
+
+def time_step(case: Case, stable_dt: float):
+    """The time step to use and the number of steps (case-format.md [time])."""
+    if case.dt is not None:
+        if case.dt > stable_dt:
+            raise CaseError(case.path.name, "time.dt",
+                            f"{case.dt:.4g} s exceeds the stable estimate {stable_dt:.4g} s (physics.md §3); "
+                            f"use dt <= {stable_dt:.4g} or omit dt for automatic (safety x estimate)")
+        dt = case.dt
+    else:
+        dt = case.safety * stable_dt
+    steps = max(1, math.ceil(case.end / dt - 1e-9))
+    return dt, steps
+
+
+def survey(case: Case, threads: int = 0):
+    """What `icepd check` reports, without building bonds."""
+    infos = derived(case)
+    pts, vols, ids = body_points(case, infos)
+    body_bonds, stable, nbytes = _core.survey(pts, vols, ids, core_params(infos), threads)
+    for info, nb in zip(infos, body_bonds):
+        info.bonds = int(nb)
+    dt, steps = time_step(case, stable)
+    return infos, stable, dt, steps, nbytes
+
+
+def build(case: Case, threads: int = 0) -> Model:
+    """Build the engine model; raises CaseError for regions that select nothing or a bad dt."""
+    infos = derived(case)
+    pts, vols, ids = body_points(case, infos)
+    try:
+        sim = _core.Simulation(pts, vols, ids, core_params(infos), threads)
+    except ValueError as e:
+        raise CaseError(case.path.name, "bodies", str(e)) from None
+    for info, nb in zip(infos, sim.body_bonds()):
+        info.bonds = int(nb)
+    dt, steps = time_step(case, sim.stable_dt)
+    sim.dt = dt
+
+    x0, body = sim.reference_positions(), sim.body_ids()
+    index = {i.name: i.index for i in infos}
+    for name, b in case.bodies.items():
+        if any(b.velocity):
+            sim.set_velocity(np.flatnonzero(body == index[name]).astype(np.uint32).tolist(), b.velocity)
+
+    def select(region: Shape, body_name, key):
+        mask = _core.contains(region.kind, region.params, x0) & (body == index[body_name])
+        sel = np.flatnonzero(mask).astype(np.uint32)
+        if len(sel) == 0:
+            raise CaseError(case.path.name, f"{key}.region", f"selects no particle of body {body_name!r}")
+        return sel
+
+    named = []
+    max_speed = max([math.hypot(*b.velocity) for b in case.bodies.values()] + [0.0])
+    for bc in case.boundaries:
+        sel = select(bc.region, bc.body, bc.key)
+        k = sim.add_constraint(sel.tolist(), bc.mask, bc.velocity, bc.time.kind, bc.time.a, bc.time.b)
+        if bc.name:
+            named.append((bc.name, k))
+        peak = max(abs(x) for x in bc.time.b) if bc.time.kind == "table" else 1.0
+        max_speed = max(max_speed, math.hypot(*bc.velocity) * peak)
+    vol = sim.volumes()
+    for ld in case.loads:
+        sel = select(ld.region, ld.body, ld.key)
+        sim.add_load(sel.tolist(), ld.force, float(vol[sel].sum()), ld.time.kind, ld.time.a, ld.time.b)
+    # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
+    sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
+    return Model(case, sim, infos, named, dt, steps)

@@ -1,0 +1,69 @@
+"""PNG pictures of a run: history curves and the final damage field from above and from the side."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .atomic import atomic_path  # noqa: E402
+
+
+def _save(fig, path):
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+
+
+def history_plot(hist: dict, path, title=""):
+    t = hist["time"]
+    groups = [("Energy (J)", ["kinetic_energy", "strain_energy"]),
+              ("Damage", ["broken_bond_fraction", "damage_mean"])]
+    reactions = sorted({c.rsplit(".", 1)[0] for c in hist if c.endswith(".fx")})
+    if reactions:
+        groups.append(("Reaction force (N)", [f"{r}.{a}" for r in reactions for a in ("fx", "fy", "fz")]))
+    fig, axes = plt.subplots(len(groups), 1, figsize=(7, 2.6 * len(groups)), sharex=True, squeeze=False)
+    for ax, (label, cols) in zip(axes[:, 0], groups):
+        for c in cols:
+            if c in hist and (label != "Reaction force (N)" or np.any(hist[c] != 0)):
+                ax.plot(t, hist[c], label=c)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("time (s)")
+    if title:
+        axes[0, 0].set_title(title)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def damage_views(pos, damage, path_top, path_side, title=""):
+    """Damage seen from above (x–y, topmost particles drawn last) and from the side (x–z)."""
+    for path, (a, b, depth), view in ((path_top, (0, 1, 2), "top"), (path_side, (0, 2, 1), "side")):
+        order = np.argsort(pos[:, depth] if view == "top" else -pos[:, depth], kind="stable")
+        p, d = pos[order], damage[order]
+        span = np.ptp(p[:, [a, b]], axis=0) + 1e-12
+        w = 8.0
+        h = float(np.clip(w * span[1] / span[0], 1.5, 8.0))
+        fig, ax = plt.subplots(figsize=(w, h + 0.8))
+        n = len(p)
+        size = max(0.5, min(30.0, 2.0e4 / max(n, 1) ** 0.8 * 4))
+        sc = ax.scatter(p[:, a], p[:, b], c=d, s=size, cmap="inferno", vmin=0.0, vmax=max(0.4, float(d.max())),
+                        marker="s", linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_xlabel("xyz"[a] + " (m)")
+        ax.set_ylabel("xyz"[b] + " (m)")
+        ax.set_title(f"{title} damage, {'from above' if view == 'top' else 'from the side'}".strip())
+        fig.colorbar(sc, ax=ax, label="damage", shrink=0.8)
+        fig.tight_layout()
+        _save(fig, path)
+
+
+def write_all(folder, hist, sim, title=""):
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    history_plot(hist, folder / "history.png", title)
+    damage_views(sim.positions(), sim.damage(), folder / "damage_top.png", folder / "damage_side.png", title)

@@ -1,0 +1,152 @@
+"""`icepd validate`: run registered validation cases and write docs/validation.md.
+
+Each case measures numbers from real runs and sets them beside a reference value (analytical,
+paper or experiment) with a tolerance. Results are kept in `docs/validation.json` keyed by case and
+variant, so quick (CI) and full (by hand) results stand side by side in the markdown.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+
+REGISTRY = {}
+
+
+@dataclass
+class Check:
+    quantity: str
+    measured: float
+    reference: float
+    tolerance: float  # relative, unless `absolute`
+    source: str
+    absolute: bool = False
+    unit: str = ""
+
+    @property
+    def passed(self):
+        err = abs(self.measured - self.reference)
+        lim = self.tolerance if self.absolute else self.tolerance * abs(self.reference)
+        return bool(err <= lim)
+
+
+@dataclass
+class Outcome:
+    name: str
+    variant: str
+    title: str
+    setup: str
+    checks: list
+    notes: str = ""
+    seconds: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def passed(self):
+        return all(c.passed for c in self.checks)
+
+
+def register(name, title):
+    def deco(fn):
+        REGISTRY[name] = (title, fn)
+        return fn
+    return deco
+
+
+# Cases live in icepd.validation_cases; importing it fills REGISTRY.
+def _load_cases():
+    from . import validation_cases  # noqa: F401
+
+
+def run_case(name, quick=False, threads=0) -> Outcome:
+    _load_cases()
+    if name not in REGISTRY:
+        raise KeyError(f"unknown validation case {name!r} (have: {', '.join(REGISTRY)})")
+    title, fn = REGISTRY[name]
+    t0 = time.perf_counter()
+    setup, checks, notes, extra = fn(quick=quick, threads=threads)
+    return Outcome(name, "quick" if quick else "full", title, setup, checks, notes, time.perf_counter() - t0, extra)
+
+
+def _fmt(x):
+    if isinstance(x, float) and (abs(x) >= 1e5 or (abs(x) < 1e-3 and x != 0)):
+        return f"{x:.4e}"
+    return f"{x:.5g}" if isinstance(x, float) else str(x)
+
+
+def markdown(store: dict) -> str:
+    _load_cases()
+    lines = ["# Validation", "",
+             "Written by `icepd validate` from `docs/validation.json`; every number below was measured by the",
+             "command shown. `--quick` variants are coarse and run in CI; full variants are run by hand.", ""]
+    names = [n for n in REGISTRY if any(k.startswith(n + "/") for k in store)]
+    names += sorted({k.split("/")[0] for k in store} - set(names))
+    lines.append("| case | variant | result | command |")
+    lines.append("|---|---|---|---|")
+    for n in names:
+        for variant in ("full", "quick"):
+            o = store.get(f"{n}/{variant}")
+            if o:
+                ok = all(c["passed"] for c in o["checks"])
+                lines.append(f"| [{n}](#{n.replace('_', '-')}) | {variant} | {'PASS' if ok else 'FAIL'} | `{o['command']}` |")
+    for n in names:
+        entries = [store[f"{n}/{v}"] for v in ("full", "quick") if f"{n}/{v}" in store]
+        lines += ["", f"## {n}", "", f"**{entries[0]['title']}**", ""]
+        for o in entries:
+            lines += [f"### {o['variant']} — `{o['command']}`", "", o["setup"], "",
+                      "| quantity | measured | reference | tolerance | reference source | pass |",
+                      "|---|---|---|---|---|---|"]
+            for c in o["checks"]:
+                tol = _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
+                lines.append(f"| {c['quantity']} | {_fmt(c['measured'])} {c['unit']} | {_fmt(c['reference'])} {c['unit']} | "
+                             f"{tol} | {c['source']} | {'yes' if c['passed'] else '**no**'} |")
+            if o.get("notes"):
+                lines += ["", o["notes"]]
+            lines += ["", f"<sub>{o['when']}, {o['machine']}, icepd {o['version']}, {o['seconds']:.1f} s</sub>"]
+    return "\n".join(lines) + "\n"
+
+
+def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) -> bool:
+    _load_cases()
+    names = names or list(REGISTRY)
+    out = Path(out or "docs/validation.md")
+    store_path = out.with_suffix(".json")
+    store = json.loads(store_path.read_text()) if store_path.exists() else {}
+    ok = True
+    for n in names:
+        o = run_case(n, quick=quick, threads=threads)
+        ok &= o.passed
+        rec = asdict(o)
+        rec["checks"] = [dict(asdict(c), passed=c.passed) for c in o.checks]
+        rec["command"] = f"icepd validate {'--quick ' if quick else ''}{n}"
+        rec["when"] = time.strftime("%Y-%m-%d")
+        rec["machine"] = f"{platform.machine()} {_cpu()}"
+        rec["version"] = __version__
+        store[f"{n}/{o.variant}"] = rec
+        for c in o.checks:
+            print(f"{'PASS' if c.passed else 'FAIL'}  {n} [{o.variant}]  {c.quantity}: {_fmt(c.measured)} "
+                  f"vs {_fmt(c.reference)} {c.unit}", file=stream, flush=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    from .atomic import write_text
+    write_text(store_path, json.dumps(store, indent=1, default=float) + "\n")
+    write_text(out, markdown(store))
+    return ok
+
+
+def _cpu():
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()

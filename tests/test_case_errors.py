@@ -1,0 +1,90 @@
+"""Every malformed case ends with exit 2 and one line naming the file and the key — never a traceback."""
+import subprocess
+import sys
+
+import pytest
+
+from conftest import SMALL, run_cli
+
+# (description, text transformation, key expected in the message)
+CORPUS = [
+    ("unknown top-level key", lambda s: "bogus = 1\n" + s, "bogus"),
+    ("unknown material key", lambda s: s.replace("density = 900.0", "density = 900.0\ncolour = 'blue'"), "materials.ice.colour"),
+    ("density as string", lambda s: s.replace("density = 900.0", "density = '900'"), "materials.ice.density"),
+    ("negative modulus", lambda s: s.replace("youngs_modulus = 7.0e9", "youngs_modulus = -7.0e9"), "materials.ice.youngs_modulus"),
+    ("missing modulus", lambda s: s.replace("youngs_modulus = 7.0e9", ""), "materials.ice.youngs_modulus"),
+    ("nan modulus", lambda s: s.replace("youngs_modulus = 7.0e9", "youngs_modulus = nan"), "materials.ice.youngs_modulus"),
+    ("inf density", lambda s: s.replace("density = 900.0", "density = inf"), "materials.ice.density"),
+    ("bool density", lambda s: s.replace("density = 900.0", "density = true"), "materials.ice.density"),
+    ("pmb with nu 0.33", lambda s: s.replace("density = 900.0", "density = 900.0\npoissons_ratio = 0.33"), "materials.ice.poissons_ratio"),
+    ("both G0 and s0", lambda s: s.replace("fracture_energy = 10.0", "fracture_energy = 10.0\ncritical_stretch = 1e-3"), "materials.ice"),
+    ("neither G0 nor s0", lambda s: s.replace("fracture_energy = 10.0", ""), "materials.ice"),
+    ("unknown model", lambda s: s.replace('model = "pmb"', 'model = "xyz"'), "materials.ice.model"),
+    ("lps not yet", lambda s: s.replace('model = "pmb"', 'model = "lps"'), "materials.ice.model"),
+    ("missing time.end", lambda s: s.replace("end = 4.0e-5", ""), "time.end"),
+    ("zero end", lambda s: s.replace("end = 4.0e-5", "end = 0.0"), "time.end"),
+    ("dt above stable", lambda s: s.replace("end = 4.0e-5", "end = 4.0e-5\ndt = 1.0e-3"), "time.dt"),
+    ("safety above 1", lambda s: s.replace("end = 4.0e-5", "end = 4.0e-5\nsafety = 2.0"), "time.safety"),
+    ("unknown field", lambda s: s.replace("frame_every = 2.0e-5", 'frame_every = 2.0e-5\nfields = ["damage", "colour"]'), "output.fields[1]"),
+    ("body with missing material", lambda s: s.replace('material = "ice"', 'material = "steel"'), "bodies.plate.material"),
+    ("negative spacing", lambda s: s.replace("spacing = 0.002", "spacing = -0.002"), "bodies.plate.spacing"),
+    ("horizon below 1", lambda s: s.replace("horizon = 3.015", "horizon = 0.5"), "bodies.plate.horizon"),
+    ("empty box", lambda s: s.replace("max = [0.06, 0.04, 0.006]", "max = [0.0, 0.04, 0.006]"), "bodies.plate.shape.box.max"),
+    ("box too small for a particle", lambda s: s.replace("max = [0.06, 0.04, 0.006]", "max = [0.0005, 0.04, 0.006]"), "bodies.plate.shape"),
+    ("unknown shape", lambda s: s.replace("shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }", "shape = { cone = { r = 1 } }"), "bodies.plate.shape.cone"),
+    ("two shapes", lambda s: s.replace("shape = { box =", "shape = { sphere = { center = [0,0,0], radius = 1.0 }, box ="), "bodies.plate.shape"),
+    ("vector of 2", lambda s: s.replace("min = [0.0, 0.0, 0.0], max = [0.06", "min = [0.0, 0.0], max = [0.06"), "bodies.plate.shape.box.min"),
+    ("zero sphere radius", lambda s: s.replace("radius = 0.004", "radius = 0.0"), "loads[0].region.sphere.radius"),
+    ("missing points file", lambda s: s.replace("shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }", 'shape = { points = "nope.csv" }'), "bodies.plate.shape.points"),
+    ("region selects nothing", lambda s: s.replace("min = [-1.0, 0.036, -1.0]", "min = [5.0, 5.0, 5.0]").replace("max = [1.0, 1.0, 1.0] } }\nvelocity", "max = [6.0, 6.0, 6.0] } }\nvelocity"), "boundaries[0].region"),
+    ("boundary on unknown body", lambda s: s.replace('name = "top"\nbody = "plate"', 'name = "top"\nbody = "beam"'), "boundaries[0].body"),
+    ("fixed and velocity", lambda s: s.replace('fixed = ["x", "y", "z"]', 'fixed = ["x"]\nvelocity = [0, 0, 0]'), "boundaries[1]"),
+    ("bad component", lambda s: s.replace('fixed = ["x", "y", "z"]', 'fixed = ["w"]'), "boundaries[1].fixed[0]"),
+    ("unknown velocity component", lambda s: s.replace("velocity = { y = 1.0 }", "velocity = { q = 1.0 }"), "boundaries[0].velocity.q"),
+    ("negative ramp", lambda s: s.replace("ramp = { duration = 5.0e-6 }", "ramp = { duration = -1.0 }"), "boundaries[0].time.ramp.duration"),
+    ("unknown time function", lambda s: s.replace("half_sine = { duration = 2.0e-5 }", "square = { duration = 2.0e-5 }"), "loads[0].time.square"),
+    ("missing table file", lambda s: s.replace("half_sine = { duration = 2.0e-5 }", 'table = "f.csv"'), "loads[0].time.table"),
+    ("force as number", lambda s: s.replace("force = [0.0, 0.0, -50.0]", "force = -50.0"), "loads[0].force"),
+    ("duplicate names", lambda s: s.replace('name = "push"', 'name = "top"'), "loads[0].name"),
+    ("structures not yet", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,0], normal = [0,0,1] } }\n", "structures"),
+    ("not TOML", lambda s: s + "\n[[[\n", None),
+]
+
+
+@pytest.mark.parametrize("desc,mutate,key", CORPUS, ids=[c[0] for c in CORPUS])
+def test_malformed_case(tmp_path, desc, mutate, key):
+    p = tmp_path / "bad.toml"
+    p.write_text(mutate(SMALL))
+    out = tmp_path / "run"
+    rc, so, err = run_cli("run", p, "--out", out, "--quiet")
+    assert rc == 2, (desc, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("error: bad.toml: ")
+    if key:
+        assert f" {key}: " in lines[0], lines[0]
+    assert "Traceback" not in err
+    assert not out.exists(), "no run folder for an invalid case"
+
+
+def test_table_and_points_files(tmp_path):
+    (tmp_path / "f.csv").write_text("t,factor\n0,0\n1e-5,1\n2e-5,0\n")
+    (tmp_path / "p.csv").write_text("x,y,z,volume\n" + "".join(
+        f"{i*0.002+0.001},{j*0.002+0.001},{k*0.002+0.001},8e-9\n" for i in range(30) for j in range(20) for k in range(3)))
+    text = SMALL.replace("half_sine = { duration = 2.0e-5 }", 'table = "f.csv"').replace(
+        "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }", 'shape = { points = "p.csv" }')
+    p = tmp_path / "ok.toml"
+    p.write_text(text)
+    rc, so, err = run_cli("check", p, "--json")
+    assert rc == 0, err
+    import json
+    # the notch (x < 0.02, 0.019 <= y <= 0.021) removes two rows of ten columns through three layers
+    assert json.loads(so)["particles"] == 30 * 20 * 3 - 2 * 10 * 3
+
+
+def test_subprocess_error_is_one_line(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text(SMALL.replace("density = 900.0", "density = -1"))
+    proc = subprocess.run([sys.executable, "-m", "icepd", "check", str(p)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "error: bad.toml: materials.ice.density: must be positive, got -1"

@@ -1,0 +1,140 @@
+"""End-to-end: a case in, a complete run folder out (case-format.md "Run folder")."""
+import json
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+from conftest import run_cli
+from icepd.history import read
+
+
+def test_run_writes_complete_folder(small_case, tmp_path):
+    out = tmp_path / "run"
+    rc, so, se = run_cli("run", small_case, "--out", out, "--quiet")
+    assert rc == 0, se
+    for p in ("case.toml", "history.csv", "summary.json", "frames/frames.pvd", "plots/history.png",
+              "plots/damage_top.png", "plots/damage_side.png"):
+        assert (out / p).is_file(), p
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed"
+    for k in ("message", "particles", "bonds", "steps", "dt", "end_time", "wall_seconds",
+              "bond_updates_per_second", "peaks", "bodies", "icepd_version"):
+        assert k in s, k
+    assert s["bodies"]["plate"]["particles"] == s["particles"]
+    assert s["bodies"]["plate"]["horizon"] == pytest.approx(3.015 * 0.002)
+    h = read(out / "history.csv")
+    cols = list(h)
+    assert cols[:6] == ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
+    assert "top.fx" in cols and "bottom.fz" in cols and "push.fx" not in cols
+    assert h["time"][-1] >= 4.0e-5 - s["dt"]
+    assert s["peaks"]["top.fy"] == pytest.approx(np.abs(h["top.fy"]).max())
+    # the resolved case carries the automatic dt
+    import tomllib
+    resolved = tomllib.loads((out / "case.toml").read_text())
+    assert resolved["time"]["dt"] == pytest.approx(s["dt"])
+
+
+def test_frames_read_back_with_vtk(small_case, tmp_path):
+    out = tmp_path / "run"
+    assert run_cli("run", small_case, "--out", out, "--quiet")[0] == 0
+    pvd = ET.parse(out / "frames" / "frames.pvd").getroot()
+    files = [d.get("file") for d in pvd.iter("DataSet")]
+    times = [float(d.get("timestep")) for d in pvd.iter("DataSet")]
+    assert len(files) >= 3 and times == sorted(times)
+    s = json.loads((out / "summary.json").read_text())
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(str(out / "frames" / files[-1]))
+    r.Update()
+    g = r.GetOutput()
+    assert g.GetNumberOfPoints() == s["particles"]
+    pd = g.GetPointData()
+    names = {pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())}
+    assert {"damage", "displacement", "velocity", "body"} <= names
+    d = vtk_to_numpy(pd.GetArray("damage"))
+    assert d.min() >= 0 and d.max() <= 1
+    assert vtk_to_numpy(pd.GetArray("displacement")).shape == (s["particles"], 3)
+    # points are current positions = reference + displacement (first frame has zero displacement)
+    r0 = vtk.vtkXMLUnstructuredGridReader()
+    r0.SetFileName(str(out / "frames" / files[0]))
+    r0.Update()
+    assert np.abs(vtk_to_numpy(r0.GetOutput().GetPointData().GetArray("displacement"))).max() == 0.0
+
+
+def test_threads_give_bit_identical_history(small_case, tmp_path):
+    outs = []
+    for t in (1, 2):
+        out = tmp_path / f"run{t}"
+        assert run_cli("run", small_case, "--out", out, "--threads", t, "--quiet")[0] == 0
+        outs.append((out / "history.csv").read_bytes())
+    assert outs[0] == outs[1]
+    assert len(outs[0].splitlines()) > 10
+
+
+def test_instability_exits_3_and_keeps_history(tmp_path):
+    case = tmp_path / "blowup.toml"
+    case.write_text("""
+[time]
+end = 1.0e-4
+[output]
+history_every = 1.0e-6
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 7.0e9
+critical_stretch = 1.0
+[bodies.b]
+material = "ice"
+spacing = 0.002
+horizon = 3.015
+shape = { box = { min = [0, 0, 0], max = [0.02, 0.02, 0.02] } }
+[[loads]]
+body = "b"
+region = { sphere = { center = [0.01, 0.01, 0.01], radius = 0.003 } }
+force = [1.0e12, 0.0, 0.0]
+""")
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "icepd", "run", str(case), "--out", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert "unstable at step" in proc.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "unstable" in s["message"]
+    h = read(out / "history.csv")
+    assert len(h["time"]) >= 1
+    assert (out / "plots" / "history.png").is_file()
+
+
+def test_non_empty_out_is_refused(small_case, tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("x")
+    rc, _, err = run_cli("run", small_case, "--out", out, "--quiet")
+    assert rc == 2 and "not empty" in err and len(err.strip().splitlines()) == 1
+
+
+def test_check_json_keys(small_case):
+    rc, so, se = run_cli("check", small_case, "--json")
+    assert rc == 0, se
+    rep = json.loads(so)
+    for k in ("particles", "bonds", "memory_bytes", "stable_dt", "dt", "steps", "bodies"):
+        assert k in rep
+    assert rep["dt"] == pytest.approx(0.7 * rep["stable_dt"])
+    # check's counts are those of the built model
+    from icepd import build, load_case
+    m = build(load_case(small_case))
+    assert rep["particles"] == m.sim.particles and rep["bonds"] == m.sim.bonds
+    assert rep["stable_dt"] == pytest.approx(m.sim.stable_dt, rel=1e-12)
+
+
+def test_python_api_history_arrays(small_case):
+    import icepd
+    res = icepd.run(icepd.load_case(small_case), progress=False)
+    assert res.summary["status"] == "completed"
+    assert isinstance(res.history["time"], np.ndarray) and len(res.history["time"]) > 5
+    assert res.history["kinetic_energy"].max() > 0
