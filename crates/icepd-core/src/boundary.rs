@@ -1,6 +1,7 @@
 //! Boundary conditions: prescribed velocity (zero for fixed) of chosen components of the particles
 //! of a region, scaled by a time function. All particles of one constraint move together.
 
+use crate::record::Rec;
 use crate::time_fn::TimeFn;
 
 #[derive(Clone, Debug)]
@@ -22,7 +23,7 @@ impl Constraint {
     }
 
     /// Apply the half-step velocity and the drift to the constrained components.
-    pub fn drift(&mut self, t_half: f64, dt: f64, x0: &[[f64; 3]], cur: &mut [[f64; 4]], vel: &mut [[f64; 3]]) {
+    pub fn drift(&mut self, t_half: f64, dt: f64, x0: &[[f64; 3]], cur: &mut [Rec], vel: &mut [[f64; 3]]) {
         let v = self.velocity_at(t_half);
         for k in 0..3 {
             if self.mask[k] {
@@ -54,7 +55,7 @@ impl Constraint {
 
     /// Reaction: the force the constraint exerts on the body, `−Σ (f + b) V` over the prescribed
     /// components (quasi-static: the inertia of the constrained particles is not included).
-    pub fn reaction(&self, force: &[[f64; 3]], cur: &[[f64; 4]]) -> [f64; 3] {
+    pub fn reaction(&self, force: &[[f64; 3]], cur: &[Rec]) -> [f64; 3] {
         let mut r = [0.0; 3];
         for &i in &self.indices {
             let i = i as usize;

@@ -10,6 +10,7 @@ pub mod material;
 pub mod morton;
 pub mod neighbors;
 pub mod observe;
+pub mod record;
 pub mod shape;
 pub mod simulation;
 pub mod time_fn;

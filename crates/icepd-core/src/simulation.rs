@@ -5,6 +5,7 @@ use crate::boundary::Constraint;
 use crate::error::Error;
 use crate::integrate::{kick, kick_drift, stable_dt};
 use crate::load::Load;
+use crate::record::Rec;
 use crate::material::pmb::{self, BondParams};
 use crate::morton;
 use crate::neighbors::{survey, BodyRange, Families};
@@ -19,7 +20,7 @@ pub struct BodyParams {
 
 pub struct Simulation {
     /// Current position and volume per particle.
-    pub cur: Vec<[f64; 4]>,
+    pub cur: Vec<Rec>,
     pub x0: Vec<[f64; 3]>,
     pub vel: Vec<[f64; 3]>,
     /// Total force density (internal + loads) at the current step.
@@ -134,7 +135,7 @@ impl Simulation {
                 stable_dt(b.density, &b.bond, sv.stiffness[i])
             })
             .fold(f64::INFINITY, f64::min);
-        let cur: Vec<[f64; 4]> = x0.iter().zip(&vols).map(|(p, &v)| [p[0], p[1], p[2], v]).collect();
+        let cur: Vec<Rec> = x0.iter().zip(&vols).map(|(p, &v)| Rec([p[0], p[1], p[2], v])).collect();
         let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
         Ok(Simulation {
             cur,

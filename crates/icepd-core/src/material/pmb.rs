@@ -1,6 +1,7 @@
 //! Bond-based prototype microelastic brittle model (physics.md §2, Silling & Askari 2005).
 
 use crate::neighbors::{partial_volume, split_mut, Families, BLOCK, GROUP};
+use crate::record::Rec;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -57,65 +58,112 @@ pub struct BondParams {
     pub s0c: f64,
 }
 
+/// The read-only inputs of one force evaluation.
+pub struct Inputs<'a> {
+    pub cur: &'a [Rec],
+    pub group_start: &'a [u32],
+    pub nbr: &'a [u32],
+    pub len: &'a [f32],
+    pub body: &'a [u16],
+    pub params: &'a [BondParams],
+}
+
 /// Internal force density of every particle (physics.md §1–2), writing `force[i]`; bonds whose
 /// stretch passes a critical value still act in this call and are dead from the next call on.
 /// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
-pub fn forces(
-    cur: &[[f64; 4]],
+/// Uses the AVX-512 kernel where the processor has it (detected at run time), else the portable one.
+pub fn forces(cur: &[Rec], fam: &mut Families, body: &[u16], params: &[BondParams], force: &mut [[f64; 3]]) {
+    forces_with(cur, fam, body, params, force, Kernel::detect())
+}
+
+/// Which implementation of the PMB row kernel to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Kernel {
+    pub fn detect() -> Kernel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::env::var_os("ICEPD_PORTABLE").is_none() && std::is_x86_feature_detected!("avx512f") {
+                return Kernel::Avx512;
+            }
+        }
+        Kernel::Portable
+    }
+}
+
+pub fn forces_with(
+    cur: &[Rec],
     fam: &mut Families,
     body: &[u16],
     params: &[BondParams],
     force: &mut [[f64; 3]],
+    kernel: Kernel,
 ) {
     let n = cur.len();
-    let gs = &fam.group_start;
-    let nbr = &fam.nbr;
-    let len = &fam.len;
+    let inp = Inputs { cur, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
+    let gs = inp.group_start;
     let nblocks = n.div_ceil(BLOCK);
     let alive_blocks = split_mut(
         &mut fam.alive,
         (0..nblocks).map(|b| (gs[((b + 1) * BLOCK).min(n)] - gs[b * BLOCK]) as usize),
     );
     alive_blocks.into_par_iter().zip(force.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (alive, fblk))| {
-        let base = gs[blk * BLOCK] as usize;
-        for (k, f_out) in fblk.iter_mut().enumerate() {
-            let i = blk * BLOCK + k;
-            let p = &params[body[i] as usize];
-            let xi = cur[i];
-            let mut f = [0.0f64; 3];
-            for g in gs[i] as usize..gs[i + 1] as usize {
-                let m = alive[g - base];
-                if m == 0 {
-                    continue;
-                }
-                let mut broke = 0u8;
-                for lane in 0..GROUP {
-                    if m >> lane & 1 == 0 {
-                        continue;
-                    }
-                    let slot = g * GROUP + lane;
-                    let q = cur[nbr[slot] as usize];
-                    let d = [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]];
-                    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    let l = len[slot] as f64;
-                    let s = (r - l) / l;
-                    let w = p.c * s * partial_volume(l, p.horizon, p.spacing) * q[3] / r;
-                    f[0] += w * d[0];
-                    f[1] += w * d[1];
-                    f[2] += w * d[2];
-                    if s > p.s0 || s < -p.s0c {
-                        broke |= 1 << lane;
-                    }
-                }
-                alive[g - base] = m & !broke;
-            }
-            *f_out = f;
+        match kernel {
+            Kernel::Portable => block_portable(&inp, blk * BLOCK, alive, fblk),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: Avx512 is only chosen when the processor reports avx512f.
+            Kernel::Avx512 => unsafe { super::pmb_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
         }
     });
 }
 
+/// The portable row kernel over one block of particles starting at `first`; `alive` holds the
+/// block's groups. Pair force `c β V_j (r − l)/(l r) · Y` (physics.md §2, with s = (r − l)/l).
+fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64; 3]]) {
+    let gs = inp.group_start;
+    let base = gs[first] as usize;
+    for (k, f_out) in fblk.iter_mut().enumerate() {
+        let i = first + k;
+        let p = &inp.params[inp.body[i] as usize];
+        let xi = inp.cur[i];
+        let mut f = [0.0f64; 3];
+        for g in gs[i] as usize..gs[i + 1] as usize {
+            let m = alive[g - base];
+            if m == 0 {
+                continue;
+            }
+            let mut broke = 0u8;
+            for lane in 0..GROUP {
+                if m >> lane & 1 == 0 {
+                    continue;
+                }
+                let slot = g * GROUP + lane;
+                let q = inp.cur[inp.nbr[slot] as usize];
+                let d = [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]];
+                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let l = inp.len[slot] as f64;
+                let e = r - l;
+                let w = p.c * partial_volume(l, p.horizon, p.spacing) * q[3] * e / (l * r);
+                f[0] += w * d[0];
+                f[1] += w * d[1];
+                f[2] += w * d[2];
+                if e > p.s0 * l || e < -p.s0c * l {
+                    broke |= 1 << lane;
+                }
+            }
+            alive[g - base] = m & !broke;
+        }
+        *f_out = f;
+    }
+}
+
 /// Strain energy density of every particle, `W_i = ½ Σ_j ½ c s² |ξ| β V_j` over living bonds.
-pub fn energy_density(cur: &[[f64; 4]], fam: &Families, body: &[u16], params: &[BondParams]) -> Vec<f64> {
+pub fn energy_density(cur: &[Rec], fam: &Families, body: &[u16], params: &[BondParams]) -> Vec<f64> {
     (0..cur.len())
         .into_par_iter()
         .with_min_len(BLOCK)

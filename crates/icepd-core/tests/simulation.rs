@@ -1,0 +1,113 @@
+//! Engine-level checks: kernel agreement, thread independence, momentum, critical-stretch vectors.
+
+use icepd_core::lattice::lattice;
+use icepd_core::material::pmb::{self, BondParams, Kernel};
+use icepd_core::observe;
+use icepd_core::shape::Shape;
+use icepd_core::simulation::{BodyParams, Simulation};
+
+fn block(n: usize, s0: f64) -> Simulation {
+    let dx = 1e-3;
+    let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
+    let k = pmb::bulk_modulus(7e9, 0.25);
+    let d = 3.015 * dx;
+    let bp = BodyParams { density: 900.0, bond: BondParams { c: pmb::bond_constant(k, d), horizon: d, spacing: dx, s0, s0c: f64::INFINITY } };
+    let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
+    sim.dt = 0.5 * sim.stable_dt;
+    sim
+}
+
+/// A pseudo-random but reproducible velocity field.
+fn shake(sim: &mut Simulation, amp: f64) {
+    let mut state = 0x2545F4914F6CDD1Du64;
+    for v in sim.vel.iter_mut() {
+        for c in v.iter_mut() {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            *c = amp * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+        }
+    }
+}
+
+#[test]
+fn simd_and_portable_kernels_agree() {
+    let mut sim = block(14, 3e-4);
+    shake(&mut sim, 2.0);
+    sim.advance(20).unwrap(); // deform and break some bonds
+    let mut fa = sim.fam.clone();
+    let mut fb = sim.fam.clone();
+    let n = sim.len();
+    let (mut a, mut b) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+    pmb::forces_with(&sim.cur, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
+    pmb::forces_with(&sim.cur, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
+    let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(scale > 0.0);
+    for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+        assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+    }
+    assert_eq!(fa.alive, fb.alive);
+    assert!(fa.alive_bonds() < sim.fam.bonds, "some bonds should have broken");
+}
+
+#[test]
+fn thread_count_does_not_change_results() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = block(12, 4e-4);
+            shake(&mut sim, 2.0);
+            sim.advance(30).unwrap();
+            (sim.cur.clone(), sim.fam.alive.clone(), observe::strain_energy(&sim), observe::kinetic_energy(&sim))
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.0 == b.0 && a.1 == b.1);
+    assert_eq!(a.2.to_bits(), b.2.to_bits());
+    assert_eq!(a.3.to_bits(), b.3.to_bits());
+}
+
+#[test]
+fn momentum_is_conserved_with_fracture() {
+    let mut sim = block(10, 2e-4);
+    shake(&mut sim, 3.0);
+    let p0 = observe::momentum(&sim);
+    sim.advance(200).unwrap();
+    let p1 = observe::momentum(&sim);
+    assert!(sim.fam.alive_bonds() < sim.fam.bonds);
+    let m = 900.0 * 1e-9 * sim.len() as f64 * 3.0;
+    for k in 0..3 {
+        assert!((p1[k] - p0[k]).abs() < 1e-12 * m, "{:?} vs {:?}", p0, p1);
+    }
+}
+
+#[test]
+fn critical_stretch_vectors() {
+    // a homogeneous dilatation that brings every bond to f·s0 in one step breaks them iff f > 1
+    for (f, expect_all) in [(0.99, false), (1.01, true)] {
+        let s0 = 5.0e-4;
+        let mut sim = block(8, s0);
+        let c = sim.x0.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|x| x / sim.len() as f64);
+        for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
+            for k in 0..3 {
+                v[k] = f * s0 / sim.dt * (x[k] - c[k]);
+            }
+        }
+        sim.advance(1).unwrap();
+        let alive = sim.fam.alive_bonds();
+        if expect_all {
+            assert_eq!(alive, 0);
+        } else {
+            assert_eq!(alive, sim.fam.bonds);
+        }
+    }
+}
+
+#[test]
+fn runaway_is_reported() {
+    let mut sim = block(6, 1.0);
+    sim.speed_limit = 10.0;
+    sim.vel[5] = [100.0, 0.0, 0.0];
+    let e = sim.advance(1).unwrap_err();
+    assert!(e.to_string().contains("unstable at step 1"), "{e}");
+}
