@@ -532,7 +532,11 @@ def main(argv=None) -> int:
         print(f"{r['particles']:>10} {r['bonds']:>12} {r['ranks']:>5} {r['steps']:>5} "
               f"{r['loop_seconds']:>8.3f} {r['pair_seconds'] or float('nan'):>8.3f} "
               f"{r['seconds_per_step']:>8.4f} {r['bond_updates_per_second']:>11.3e} "
-              f"{r['peak_rss_bytes'] / 2 ** 20:>12.1f} {r['peak_rss_bytes_per_particle']:>10.0f}")
+              f"{r['peak_rss_bytes'] / 2 ** 20:>12.1f} {r['peak_rss_bytes_per_particle']:>10.0f}"
+              + ("  *" if r["contended_runs_kept"] else ""))
+    if any(r["contended_runs_kept"] for r in results):
+        print("# * a repeat was still contended (timed loop < --min-cpu % CPU) after the retries; "
+              "see loop_cpu_use_percent in the JSON")
 
     text = json.dumps(doc, indent=2)
     if args.json:
