@@ -9,9 +9,11 @@ import numpy as np
 from . import _core
 from .model import survey
 
-# Bytes per particle beyond the model's own arrays at the peak: the input copies made while the
-# model is built and the per-frame output arrays (measured, docs/performance.md "memory estimate").
-TRANSIENT_BYTES_PER_PARTICLE = 250
+# Beyond the model's own arrays, the peak holds the input copies made while the model is built,
+# the per-frame output arrays and the plots' buffers: about 290 B per particle plus 18 MiB, fitted to
+# the block runs of benchmarks/memory.py (docs/performance.md "Memory estimate").
+TRANSIENT_BYTES_PER_PARTICLE = 290
+OUTPUT_BYTES = 18 * 2**20
 
 
 def rss_bytes():
@@ -39,6 +41,8 @@ def calibrate_rate(threads=0, n=24, steps=8):
 
 
 def check_report(case, threads=0):
+    from . import run  # noqa: F401  (the run's own imports, so that the baseline matches a run's)
+
     base = rss_bytes()
     infos, stable, dt, steps, nbytes = survey(case, threads)
     particles = sum(i.particles for i in infos)
@@ -47,7 +51,7 @@ def check_report(case, threads=0):
     return {
         "particles": particles,
         "bonds": bonds,
-        "memory_bytes": int(base + nbytes + TRANSIENT_BYTES_PER_PARTICLE * particles),
+        "memory_bytes": int(base + nbytes + TRANSIENT_BYTES_PER_PARTICLE * particles + OUTPUT_BYTES),
         "model_bytes": int(nbytes),
         "stable_dt": stable,
         "dt": dt,

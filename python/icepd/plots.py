@@ -19,7 +19,7 @@ def _save(fig, path):
 
 
 def history_plot(hist: dict, path, title=""):
-    t = hist["time"]
+    t = hist["time"] * 1e3
     groups = [("Energy (J)", ["kinetic_energy", "strain_energy"]),
               ("Damage", ["broken_bond_fraction", "damage_mean"])]
     reactions = sorted({c.rsplit(".", 1)[0] for c in hist if c.endswith(".fx")})
@@ -33,7 +33,7 @@ def history_plot(hist: dict, path, title=""):
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
-    axes[-1, 0].set_xlabel("time (s)")
+    axes[-1, 0].set_xlabel("time (ms)")
     if title:
         axes[0, 0].set_title(title)
     fig.tight_layout()

@@ -26,6 +26,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
         let inv_dx = _mm512_set1_pd(1.0 / p.spacing);
         let outer = _mm512_set1_pd(p.horizon + 0.5 * p.spacing);
         let (s0, s0c) = (_mm512_set1_pd(p.s0), _mm512_set1_pd(-p.s0c));
+        let compressive = p.s0c.is_finite();
         let (zero, one) = (_mm512_setzero_pd(), _mm512_set1_pd(1.0));
         let (half, three_half, two) = (_mm512_set1_pd(0.5), _mm512_set1_pd(1.5), _mm512_set1_pd(2.0));
         let (mut fx, mut fy, mut fz) = (zero, zero, zero);
@@ -66,9 +67,11 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             fx = _mm512_fmadd_pd(w, dx, fx);
             fy = _mm512_fmadd_pd(w, dy, fy);
             fz = _mm512_fmadd_pd(w, dz, fz);
-            let over = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, _mm512_mul_pd(s0, l));
-            let under = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(m, e, _mm512_mul_pd(s0c, l));
-            alive[g - base] = m & !(over | under);
+            let mut broke = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, _mm512_mul_pd(s0, l));
+            if compressive {
+                broke |= _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(m, e, _mm512_mul_pd(s0c, l));
+            }
+            alive[g - base] = m & !broke;
         }
         *f_out = [_mm512_reduce_add_pd(fx), _mm512_reduce_add_pd(fy), _mm512_reduce_add_pd(fz)];
     }

@@ -1,0 +1,88 @@
+"""Write docs/performance.md: icepd bench (median of several runs) beside LAMMPS peri/pmb on the same
+blocks, and the memory estimate against the measured peak.
+
+    python benchmarks/performance.py [--repeats 3] [--lammps benchmarks/lammps/results.json]
+                                     [--memory MEMORY.json] [--out docs/performance.md]
+
+Run `python benchmarks/lammps/run_lammps.py --json benchmarks/lammps/results.json` first for the
+LAMMPS columns (it installs nothing: `apt-get install lammps` if `lmp` is missing), and
+`python benchmarks/memory.py --json MEMORY.json` for the memory table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from icepd.bench import machine
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--lammps", default="benchmarks/lammps/results.json")
+    ap.add_argument("--memory")
+    ap.add_argument("--out", default="docs/performance.md")
+    a = ap.parse_args()
+    runs = []
+    for _ in range(a.repeats):
+        out = subprocess.run([sys.executable, "-m", "icepd", "bench", "--json"], capture_output=True, text=True, check=True)
+        runs.append(json.loads(out.stdout))
+    rows = {}
+    for run in runs:
+        for r in run:
+            rows.setdefault((r["particles"], r["threads"]), []).append(r)
+    lam = {}
+    if Path(a.lammps).exists():
+        for r in json.loads(Path(a.lammps).read_text())["results"]:
+            lam[(r["particles"], r["ranks"])] = r
+    m = machine()
+    L = ["# Performance", "",
+         f"Measured {time.strftime('%Y-%m-%d')} on {m['cpu']}, {m['cores']} cores, SIMD: {m['simd'] or 'none'} "
+         "(the AVX-512 kernel is chosen at run time where the processor has it).",
+         "",
+         "## PMB step: icepd bench beside LAMMPS peri/pmb",
+         "",
+         "Simple cubic blocks, Δx = 1 mm, δ = 3.015 Δx (122 bonds per bulk particle), f64. Bond-updates/s",
+         "counts directed bond evaluations per step (i→j and j→i both count) over the whole step (update",
+         f"and force passes). icepd: median of {a.repeats} runs of `icepd bench --json`, each itself the median",
+         "of 5 timed batches of about 0.5 s. LAMMPS: `benchmarks/lammps/run_lammps.py` (Debian's lammps",
+         "package; 2 ranks = 2 MPI processes), median of 3. The machine is shared: treat ±30% as noise.",
+         "",
+         "| particles | bonds | threads / ranks | icepd bond-updates/s | LAMMPS bond-updates/s | icepd / LAMMPS | icepd B/particle | LAMMPS peak B/particle |",
+         "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for (n, t), rs in sorted(rows.items()):
+        rate = statistics.median(r["bond_updates_per_second"] for r in rs)
+        bpp = rs[0]["bytes_per_particle"]
+        lr = lam.get((n, t))
+        lrate = lr["bond_updates_per_second"] if lr else None
+        lbpp = lr["peak_rss_bytes"] / n if lr else None
+        L.append(f"| {n:,} | {rs[0]['bonds']:,} | {t} | {rate:.3e} | {lrate:.3e} | {rate / lrate:.1f}x | {bpp:.0f} | {lbpp:.0f} |"
+                 if lr else f"| {n:,} | {rs[0]['bonds']:,} | {t} | {rate:.3e} | – | – | {bpp:.0f} | – |")
+    L += ["", "All runs of this table (bond-updates/s):", ""]
+    for (n, t), rs in sorted(rows.items()):
+        L.append(f"- {n:,} particles, {t} thread(s): " + ", ".join(f"{r['bond_updates_per_second']:.3e}" for r in rs))
+    L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
+          "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
+    if a.memory and Path(a.memory).exists():
+        mem = json.loads(Path(a.memory).read_text())
+        L += ["## Memory estimate of `icepd check` against the measured peak", "",
+              "`python benchmarks/memory.py`: a block case is checked (`icepd check --json`, `memory_bytes`) and",
+              "then run (`icepd run`, two steps and two frames) in a child process whose peak RSS is read",
+              "from `getrusage`.", "",
+              "| case | particles | bonds | estimate (MiB) | measured peak (MiB) | estimate / peak |",
+              "|---|---:|---:|---:|---:|---:|"]
+        for r in mem:
+            L.append(f"| {r.get('case', 'block')} | {r['particles']:,} | {r['bonds']:,} | {r['estimate_bytes'] / 2**20:.1f} | "
+                     f"{r['peak_rss_bytes'] / 2**20:.1f} | {r['ratio']:.3f} |")
+        L.append("")
+    Path(a.out).write_text("\n".join(L) + "\n")
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
