@@ -11,10 +11,13 @@ def test_validation_case_passes(name):
     assert not failed, failed
 
 
-def test_bulk_wave_speed():
+def test_wave_speeds():
     o = run_case("wave_speed", quick=True)
-    p_wave = next(c for c in o.checks if c.quantity.startswith("P-wave"))
-    assert p_wave.passed, (p_wave.measured, p_wave.reference)
+    failed = [(c.quantity, c.measured, c.reference) for c in o.checks if not c.passed]
+    assert not failed, failed
+    # the uncorrected free bar is measurably slower (the surface effect the correction removes)
+    corrected = next(c for c in o.checks if "correction on" in c.quantity).measured
+    assert o.extra["plain_bar"] < 0.97 * corrected
 
 
 def test_validate_writes_markdown(tmp_path):

@@ -69,6 +69,7 @@ class Body:
     velocity: list
     holes: list = field(default_factory=list)  # shapes whose particles are removed (notches, voids)
     bond_constant: str = "calibrated"  # or "analytical" (c = 18k/(πδ⁴) exactly, as LAMMPS examples)
+    surface_correction: bool = False  # scale bonds near free surfaces (docs/theory.md §6)
 
 
 @dataclass
@@ -141,6 +142,11 @@ class _V:
             self.err(key, f"must be positive, got {v:g}")
         if nonneg and v < 0:
             self.err(key, f"must not be negative, got {v:g}")
+        return v
+
+    def boolean(self, v, key):
+        if not isinstance(v, bool):
+            self.err(key, f"must be true or false, got {_kind(v)}")
         return v
 
     def string(self, v, key, choices=None):
@@ -325,7 +331,8 @@ def from_dict(raw: dict, path=None) -> Case:
         v.err("bodies", "needs at least one body")
     for name, b in bt.items():
         k = f"bodies.{_name(v, name, 'bodies')}"
-        v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant"},
+        v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
+                       "surface_correction"},
                 ("material", "spacing", "horizon", "shape"))
         mat = v.string(b["material"], f"{k}.material")
         if mat not in mats:
@@ -343,7 +350,8 @@ def from_dict(raw: dict, path=None) -> Case:
                             v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
                             [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
                             v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant",
-                                     ("calibrated", "analytical")))
+                                     ("calibrated", "analytical")),
+                            v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"))
 
     boundaries, names = [], set()
     bl = raw.get("boundaries", [])

@@ -32,7 +32,7 @@ def calibrate_rate(threads=0, n=24, steps=8):
     k = _core.bulk_modulus(7e9, 0.25)
     d = 3.015 * dx
     sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
-                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"))], threads)
+                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"), False)], threads)
     sim.dt = 0.5 * sim.stable_dt
     sim.advance(1)
     t0 = time.perf_counter()

@@ -24,6 +24,7 @@ class BodyInfo:
     compressive_critical_stretch: float | None
     density: float
     wave_speed: float
+    surface_correction: bool = False
     bonds: int = 0
 
 
@@ -54,7 +55,7 @@ def derived(case: Case):
             c /= _core.lattice_modulus_ratio(b.horizon)  # docs/theory.md "Lattice-calibrated micromodulus"
         s0 = m.critical_stretch if m.critical_stretch is not None else _core.critical_stretch(m.fracture_energy, k, delta)
         out.append(BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
-                            math.sqrt(m.youngs_modulus / m.density)))
+                            math.sqrt(m.youngs_modulus / m.density), b.surface_correction))
     return out
 
 
@@ -84,7 +85,8 @@ def body_points(case: Case, infos):
 
 def core_params(infos):
     return [(i.density, i.bond_constant, i.horizon, i.spacing, i.critical_stretch,
-             i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf)
+             i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf,
+             i.surface_correction)
             for i in infos]
 
 

@@ -67,13 +67,23 @@ def elastic_modulus(quick=False, threads=0):
         xi = (i + 0.5) * dx
         bcs.append({"name": f"end{i}", "body": "b", "velocity": {"x": rate * (xi - xc[0])},
                     "region": {"box": {"min": [xi - 0.25 * dx, -1, -1], "max": [xi + 0.25 * dx, 1, 1]}}})
-    model = build(_case(size, dx, extra={"boundaries": bcs}), threads)
-    sim = model.sim
-    x = sim.reference_positions()
-    v = (x - xc) * np.array([rate, -nu * rate, -nu * rate])
-    sim.set_velocities(v)
-    t_end = 1.0e-4
-    sim.advance(int(round(t_end / model.dt)))
+    e_bar_corrected = None
+    for corrected in (True, False):  # the uncorrected run is the one measured below
+        case = _case(size, dx, extra={"boundaries": bcs})
+        case.bodies["b"].surface_correction = corrected
+        model = build(case, threads)
+        sim = model.sim
+        x = sim.reference_positions()
+        v = (x - xc) * np.array([rate, -nu * rate, -nu * rate])
+        sim.set_velocities(v)
+        t_end = 1.0e-4
+        sim.advance(int(round(t_end / model.dt)))
+        if corrected:
+            u = sim.displacements()
+            mid = np.abs(x[:, 0] - xc[0]) < 0.25 * size[0]  # whole sections of the middle half
+            ex = np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
+            r = sim.observe()["reactions"]
+            e_bar_corrected = -(r[0][0] + r[1][0]) / (size[1] * size[2]) / ex
     u = sim.displacements()
     inner = _interior(x, (0, 0, 0), size, 3.015 * dx + dx)
     eps = [np.polyfit(x[inner, k], u[inner, k], 1)[0] for k in range(3)]
@@ -84,7 +94,8 @@ def elastic_modulus(quick=False, threads=0):
     # whole-bar effective modulus from the end reaction (includes the softer surface layer)
     obs = sim.observe()
     force = -sum(obs["reactions"][k][0] for k in (0, 1))  # pull on the left end layers
-    e_bar = force / (size[1] * size[2]) / eps[0]
+    mid = np.abs(x[:, 0] - xc[0]) < 0.25 * size[0]
+    e_bar = force / (size[1] * size[2]) / np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
     setup = (f"Free PMB ice bar {size[0]*1e3:.0f} x {size[1]*1e3:.0f} x {size[2]*1e3:.0f} mm, Δx = {dx*1e3:g} mm, "
              f"δ = 3.015 Δx, E = 7 GPa, ρ = 900 kg/m³, {sim.particles} particles; the two end layers on each side "
              "are driven axially at the affine velocity of an axial strain rate of 1/s (lateral faces free), "
@@ -96,72 +107,74 @@ def elastic_modulus(quick=False, threads=0):
                     "ν = 1/4 of PMB (the cubic lattice family predicts 0.269 along its axes)")]
     notes = (f"Axial strain reached {eps[0]:.3e}. The end reaction over the full cross-section gives an effective modulus of "
              f"{e_bar:.4e} Pa ({100*(e_bar/E-1):+.1f}%): particles within δ of a free surface miss bonds and are "
-             "softer (the PD surface effect, physics.md §6; no surface correction in this version).")
-    return setup, checks, notes, {"E_bar": e_bar}
+             "softer (the PD surface effect, physics.md §6). With `surface_correction = true` the same bar's "
+             f"end reaction gives {e_bar_corrected:.4e} Pa ({100*(e_bar_corrected/E-1):+.1f}%).")
+    return setup, checks, notes, {"E_bar": e_bar, "E_bar_corrected": e_bar_corrected}
 
 
 def _pulse_speed(case, L, dx, tau, c0, threads):
-    """Speed of a velocity pulse from its peak arrival times at two cross-sections."""
+    """Speed of a velocity pulse: a straight-line fit of the half-maximum arrival times (rising edge,
+    interpolated) at four cross-sections, read before the reflection from the far end arrives."""
     model = build(case, threads)
     sim = model.sim
     x = sim.reference_positions()
-    xs = [0.35 * L, 0.85 * L]
-    st = [np.abs(x[:, 0] - (np.round(s / dx - 0.5) + 0.5) * dx) < 0.25 * dx for s in xs]
-    ts, vs = [], [[], []]
-    steps = int((0.85 * L / c0 + 1.5 * tau) / model.dt)
-    for _ in range(steps):
+    xs = [(i + 0.5) * dx for i in np.linspace(0.2, 0.65, 4).__mul__(L / dx).astype(int)]
+    st = [np.abs(x[:, 0] - s) < 0.25 * dx for s in xs]
+    ts, vs = [], [[] for _ in xs]
+    for _ in range(int((0.7 * L / c0 + tau) / model.dt)):
         sim.advance(1)
         v = sim.velocities()[:, 0]
         ts.append(sim.time)
-        for k in range(2):
+        for k in range(len(xs)):
             vs[k].append(v[st[k]].mean())
     ts = np.array(ts)
-    peaks = []
-    for k in range(2):
-        a = np.array(vs[k])
-        i = int(np.argmax(a))
-        # parabolic refinement of the peak time
-        if 0 < i < len(a) - 1:
-            d = (a[i - 1] - a[i + 1]) / (2 * (a[i - 1] - 2 * a[i] + a[i + 1]))
-        else:
-            d = 0.0
-        peaks.append(ts[i] + d * model.dt)
-    xa = [(np.round(s / dx - 0.5) + 0.5) * dx for s in xs]
-    return (xa[1] - xa[0]) / (peaks[1] - peaks[0]), sim.particles, xa
+    arrivals = []
+    for a in vs:
+        a = np.array(a)
+        h = 0.5 * a.max()
+        i = int(np.argmax(a > h))
+        arrivals.append(ts[i - 1] + (h - a[i - 1]) / (a[i] - a[i - 1]) * (ts[i] - ts[i - 1]))
+    return float(np.polyfit(arrivals, xs, 1)[0]), sim.particles, xs
 
 
 @register("wave_speed", "Longitudinal wave speed in a thin ice bar")
 def wave_speed(quick=False, threads=0):
-    # the bar is 16 (quick) or 24 spacings wide, so the softer surface layer (no surface correction)
-    # stiffens less than a few per cent of the section; the pulse is about four widths long
+    # a bar 16 (quick) or 24 spacings wide and 200 long; the pulse is about four widths long, so
+    # thin-bar theory holds (lateral inertia and PD dispersion below 1%, docs/theory.md)
     dx = 0.002
-    cells, length = (16, 200) if quick else (24, 260)
-    L, b = length * dx, cells * dx
+    cells = 16 if quick else 24
+    L, b = 200 * dx, cells * dx
     E, rho = ICE["youngs_modulus"], ICE["density"]
     c0 = math.sqrt(E / rho)
     c_p = math.sqrt(1.2 * E / rho)  # P wave (uniaxial strain), M = E(1-ν)/((1+ν)(1-2ν)) at ν = 1/4
     tau = 4 * b / c0
     speeds = {}
-    for mode in ("bar", "strain"):
-        pulse = {"body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [2 * dx, 1, 1]}},
-                 "velocity": {"x": 0.1}, "time": {"half_sine": {"duration": tau}}}
-        bcs = [pulse]
+    for mode, corrected in (("bar", True), ("bar", False), ("strain", False)):
+        bcs = [{"body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [2 * dx, 1, 1]}},
+                "velocity": {"x": 0.1}, "time": {"half_sine": {"duration": tau}}}]
         if mode == "strain":
             bcs.append({"body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [1, 1, 1]}}, "fixed": ["y", "z"]})
-        speeds[mode], n, xa = _pulse_speed(_case((L, b, b), dx, extra={"boundaries": bcs}), L, dx, tau, c0, threads)
+        case = _case((L, b, b), dx, extra={"boundaries": bcs})
+        case.bodies["b"].surface_correction = corrected
+        speeds[mode, corrected], n, xa = _pulse_speed(case, L, dx, tau, c0, threads)
     setup = (f"PMB ice bar {L*1e3:.0f} x {b*1e3:.0f} x {b*1e3:.0f} mm, Δx = {dx*1e3:g} mm, δ = 3.015 Δx, "
              f"{n} particles; the end x < 2Δx is given a half-sine axial velocity pulse of "
-             f"{tau*1e6:.1f} µs (wavelength ≈ {c0*tau*1e3:.0f} mm, four widths); speed from the arrival times of "
-             f"the pulse peak (mean axial velocity of a cross-section) at x = {xa[0]*1e3:.1f} and "
-             f"{xa[1]*1e3:.1f} mm. Run twice: a free bar (uniaxial stress), and the same bar with every "
-             "particle held laterally (uniaxial strain, no free surface).")
-    checks = [Check("bar wave speed (lateral faces free)", speeds["bar"], c0, 0.05, "sqrt(E/ρ) (thin-bar theory)", unit="m/s"),
-              Check("P-wave speed (lateral motion held)", speeds["strain"], c_p, 0.05,
+             f"{tau*1e6:.1f} µs (about {c0*tau*1e3:.0f} mm long); speed from a straight-line fit of the "
+             f"half-maximum arrival times of the mean axial velocity of four cross-sections between "
+             f"x = {xa[0]*1e3:.0f} and {xa[-1]*1e3:.0f} mm. Run three times: the free bar (uniaxial stress) "
+             "with and without `surface_correction`, and the bar with every particle held laterally "
+             "(uniaxial strain).")
+    checks = [Check("bar wave speed, surface correction on", speeds["bar", True], c0, 0.05,
+                    "sqrt(E/ρ) (thin-bar theory)", unit="m/s"),
+              Check("P-wave speed, lateral motion held", speeds["strain", False], c_p, 0.05,
                     "sqrt(M/ρ), M = 1.2 E at ν = 1/4", unit="m/s")]
-    notes = ("The free bar is slower than sqrt(E/ρ) by the PD surface effect: its particles within δ of the "
-             "four free faces miss bonds, so the section is softer than E (see elastic_modulus); the held bar "
-             "has no free lateral surface and measures the bulk.")
-    return setup, checks, notes, {}
+    plain = speeds["bar", False]
+    notes = (f"Without the surface correction the free bar carries the wave at {plain:.0f} m/s "
+             f"({100*(plain/c0-1):+.1f}% against sqrt(E/ρ)): particles within δ of the four free faces miss "
+             "bonds, so the section is softer than E (see elastic_modulus). The held bar has free lateral "
+             "faces too but no lateral strain; its bulk modulus C11 is 4% above the continuum's on the "
+             "calibrated cubic lattice (docs/theory.md §2).")
+    return setup, checks, notes, {"plain_bar": plain}
 
 
 @register("energy_conservation", "Total energy drift over 10,000 steps without failure")

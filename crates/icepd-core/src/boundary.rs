@@ -55,13 +55,13 @@ impl Constraint {
 
     /// Reaction: the force the constraint exerts on the body, `−Σ (f + b) V` over the prescribed
     /// components (quasi-static: the inertia of the constrained particles is not included).
-    pub fn reaction(&self, force: &[[f64; 3]], cur: &[Rec]) -> [f64; 3] {
+    pub fn reaction(&self, force: &[[f64; 3]], vol: &[f64]) -> [f64; 3] {
         let mut r = [0.0; 3];
         for &i in &self.indices {
             let i = i as usize;
             for k in 0..3 {
                 if self.mask[k] {
-                    r[k] -= force[i][k] * cur[i][3];
+                    r[k] -= force[i][k] * vol[i];
                 }
             }
         }

@@ -13,6 +13,7 @@ pub mod observe;
 pub mod record;
 pub mod shape;
 pub mod simulation;
+pub mod surface;
 pub mod time_fn;
 
 pub use error::Error;

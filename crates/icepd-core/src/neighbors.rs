@@ -135,29 +135,38 @@ pub struct BodyRange {
     pub spacing: f64,
 }
 
-/// Per particle: the number of neighbours and `Σ_j β_ij V_j / |ξ_ij|` (the stiffness sum of the
-/// stable time step, physics.md §3), found without storing any bond.
+/// Per particle: the number of neighbours, `Σ_j β_ij V_j w_j / |ξ_ij|` (the stiffness sum of the
+/// stable time step, physics.md §3, with neighbour weights w, 1 without surface correction) and the
+/// moment `Σ_j β_ij V_j |ξ_ij|` (surface.rs), found without storing any bond.
 pub struct Survey {
     pub counts: Vec<u32>,
     pub stiffness: Vec<f64>,
+    pub moment: Vec<f64>,
 }
 
-pub fn survey(points: &[[f64; 3]], volumes: &[f64], bodies: &[BodyRange]) -> Survey {
-    let mut counts = vec![0u32; points.len()];
-    let mut stiffness = vec![0.0f64; points.len()];
+pub fn survey(points: &[[f64; 3]], volumes: &[f64], weights: Option<&[f64]>, bodies: &[BodyRange]) -> Survey {
+    let n = points.len();
+    let (mut counts, mut stiffness, mut moment) = (vec![0u32; n], vec![0.0f64; n], vec![0.0f64; n]);
     for b in bodies {
         let grid = Grid::new(points, b.range.clone(), b.horizon);
-        counts[b.range.clone()].par_iter_mut().zip(&mut stiffness[b.range.clone()]).enumerate().for_each(
-            |(local, (c, k))| {
+        let r = b.range.clone();
+        counts[r.clone()]
+            .par_iter_mut()
+            .zip(&mut stiffness[r.clone()])
+            .zip(&mut moment[r.clone()])
+            .enumerate()
+            .for_each(|(local, ((c, k), s))| {
                 let mut row: Vec<(u32, f64)> = Vec::new();
                 grid.visit(grid.first() + local, |j, r| row.push((j, r)));
                 row.sort_unstable_by_key(|e| e.0); // fixed summation order
                 *c = row.len() as u32;
-                *k = row.iter().map(|&(j, r)| partial_volume(r, b.horizon, b.spacing) * volumes[j as usize] / r).sum();
-            },
-        );
+                let bv = |j: u32, r: f64| partial_volume(r, b.horizon, b.spacing) * volumes[j as usize];
+                let w = |j: u32| weights.map_or(1.0, |w| w[j as usize]);
+                *k = row.iter().map(|&(j, r)| bv(j, r) * w(j) / r).sum();
+                *s = row.iter().map(|&(j, r)| bv(j, r) * r).sum();
+            });
     }
-    Survey { counts, stiffness }
+    Survey { counts, stiffness, moment }
 }
 
 fn bodies_contain(bodies: &[BodyRange], first: usize, i: usize) -> bool {
@@ -253,7 +262,7 @@ mod tests {
         let dx = 1.0;
         let pts = lattice(&Shape::Box { min: [0.0; 3], max: [9.0; 3] }, dx);
         let bodies = [BodyRange { range: 0..pts.len(), horizon: 3.015 * dx, spacing: dx }];
-        let sv = survey(&pts, &vec![1.0; pts.len()], &bodies);
+        let sv = survey(&pts, &vec![1.0; pts.len()], None, &bodies);
         let fam = Families::build(&pts, &sv.counts, &bodies);
         let centre = pts.iter().position(|p| *p == [4.5, 4.5, 4.5]).unwrap();
         let g = fam.groups(centre);
@@ -283,7 +292,7 @@ mod tests {
             BodyRange { range: 0..n0, horizon: 3.015, spacing: 1.0 },
             BodyRange { range: n0..pts.len(), horizon: 3.015, spacing: 1.0 },
         ];
-        let sv = survey(&pts, &vec![1.0; pts.len()], &bodies);
+        let sv = survey(&pts, &vec![1.0; pts.len()], None, &bodies);
         let fam = Families::build(&pts, &sv.counts, &bodies);
         for i in 0..n0 {
             for s in fam.groups(i).start * GROUP..fam.groups(i).end * GROUP {

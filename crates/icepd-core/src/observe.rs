@@ -18,19 +18,19 @@ pub fn fixed_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
 pub fn kinetic_energy(sim: &Simulation) -> f64 {
     fixed_sum(sim.len(), |i| {
         let v = sim.vel[i];
-        let m = sim.bodies[sim.body[i] as usize].density * sim.cur[i][3];
+        let m = sim.bodies[sim.body[i] as usize].density * sim.vol[i];
         0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     })
 }
 
 /// Strain energy density per particle (J/m³).
 pub fn energy_density(sim: &Simulation) -> Vec<f64> {
-    pmb::energy_density(&sim.cur, &sim.fam, &sim.body, sim.params())
+    pmb::energy_density(&sim.cur, &sim.root_lambda, &sim.fam, &sim.body, sim.params())
 }
 
 pub fn strain_energy(sim: &Simulation) -> f64 {
     let w = energy_density(sim);
-    fixed_sum(sim.len(), |i| w[i] * sim.cur[i][3])
+    fixed_sum(sim.len(), |i| w[i] * sim.vol[i])
 }
 
 /// Damage index per particle, `φ_i = 1 − Σ μ V_j / Σ V_j` (physics.md §2).
@@ -48,7 +48,7 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
                     if j == i {
                         continue; // padding
                     }
-                    let v = sim.cur[j][3];
+                    let v = sim.vol[j];
                     all += v;
                     if fam.alive[g] >> lane & 1 == 1 {
                         alive += v;
@@ -75,7 +75,7 @@ pub fn broken_bond_fraction(sim: &Simulation) -> f64 {
 pub fn momentum(sim: &Simulation) -> [f64; 3] {
     let mut p = [0.0; 3];
     for k in 0..3 {
-        p[k] = fixed_sum(sim.len(), |i| sim.bodies[sim.body[i] as usize].density * sim.cur[i][3] * sim.vel[i][k]);
+        p[k] = fixed_sum(sim.len(), |i| sim.bodies[sim.body[i] as usize].density * sim.vol[i] * sim.vel[i][k]);
     }
     p
 }

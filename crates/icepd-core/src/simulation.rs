@@ -9,6 +9,7 @@ use crate::record::Rec;
 use crate::material::pmb::{self, BondParams};
 use crate::morton;
 use crate::neighbors::{survey, BodyRange, Families};
+use crate::surface;
 use rayon::prelude::*;
 
 /// One body's material and discretisation.
@@ -16,11 +17,17 @@ use rayon::prelude::*;
 pub struct BodyParams {
     pub density: f64,
     pub bond: BondParams,
+    /// Scale bonds near free surfaces (surface.rs).
+    pub surface_correction: bool,
 }
 
 pub struct Simulation {
-    /// Current position and volume per particle.
+    /// Current position and kernel weight `V sqrt(λ)` per particle (surface.rs; `V` without correction).
     pub cur: Vec<Rec>,
+    /// Particle volumes.
+    pub vol: Vec<f64>,
+    /// `sqrt(λ_i)`, the particle's surface-correction factor (1 without correction).
+    pub root_lambda: Vec<f64>,
     pub x0: Vec<[f64; 3]>,
     pub vel: Vec<[f64; 3]>,
     /// Total force density (internal + loads) at the current step.
@@ -77,6 +84,35 @@ fn prepare(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyPar
     Prepared { order, x0, vols, body, body_ranges, ranges }
 }
 
+/// Neighbour counts, stable-step stiffness sums and surface factors of prepared particles.
+struct Families0 {
+    counts: Vec<u32>,
+    stiffness: Vec<f64>,
+    root_lambda: Vec<f64>,
+}
+
+fn families0(p: &Prepared, bodies: &[BodyParams]) -> Families0 {
+    let sv = survey(&p.x0, &p.vols, None, &p.ranges);
+    if !bodies.iter().any(|b| b.surface_correction) {
+        return Families0 { root_lambda: vec![1.0; p.x0.len()], counts: sv.counts, stiffness: sv.stiffness };
+    }
+    let bulk: Vec<f64> =
+        bodies.iter().map(|b| surface::bulk_moment(b.bond.horizon / b.bond.spacing, b.bond.spacing)).collect();
+    let root: Vec<f64> = (0..p.x0.len())
+        .map(|i| {
+            let b = p.body[i] as usize;
+            if bodies[b].surface_correction {
+                surface::root_factor(bulk[b], sv.moment[i])
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let weighted = survey(&p.x0, &p.vols, Some(&root), &p.ranges);
+    let stiffness = weighted.stiffness.iter().zip(&root).map(|(k, r)| k * r).collect();
+    Families0 { counts: sv.counts, stiffness, root_lambda: root }
+}
+
 /// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
 /// step and the bytes a full model would hold.
 pub struct ModelSurvey {
@@ -87,7 +123,7 @@ pub struct ModelSurvey {
 
 pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> ModelSurvey {
     let p = prepare(points, volumes, body, bodies);
-    let sv = survey(&p.x0, &p.vols, &p.ranges);
+    let sv = families0(&p, bodies);
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut groups = 0usize;
     let mut stable = f64::INFINITY;
@@ -102,8 +138,9 @@ pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: 
     ModelSurvey { body_bonds, stable_dt: stable, bytes }
 }
 
-/// Bytes of per-particle state: position+volume, reference position, velocity, force, body id.
-const PARTICLE_BYTES: usize = 32 + 24 + 24 + 24 + 2;
+/// Bytes of per-particle state: position+weight, reference position, velocity, force, volume,
+/// surface factor, body id.
+const PARTICLE_BYTES: usize = 32 + 24 + 24 + 24 + 8 + 8 + 2;
 
 /// How many steps pass between instability checks inside `advance`.
 const CHECK_EVERY: u64 = 32;
@@ -124,8 +161,9 @@ impl Simulation {
         if let Some(&b) = body.iter().find(|&&b| b as usize >= bodies.len()) {
             return Err(Error::Invalid(format!("body id {b} has no parameters")));
         }
-        let Prepared { order, x0, vols, body, body_ranges, ranges } = prepare(points, volumes, body, bodies);
-        let sv = survey(&x0, &vols, &ranges);
+        let prep = prepare(points, volumes, body, bodies);
+        let sv = families0(&prep, bodies);
+        let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
         let body_bonds =
             body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();
@@ -135,10 +173,13 @@ impl Simulation {
                 stable_dt(b.density, &b.bond, sv.stiffness[i])
             })
             .fold(f64::INFINITY, f64::min);
-        let cur: Vec<Rec> = x0.iter().zip(&vols).map(|(p, &v)| Rec([p[0], p[1], p[2], v])).collect();
+        let cur: Vec<Rec> =
+            x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
         let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
         Ok(Simulation {
             cur,
+            vol: vols,
+            root_lambda: sv.root_lambda,
             x0,
             vel: vec![[0.0; 3]; n],
             force: vec![[0.0; 3]; n],
@@ -173,7 +214,7 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self, t: f64) {
-        pmb::forces(&self.cur, &mut self.fam, &self.body, &self.params, &mut self.force);
+        pmb::forces(&self.cur, &self.root_lambda, &mut self.fam, &self.body, &self.params, &mut self.force);
         for load in &self.loads {
             let b = load.density_at(t);
             for &i in &load.indices {

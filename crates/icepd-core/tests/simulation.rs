@@ -11,7 +11,8 @@ fn block(n: usize, s0: f64) -> Simulation {
     let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
     let k = pmb::bulk_modulus(7e9, 0.25);
     let d = 3.015 * dx;
-    let bp = BodyParams { density: 900.0, bond: BondParams { c: pmb::bond_constant(k, d), horizon: d, spacing: dx, s0, s0c: f64::INFINITY } };
+    let bond = BondParams { c: pmb::bond_constant(k, d), horizon: d, spacing: dx, s0, s0c: f64::INFINITY };
+    let bp = BodyParams { density: 900.0, bond, surface_correction: false };
     let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
     sim.dt = 0.5 * sim.stable_dt;
     sim
@@ -39,8 +40,9 @@ fn simd_and_portable_kernels_agree() {
     let mut fb = sim.fam.clone();
     let n = sim.len();
     let (mut a, mut b) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-    pmb::forces_with(&sim.cur, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
-    pmb::forces_with(&sim.cur, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
+    let sc = &sim.root_lambda;
+    pmb::forces_with(&sim.cur, sc, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
+    pmb::forces_with(&sim.cur, sc, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
     let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(scale > 0.0);
     for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {

@@ -106,13 +106,16 @@ fn critical_stretch(fracture_energy: f64, bulk: f64, horizon: f64) -> f64 {
     pmb::critical_stretch(fracture_energy, bulk, horizon)
 }
 
-/// Body parameters from Python tuples (density, c, horizon, spacing, s0, s0c).
-fn body_params(bodies: Vec<(f64, f64, f64, f64, f64, f64)>) -> Vec<BodyParams> {
+/// A body's parameters from Python: (density, c, horizon, spacing, s0, s0c, surface_correction).
+type BodyTuple = (f64, f64, f64, f64, f64, f64, bool);
+
+fn body_params(bodies: Vec<BodyTuple>) -> Vec<BodyParams> {
     bodies
         .into_iter()
-        .map(|(density, c, horizon, spacing, s0, s0c)| BodyParams {
+        .map(|(density, c, horizon, spacing, s0, s0c, surface_correction)| BodyParams {
             density,
             bond: BondParams { c, horizon, spacing, s0, s0c },
+            surface_correction,
         })
         .collect()
 }
@@ -131,7 +134,7 @@ fn survey(
     points: PyReadonlyArray2<f64>,
     volumes: PyReadonlyArray1<f64>,
     body: PyReadonlyArray1<u16>,
-    bodies: Vec<(f64, f64, f64, f64, f64, f64)>,
+    bodies: Vec<BodyTuple>,
     threads: usize,
 ) -> PyResult<(Vec<u64>, f64, usize)> {
     let pts = points3(&points)?;
@@ -158,7 +161,7 @@ impl Simulation {
         points: PyReadonlyArray2<f64>,
         volumes: PyReadonlyArray1<f64>,
         body: PyReadonlyArray1<u16>,
-        bodies: Vec<(f64, f64, f64, f64, f64, f64)>,
+        bodies: Vec<BodyTuple>,
         threads: usize,
     ) -> PyResult<Self> {
         let pts = points3(&points)?;
@@ -231,7 +234,7 @@ impl Simulation {
         array3(py, &self.sim.force)
     }
     fn volumes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.sim.cur.iter().map(|c| c[3]).collect::<Vec<f64>>().into_pyarray(py)
+        self.sim.vol.clone().into_pyarray(py)
     }
     fn body_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u16>> {
         self.sim.body.clone().into_pyarray(py)
@@ -326,7 +329,7 @@ impl Simulation {
         out.set_item("strain_energy", se)?;
         out.set_item("broken_bond_fraction", bf)?;
         out.set_item("damage_mean", dm)?;
-        let reactions: Vec<[f64; 3]> = sim.constraints.iter().map(|c| c.reaction(&sim.force, &sim.cur)).collect();
+        let reactions: Vec<[f64; 3]> = sim.constraints.iter().map(|c| c.reaction(&sim.force, &sim.vol)).collect();
         out.set_item("reactions", reactions)?;
         Ok(out)
     }

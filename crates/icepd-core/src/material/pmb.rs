@@ -60,7 +60,10 @@ pub struct BondParams {
 
 /// The read-only inputs of one force evaluation.
 pub struct Inputs<'a> {
+    /// `[x, y, z, V sqrt(λ)]` per particle.
     pub cur: &'a [Rec],
+    /// `sqrt(λ_i)` per particle, applied to the row sum (surface.rs).
+    pub scale: &'a [f64],
     pub group_start: &'a [u32],
     pub nbr: &'a [u32],
     pub len: &'a [f32],
@@ -72,8 +75,15 @@ pub struct Inputs<'a> {
 /// stretch passes a critical value still act in this call and are dead from the next call on.
 /// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
 /// Uses the AVX-512 kernel where the processor has it (detected at run time), else the portable one.
-pub fn forces(cur: &[Rec], fam: &mut Families, body: &[u16], params: &[BondParams], force: &mut [[f64; 3]]) {
-    forces_with(cur, fam, body, params, force, Kernel::detect())
+pub fn forces(
+    cur: &[Rec],
+    scale: &[f64],
+    fam: &mut Families,
+    body: &[u16],
+    params: &[BondParams],
+    force: &mut [[f64; 3]],
+) {
+    forces_with(cur, scale, fam, body, params, force, Kernel::detect())
 }
 
 /// Which implementation of the PMB row kernel to use.
@@ -98,6 +108,7 @@ impl Kernel {
 
 pub fn forces_with(
     cur: &[Rec],
+    scale: &[f64],
     fam: &mut Families,
     body: &[u16],
     params: &[BondParams],
@@ -105,7 +116,7 @@ pub fn forces_with(
     kernel: Kernel,
 ) {
     let n = cur.len();
-    let inp = Inputs { cur, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
+    let inp = Inputs { cur, scale, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
     let gs = inp.group_start;
     let nblocks = n.div_ceil(BLOCK);
     let alive_blocks = split_mut(
@@ -158,12 +169,14 @@ fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64
             }
             alive[g - base] = m & !broke;
         }
-        *f_out = f;
+        let a = inp.scale[i];
+        *f_out = [a * f[0], a * f[1], a * f[2]];
     }
 }
 
-/// Strain energy density of every particle, `W_i = ½ Σ_j ½ c s² |ξ| β V_j` over living bonds.
-pub fn energy_density(cur: &[Rec], fam: &Families, body: &[u16], params: &[BondParams]) -> Vec<f64> {
+/// Strain energy density of every particle, `W_i = ½ Σ_j ½ c s² |ξ| β V_j sqrt(λ_i λ_j)` over
+/// living bonds.
+pub fn energy_density(cur: &[Rec], scale: &[f64], fam: &Families, body: &[u16], params: &[BondParams]) -> Vec<f64> {
     (0..cur.len())
         .into_par_iter()
         .with_min_len(BLOCK)
@@ -185,7 +198,7 @@ pub fn energy_density(cur: &[Rec], fam: &Families, body: &[u16], params: &[BondP
                     w += 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3];
                 }
             }
-            w
+            w * scale[i]
         })
         .collect()
 }

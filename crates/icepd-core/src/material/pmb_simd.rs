@@ -73,6 +73,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             }
             alive[g - base] = m & !broke;
         }
-        *f_out = [_mm512_reduce_add_pd(fx), _mm512_reduce_add_pd(fy), _mm512_reduce_add_pd(fz)];
+        let a = inp.scale[i];
+        *f_out = [a * _mm512_reduce_add_pd(fx), a * _mm512_reduce_add_pd(fy), a * _mm512_reduce_add_pd(fz)];
     }
 }
