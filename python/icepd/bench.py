@@ -16,19 +16,15 @@ BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in performance
 
 
 def machine():
-    cpu = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    flags = ""
+    """The processor, core count and widest SIMD this machine reports."""
+    cpu, flags = platform.processor() or "", ""
     try:
         with open("/proc/cpuinfo") as fh:
             txt = fh.read()
+        for line in txt.splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
         flags = "avx512f" if "avx512f" in txt else ("avx2" if "avx2" in txt else "")
     except OSError:
         pass

@@ -138,6 +138,8 @@ class _V:
         v = float(v)
         if not math.isfinite(v):
             self.err(key, f"must be finite, got {v}")
+        if abs(v) > 1e30:
+            self.err(key, f"is out of range (|value| > 1e30), got {v:g}")
         if positive and not v > 0:
             self.err(key, f"must be positive, got {v:g}")
         if nonneg and v < 0:
@@ -338,6 +340,8 @@ def from_dict(raw: dict, path=None) -> Case:
         if mat not in mats:
             v.err(f"{k}.material", f"no material named {mat!r} (have: {', '.join(mats)})")
         spacing = v.number(b["spacing"], f"{k}.spacing", positive=True)
+        if spacing < 1e-9:
+            v.err(f"{k}.spacing", f"must be at least 1e-9 m, got {spacing:g}")
         horizon = v.number(b["horizon"], f"{k}.horizon", positive=True)
         if horizon < 1.0:
             v.err(f"{k}.horizon", f"is in multiples of spacing and must be at least 1 (3.015 is usual), got {horizon:g}")

@@ -4,9 +4,6 @@ from __future__ import annotations
 import os
 import time
 
-import numpy as np
-
-from . import _core
 from .model import survey
 
 # Beyond the model's own arrays, the peak holds the input copies made while the model is built,
@@ -27,13 +24,9 @@ def rss_bytes():
 
 def calibrate_rate(threads=0, n=24, steps=8):
     """Bond-updates/s of the PMB step on a small block, measured now."""
-    dx = 1e-3
-    pts = _core.lattice_points("box", [0, 0, 0, n * dx, n * dx, n * dx], dx)
-    k = _core.bulk_modulus(7e9, 0.25)
-    d = 3.015 * dx
-    sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
-                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"), False)], threads)
-    sim.dt = 0.5 * sim.stable_dt
+    from .bench import block
+
+    sim = block(n, threads)
     sim.advance(1)
     t0 = time.perf_counter()
     sim.advance(steps)

@@ -59,10 +59,54 @@ def derived(case: Case):
     return out
 
 
+# Bytes per particle a model holds at its peak (docs/performance.md), for the guard below.
+PEAK_BYTES_PER_PARTICLE = 1500
+FILL = {"box": 1.0, "sphere": math.pi / 6, "cylinder": math.pi / 4}
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (MemAvailable), or None if unknown."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def _guard_size(case, name, b):
+    """Refuse a lattice that could not be generated or held, before generating it."""
+    p = b.shape.params
+    if b.shape.kind == "box":
+        ext = [p[3] - p[0], p[4] - p[1], p[5] - p[2]]
+    elif b.shape.kind == "sphere":
+        ext = [2 * p[3]] * 3
+    else:
+        ax = np.array(p[3:6]) / np.linalg.norm(p[3:6])
+        r, length = p[6], p[7]
+        ext = [abs(ax[k]) * length + 2 * r * math.sqrt(max(0.0, 1 - ax[k] ** 2)) for k in range(3)]
+    log_cells = sum(math.log(max(1.0, e / b.spacing)) for e in ext)
+    key = f"bodies.{name}"
+    if log_cells > math.log(2**31):
+        cells = math.exp(min(log_cells, 700.0))
+        raise CaseError(case.path.name, key, f"its shape spans {cells:.3g} lattice cells at spacing {b.spacing:g} m, "
+                                             "more than the engine takes (2^31); use a coarser spacing or a smaller shape")
+    expected = math.exp(log_cells) * FILL[b.shape.kind]
+    avail = available_memory()
+    if avail is not None and expected * PEAK_BYTES_PER_PARTICLE > avail:
+        raise CaseError(case.path.name, key,
+                        f"about {expected:.3g} particles need ~{expected * PEAK_BYTES_PER_PARTICLE / 2**30:.1f} GiB, "
+                        f"more than the {avail / 2**30:.1f} GiB available; use a coarser spacing or a smaller shape")
+
+
 def body_points(case: Case, infos):
     """Points, volumes and body ids of every body, in case order."""
     pts, vols, ids = [], [], []
     for info, (name, b) in zip(infos, case.bodies.items()):
+        if b.shape.kind != "points":
+            _guard_size(case, name, b)
         if b.shape.kind == "points":
             p, v = b.shape.points[:, :3], b.shape.points[:, 3]
         else:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .bench import machine
 
 REGISTRY = {}
 
@@ -128,7 +129,7 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) ->
         rec["checks"] = [dict(asdict(c), passed=c.passed) for c in o.checks]
         rec["command"] = f"icepd validate {'--quick ' if quick else ''}{n}"
         rec["when"] = time.strftime("%Y-%m-%d")
-        rec["machine"] = f"{platform.machine()} {_cpu()}"
+        rec["machine"] = f"{platform.machine()} {machine()['cpu']}"
         rec["version"] = __version__
         store[f"{n}/{o.variant}"] = rec
         for c in o.checks:
@@ -139,14 +140,3 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) ->
     write_text(store_path, json.dumps(store, indent=1, default=float) + "\n")
     write_text(out, markdown(store))
     return ok
-
-
-def _cpu():
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()

@@ -12,9 +12,9 @@ from .validate import Check, register
 ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 7.0e9}
 
 
-def _case(size, dx, material=None, end=1.0, extra=None):
+def _case(size, dx, material=None, end=1.0, extra=None, horizon=3.015):
     c = {"time": {"end": end}, "materials": {"ice": dict(ICE, **(material or {"critical_stretch": 1.0}))},
-         "bodies": {"b": {"material": "ice", "spacing": dx, "horizon": 3.015,
+         "bodies": {"b": {"material": "ice", "spacing": dx, "horizon": horizon,
                           "shape": {"box": {"min": [0.0, 0.0, 0.0], "max": list(size)}}}}}
     c.update(extra or {})
     return from_dict(c)
@@ -39,11 +39,10 @@ def critical_stretch(quick=False, threads=0):
         sim.advance(1)
         broken[f] = sim.observe()["broken_bond_fraction"]
     setup = ("E = 7 GPa, ν = 0.25, G0 = 30 J/m², Δx = 4 mm, δ = 3 Δx (physics.md §2 formula "
-             "s0 = sqrt(5 G0 / (9 k δ))). Failure test vector: a 10³ block given a homogeneous dilatation "
+             f"s0 = sqrt(5 G0 / (9 k δ)); at the usual δ = 3.015 Δx it is {s0:.4e}). Failure test vector: a 10³ block given a homogeneous dilatation "
              "velocity that carries every bond to 0.99 s0 or 1.01 s0 within one step.")
-    checks = [Check("s0 (horizon 3.015 Δx as run)", s0, 5.455e-4 * math.sqrt(3.0 / 3.015), 0.001, "formula at δ = 3.015 Δx"),
-              Check("s0 at δ = 3 Δx", derived(_case((0.1,) * 3, 0.004, {"fracture_energy": 30.0}))[0].critical_stretch
-                    * math.sqrt(3.015 / 3.0), 5.455e-4, 0.001, "seed 001 (physics.md §2 test vector)"),
+    s0_3 = derived(_case((0.1,) * 3, 0.004, {"fracture_energy": 30.0}, horizon=3.0))[0].critical_stretch
+    checks = [Check("s0 at δ = 3 Δx = 12 mm", s0_3, 5.455e-4, 0.001, "seed 001 (physics.md §2 test vector)"),
               Check("broken fraction at 0.99 s0", broken[0.99], 0.0, 0.0, "no bond may break", absolute=True),
               Check("broken fraction at 1.01 s0", broken[1.01], 1.0, 0.0, "every bond must break", absolute=True)]
     return setup, checks, "", {}
