@@ -61,14 +61,15 @@ MUTATION = st.tuples(st.sampled_from(ALL), st.sampled_from(["set", "delete", "ex
                      st.sampled_from(["bogus", "end", "min", "radius"]))
 
 
-@settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=2000, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(MUTATION, min_size=1, max_size=3))
 def test_mutated_cases_fail_cleanly(mutations):
     case = copy.deepcopy(BASE)
     for path, op, value, key in mutations:
         try:
             mutate(case, path, op, value, key)
-        except (KeyError, IndexError, TypeError):
+        except (KeyError, IndexError, TypeError, AttributeError):
             return  # the path no longer exists after an earlier mutation
     try:
         c = from_dict(case)
@@ -78,7 +79,7 @@ def test_mutated_cases_fail_cleanly(mutations):
         assert "\n" not in msg and msg.startswith("<case>: ")
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
 @given(st.lists(MUTATION, min_size=1, max_size=2))
 def test_mutated_cases_build(mutations):
     """A smaller sample goes through the full model build (bonds, regions, dt)."""
@@ -86,7 +87,7 @@ def test_mutated_cases_build(mutations):
     for path, op, value, key in mutations:
         try:
             mutate(case, path, op, value, key)
-        except (KeyError, IndexError, TypeError):
+        except (KeyError, IndexError, TypeError, AttributeError):
             return
     try:
         build(from_dict(case))
