@@ -26,6 +26,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--lammps", default="benchmarks/lammps/results.json")
     ap.add_argument("--memory")
+    ap.add_argument("--checkpoint", default="benchmarks/checkpoint_results.json")
     ap.add_argument("--out", default="docs/performance.md")
     a = ap.parse_args()
     runs = []
@@ -80,6 +81,16 @@ def main():
             L.append(f"| {r.get('case', 'block')} | {r['particles']:,} | {r['bonds']:,} | {r['estimate_bytes'] / 2**20:.1f} | "
                      f"{r['peak_rss_bytes'] / 2**20:.1f} | {r['ratio']:.3f} |")
         L.append("")
+    if a.checkpoint and Path(a.checkpoint).exists():
+        c = json.loads(Path(a.checkpoint).read_text())
+        L += ["## Checkpoint cost", "",
+              "`python benchmarks/checkpoint_cost.py --json benchmarks/checkpoint_results.json`: a checkpoint of a",
+              "PMB block (positions, velocities, forces, alive bits, step) written with fsync and its SHA-256,",
+              "then read back and verified; medians of 3.", "",
+              "| particles | bonds | checkpoint size (MiB) | write (s) | read and verify (s) |",
+              "|---:|---:|---:|---:|---:|",
+              f"| {c['particles']:,} | {c['bonds']:,} | {c['bytes'] / 2**20:.1f} | {c['write_seconds']:.2f} | "
+              f"{c['read_seconds']:.2f} |", ""]
     Path(a.out).write_text("\n".join(L) + "\n")
     print(f"wrote {a.out}")
 

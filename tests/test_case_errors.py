@@ -48,6 +48,8 @@ CORPUS = [
     ("duplicate names", lambda s: s.replace('name = "push"', 'name = "top"'), "loads[0].name"),
     ("structures not yet", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,0], normal = [0,0,1] } }\n", "structures"),
     ("not TOML", lambda s: s + "\n[[[\n", None),
+    ("more memory than the machine has", lambda s: s.replace("max = [0.06, 0.04, 0.006]", "max = [2.0, 1.0, 0.25]"), "bodies.plate"),
+    ("more cells than the engine takes", lambda s: s.replace("max = [0.06, 0.04, 0.006]", "max = [600.0, 400.0, 60.0]"), "bodies.plate"),
 ]
 
 
@@ -80,6 +82,13 @@ def test_table_and_points_files(tmp_path):
     import json
     # the notch (x < 0.02, 0.019 <= y <= 0.021) removes two rows of ten columns through three layers
     assert json.loads(so)["particles"] == 30 * 20 * 3 - 2 * 10 * 3
+
+
+def test_memory_refusal_says_how_to_reduce(tmp_path):
+    p = tmp_path / "big.toml"
+    p.write_text(SMALL.replace("max = [0.06, 0.04, 0.006]", "max = [2.0, 1.0, 0.25]"))
+    rc, _, err = run_cli("check", p)
+    assert rc == 2 and "GiB" in err and "available" in err and "coarser spacing" in err
 
 
 def test_subprocess_error_is_one_line(tmp_path):

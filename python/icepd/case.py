@@ -108,6 +108,8 @@ class Case:
     boundaries: list
     loads: list
     raw: dict = field(repr=False, default_factory=dict)
+    checkpoint_every: float | None = None  # s of simulated time between checkpoints
+    checkpoint_wall: float = 600.0  # s of wall-clock time between checkpoints
 
 
 class _V:
@@ -306,7 +308,10 @@ def from_dict(raw: dict, path=None) -> Case:
     if safety > 1:
         v.err("time.safety", f"must be at most 1, got {safety:g}")
 
-    o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields"})
+    o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields", "checkpoint_every",
+                                                  "checkpoint_wall_seconds"})
+    ckpt = v.number(o["checkpoint_every"], "output.checkpoint_every", positive=True) if "checkpoint_every" in o else None
+    ckpt_wall = v.number(o.get("checkpoint_wall_seconds", 600.0), "output.checkpoint_wall_seconds", positive=True)
     hist = v.number(o["history_every"], "output.history_every", positive=True) if "history_every" in o else None
     frame = v.number(o["frame_every"], "output.frame_every", positive=True) if "frame_every" in o else None
     fields = o.get("fields", ["damage", "displacement", "velocity"])
@@ -404,7 +409,7 @@ def from_dict(raw: dict, path=None) -> Case:
                           v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant"), k))
 
     return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
-                mats, bodies, boundaries, loads, raw)
+                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall)
 
 
 def _material(v, name, m, k):

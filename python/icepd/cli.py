@@ -20,7 +20,16 @@ def cmd_run(a):
     from .run import run
 
     case = load(a.case)
-    res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite)
+    if a.resume:
+        import json
+        from pathlib import Path
+
+        sp = Path(a.out) / "summary.json"
+        if sp.is_file() and json.loads(sp.read_text()).get("status") == "completed":
+            print(f"{a.out} is already complete; nothing to resume")
+            return 0
+    res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite,
+              resume=a.resume)
     s = res.summary
     print(f"completed: {s['particles']} particles, {s['bonds']} bonds, {s['steps']} steps in "
           f"{s['wall_seconds']:.1f} s ({s['bond_updates_per_second']:.3g} bond-updates/s) -> {a.out}")
@@ -77,6 +86,7 @@ def main(argv=None):
     r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     r.add_argument("--overwrite", action="store_true", help="replace the outputs of a previous run in --out")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--resume", action="store_true", help="continue from the newest valid checkpoint in --out")
     c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
     c.add_argument("case")
     c.add_argument("--json", action="store_true")

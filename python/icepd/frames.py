@@ -44,6 +44,15 @@ class FrameWriter:
         self.entries.append((sim.time, name))
         self._index()
 
+    def restore(self, entries):
+        """Continue after a checkpoint: keep its frames, remove any written after it."""
+        self.entries = [(float(t), name) for t, name in entries]
+        keep = {name for _, name in self.entries}
+        for f in self.folder.glob("frame_*.vtu"):
+            if f.name not in keep:
+                f.unlink()
+        self._index()
+
     def _index(self):
         root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
         coll = ET.SubElement(root, "Collection")

@@ -31,11 +31,11 @@ def fmt(v):
 class HistoryWriter:
     """Appends rows to history.csv and keeps them in memory as arrays."""
 
-    def __init__(self, path, cols):
+    def __init__(self, path, cols, append=False):
         self.cols = cols
         self.rows = []
-        self.fh = open(path, "w", newline="") if path else None
-        if self.fh:
+        self.fh = open(path, "a" if append else "w", newline="") if path else None
+        if self.fh and not append:
             self.fh.write(",".join(cols) + "\n")
             self.fh.flush()
 

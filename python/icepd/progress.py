@@ -11,8 +11,8 @@ def _clock(s):
 
 
 class Progress:
-    def __init__(self, steps, end_time, enabled=True, stream=None):
-        self.steps, self.end = steps, end_time
+    def __init__(self, steps, end_time, enabled=True, stream=None, start=0):
+        self.steps, self.end, self.start = steps, end_time, start
         self.stream = stream or sys.stderr
         self.enabled = enabled
         self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
@@ -28,7 +28,7 @@ class Progress:
             return
         self.last = now
         el = now - self.t0
-        rate = step / el if el > 0 else 0.0
+        rate = (step - self.start) / el if el > 0 else 0.0
         eta = (self.steps - step) / rate if rate > 0 else 0.0
         frac = step / self.steps if self.steps else 1.0
         bar = "#" * int(24 * frac) + "-" * (24 - int(24 * frac))

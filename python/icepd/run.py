@@ -6,15 +6,17 @@ final summary come last. Nothing is created before the case has been validated a
 """
 from __future__ import annotations
 
-import math
 import shutil
+import signal
+import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import tomli_w
 
-from . import _core, __version__
+from . import __version__, _core, checkpoint
 from .atomic import write_json, write_text
 from .case import Case
 from .errors import CaseError, SimulationFailed
@@ -55,7 +57,7 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
-        for p in ("history.csv", "summary.json", "case.toml", "frames", "plots"):
+        for p in ("history.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
             q = out / p
             if q.is_dir():
                 shutil.rmtree(q)
@@ -65,7 +67,7 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
     (out / "plots").mkdir(parents=True, exist_ok=True)
 
 
-def summary(model: Model, status, message, wall, advance_wall, hist):
+def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=None):
     sim = model.sim
     peaks = {c: float(max(abs(v) for v in hist[c])) if len(hist[c]) else 0.0 for c in hist}
     return {
@@ -78,7 +80,8 @@ def summary(model: Model, status, message, wall, advance_wall, hist):
         "dt": model.dt,
         "end_time": sim.time,
         "wall_seconds": wall,
-        "bond_updates_per_second": sim.bonds * sim.step / advance_wall if advance_wall > 0 else 0.0,
+        "bond_updates_per_second": sim.bonds * (sim.step if steps_run is None else steps_run) / advance_wall
+        if advance_wall > 0 else 0.0,
         "peaks": peaks,
         "bodies": {b.name: {"particles": b.particles, "bonds": b.bonds, "horizon": b.horizon,
                             "bond_constant": b.bond_constant, "critical_stretch": b.critical_stretch}
@@ -88,71 +91,143 @@ def summary(model: Model, status, message, wall, advance_wall, hist):
     }
 
 
-def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite: bool = False) -> Result:
-    """Build and run a case. With `out`, write a run folder; raises SimulationFailed (after writing
-    what was finished) if the run becomes unstable, KeyboardInterrupt after marking it interrupted."""
+class _Signals:
+    """SIGINT and SIGTERM set a flag (checked between engine calls) instead of raising mid-write."""
+
+    def __init__(self):
+        self.caught = None
+        self.old = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.caught = signal.Signals(signum).name
+
+    def __exit__(self, *exc):
+        for sig, h in self.old.items():
+            signal.signal(sig, h)
+
+
+def _truncate_history(path, rows):
+    """Keep the header and the first `rows` rows of history.csv (rows after a checkpoint are redone)."""
+    with open(path) as fh:
+        lines = fh.readlines()
+    with open(path, "w") as fh:
+        fh.writelines(lines[: 1 + rows])
+    return lines[1: 1 + rows]
+
+
+def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite: bool = False,
+        resume: bool = False) -> Result:
+    """Build and run a case. With `out`, write a run folder (and checkpoints); raises SimulationFailed
+    (after writing what was finished) if the run becomes unstable, KeyboardInterrupt (after a
+    checkpoint, summary "interrupted") on SIGINT or SIGTERM. `resume` continues from the newest
+    valid checkpoint in `out`."""
     t_start = time.perf_counter()
+    out = Path(out) if out is not None else None
+    if resume and out is None:
+        raise CaseError(case.path.name, None, "--resume needs the run folder (--out) to continue")
     model = build(case, threads)
     model.threads = threads
     sim = model.sim
-    out = Path(out) if out is not None else None
-    if out is not None:
+    fp = checkpoint.fingerprint(case)
+    restored = None
+    if resume:
+        restored = checkpoint.latest(out / "checkpoints", fp, case.path.name,
+                                     warn=lambda m: print(m, file=sys.stderr))
+        if restored is None:
+            raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from")
+    elif out is not None:
         prepare_folder(out, overwrite, case)
     cols = columns(model)
-    hist = HistoryWriter(out / "history.csv" if out else None, cols)
-    frames = FrameWriter(out / "frames", case.fields) if out else None
     h_stride = _stride(case.history_every, model.dt, model.steps, 200)
     f_stride = _stride(case.frame_every, model.dt, model.steps, 0)
+    c_stride = _stride(case.checkpoint_every, model.dt, model.steps, 0) if case.checkpoint_every else model.steps + 1
+    frames = FrameWriter(out / "frames", case.fields) if out else None
+    if restored:
+        meta, state = restored
+        sim.set_state(state)
+        old_rows = _truncate_history(out / "history.csv", meta["history_rows"])
+        hist = HistoryWriter(out / "history.csv", cols, append=True)
+        hist.rows = [[float(x) for x in line.strip().split(",")] for line in old_rows]
+        frames.restore(meta["frames"])
+    else:
+        hist = HistoryWriter(out / "history.csv" if out else None, cols)
+    start_step = sim.step
     advance_wall = 0.0
     status, message = "running", ""
+    last_ckpt_wall = time.perf_counter()
 
     def write_summary():
         if out:
             write_json(out / "summary.json", summary(model, status, message, time.perf_counter() - t_start,
-                                                     advance_wall, hist.arrays()))
+                                                     advance_wall, hist.arrays(), sim.step - start_step))
+
+    def write_checkpoint():
+        nonlocal last_ckpt_wall
+        checkpoint.write(out / "checkpoints", sim, fp, len(hist.rows), frames.entries)
+        last_ckpt_wall = time.perf_counter()
 
     if out:
         write_text(out / "case.toml", tomli_w.dumps(resolved_case(model)))
         write_summary()
-    bar = Progress(model.steps, model.steps * model.dt, enabled=progress)
-    hist.add(row(model))
-    if frames and case.frame_every is not None:
-        frames.write(sim)
+    bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
+    if not restored:
+        hist.add(row(model))
+        if frames and case.frame_every is not None:
+            frames.write(sim)
     chunk = 1
-    try:
-        while sim.step < model.steps:
-            s = sim.step
-            nxt = min(model.steps, (s // h_stride + 1) * h_stride, (s // f_stride + 1) * f_stride, s + chunk)
-            t0 = time.perf_counter()
-            try:
-                sim.advance(nxt - s)
-            except _core.InstabilityError as e:
-                advance_wall += time.perf_counter() - t0
-                status, message = "failed", str(e.args[0])
-                raise SimulationFailed(message) from None
-            dtw = time.perf_counter() - t0
-            advance_wall += dtw
-            # aim at about 0.25 s of work per call so the progress bar stays live
-            chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
-            step = sim.step
-            if step % h_stride == 0 or step == model.steps:
-                hist.add(row(model))
-            if frames and (step % f_stride == 0 or step == model.steps):
-                frames.write(sim)
-            bar.update(step, sim.time)
-        bar.update(sim.step, sim.time, force=True)
-        status, message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
-    except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted by the user at step {sim.step} (t = {sim.time:.6g} s)"
-        raise
-    finally:
-        bar.close()
-        hist.close()
-        if out and status != "running":
-            try:
-                write_all(out / "plots", hist.arrays(), sim, case.title)
-            except Exception as e:  # plots must never hide the run's own outcome
-                message += f" (plots failed: {e})"
-            write_summary()
+    with _Signals() as sig:
+        try:
+            while sim.step < model.steps:
+                s = sim.step
+                nxt = min(model.steps, (s // h_stride + 1) * h_stride, (s // f_stride + 1) * f_stride,
+                          (s // c_stride + 1) * c_stride, s + chunk)
+                t0 = time.perf_counter()
+                try:
+                    sim.advance(nxt - s)
+                except _core.InstabilityError as e:
+                    advance_wall += time.perf_counter() - t0
+                    status, message = "failed", str(e.args[0])
+                    raise SimulationFailed(message) from None
+                dtw = time.perf_counter() - t0
+                advance_wall += dtw
+                # aim at about 0.25 s of work per call so the progress bar and signals stay live
+                chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
+                step = sim.step
+                if step % h_stride == 0 or step == model.steps:
+                    hist.add(row(model))
+                if frames and (step % f_stride == 0 or step == model.steps):
+                    frames.write(sim)
+                if out and step < model.steps and (
+                        step % c_stride == 0 or time.perf_counter() - last_ckpt_wall > case.checkpoint_wall):
+                    write_checkpoint()
+                bar.update(step, sim.time)
+                if sig.caught:
+                    if out:
+                        write_checkpoint()
+                    status = "interrupted"
+                    message = (f"{sig.caught} at step {sim.step} (t = {sim.time:.6g} s); checkpoint written, "
+                               "continue with --resume" if out else f"{sig.caught} at step {sim.step}")
+                    raise KeyboardInterrupt
+            bar.update(sim.step, sim.time, force=True)
+            status, message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
+        except KeyboardInterrupt:
+            if status == "running":
+                status, message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
+            raise
+        finally:
+            bar.close()
+            hist.close()
+            if out and status != "running":
+                try:
+                    write_all(out / "plots", hist.arrays(), sim, case.title)
+                except Exception as e:  # plots must never hide the run's own outcome
+                    message += f" (plots failed: {e})"
+                write_summary()
     return Result(hist.arrays(), summary(model, status, message, time.perf_counter() - t_start, advance_wall,
-                                         hist.arrays()), model, out)
+                                         hist.arrays(), sim.step - start_step), model, out)

@@ -50,7 +50,8 @@ pub struct Simulation {
     pub speed_limit: f64,
     params: Vec<BondParams>,
     inv_rho: Vec<f64>,
-    initialised: bool,
+    /// Whether the forces of the current step have been computed.
+    pub initialised: bool,
 }
 
 /// Particles sorted by (body, Morton code), with each body's contiguous range.

@@ -13,7 +13,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, P
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyAny, PyDict};
 
 create_exception!(_core, InstabilityError, PyRuntimeError);
 
@@ -312,6 +312,58 @@ impl Simulation {
     fn advance(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let Simulation { sim, pool } = self;
         py.detach(|| pool.install(|| sim.advance(steps))).map_err(to_py)
+    }
+
+    /// The dynamic state (everything that is not rebuilt from the case) for a checkpoint.
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.sim;
+        let d = PyDict::new(py);
+        let cur: Vec<f64> = s.cur.iter().flat_map(|c| c.0).collect();
+        d.set_item("cur", cur.into_pyarray(py).reshape([s.len(), 4])?)?;
+        d.set_item("vel", array3(py, &s.vel)?)?;
+        d.set_item("force", array3(py, &s.force)?)?;
+        d.set_item("alive", s.fam.alive.clone().into_pyarray(py))?;
+        let disp: Vec<[f64; 3]> = s.constraints.iter().map(|c| c.displacement).collect();
+        d.set_item("constraint_displacement", array3(py, &disp)?)?;
+        d.set_item("step", s.step)?;
+        d.set_item("dt", s.dt)?;
+        d.set_item("initialised", s.initialised)?;
+        Ok(d)
+    }
+
+    /// Restore a state from `get_state` on a model built from the same case.
+    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            state.get_item(k)?.ok_or_else(|| PyValueError::new_err(format!("checkpoint lacks {k}")))
+        };
+        let n = self.sim.len();
+        let cur: PyReadonlyArray2<f64> = get("cur")?.extract()?;
+        let cur = cur.as_array();
+        let vel: PyReadonlyArray2<f64> = get("vel")?.extract()?;
+        let force: PyReadonlyArray2<f64> = get("force")?.extract()?;
+        let alive: PyReadonlyArray1<u8> = get("alive")?.extract()?;
+        let disp: PyReadonlyArray2<f64> = get("constraint_displacement")?.extract()?;
+        let (vel, force, disp) = (points3(&vel)?, points3(&force)?, points3(&disp)?);
+        let alive = alive.as_slice()?;
+        if cur.nrows() != n || cur.ncols() != 4 || vel.len() != n || force.len() != n {
+            return Err(PyValueError::new_err("checkpoint has another number of particles"));
+        }
+        if alive.len() != self.sim.fam.alive.len() || disp.len() != self.sim.constraints.len() {
+            return Err(PyValueError::new_err("checkpoint has another set of bonds or boundaries"));
+        }
+        for (c, r) in self.sim.cur.iter_mut().zip(cur.rows()) {
+            c.0 = [r[0], r[1], r[2], r[3]];
+        }
+        self.sim.vel = vel;
+        self.sim.force = force;
+        self.sim.fam.alive.copy_from_slice(alive);
+        for (c, d) in self.sim.constraints.iter_mut().zip(disp) {
+            c.displacement = d;
+        }
+        self.sim.step = get("step")?.extract()?;
+        self.sim.dt = get("dt")?.extract()?;
+        self.sim.initialised = get("initialised")?.extract()?;
+        Ok(())
     }
 
     /// History quantities at the current step.

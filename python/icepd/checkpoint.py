@@ -1,0 +1,100 @@
+"""Checkpoints: the complete dynamic state of a run, written atomically into `DIR/checkpoints/`,
+so that `icepd run --resume` continues bit-identically after an interruption or a crash.
+
+Families, lattice, regions and material constants are rebuilt from the case (deterministically);
+a checkpoint holds only what changes: positions, velocities, forces, bond alive bits, the
+boundaries' prescribed displacements and the step. Each `ckpt_STEP.npz` has a sidecar
+`ckpt_STEP.json` with its SHA-256, the case fingerprint, the icepd version, and how many history
+rows and frames were written at that point. The newest two are kept.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .atomic import atomic_path, write_json
+from .errors import CaseError
+
+KEEP = 2
+
+
+def fingerprint(case) -> str:
+    """What identifies a case's physics: everything except [output] and time.end (a run may be
+    resumed with a later end), plus the contents of the points and table files it reads."""
+    raw = {k: v for k, v in case.raw.items() if k != "output"}
+    raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "end"}
+    h = hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode())
+    for b in case.bodies.values():
+        if b.shape.points is not None:
+            h.update(np.ascontiguousarray(b.shape.points).tobytes())
+    for item in case.boundaries + case.loads:
+        if item.time.kind == "table":
+            h.update(repr((item.time.a, item.time.b)).encode())
+    return h.hexdigest()
+
+
+def _sha256(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 22), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def write(folder, sim, case_fp, history_rows, frames):
+    """Write a checkpoint of `sim` and prune older ones; returns the seconds it took."""
+    t0 = time.perf_counter()
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    state = sim.get_state()
+    step = int(state["step"])
+    data = folder / f"ckpt_{step:012d}.npz"
+    with atomic_path(data) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **{k: np.asarray(v) for k, v in state.items()})
+            fh.flush()
+            os.fsync(fh.fileno())
+    meta = {"step": step, "time": float(sim.time), "sha256": _sha256(data), "case": case_fp,
+            "icepd_version": __version__, "history_rows": history_rows, "frames": frames,
+            "written": time.strftime("%Y-%m-%dT%H:%M:%S")}
+    write_json(data.with_suffix(".json"), meta)
+    for old in sorted(folder.glob("ckpt_*.json"))[:-KEEP]:
+        old.unlink(missing_ok=True)
+        old.with_suffix(".npz").unlink(missing_ok=True)
+    return time.perf_counter() - t0
+
+
+def latest(folder, case_fp, case_name, warn=print):
+    """The newest valid checkpoint as (meta, state). A checkpoint of another case or version is
+    refused; a corrupted or truncated one is skipped for the one before it."""
+    folder = Path(folder)
+    metas = sorted(folder.glob("ckpt_*.json"), reverse=True) if folder.is_dir() else []
+    for mp in metas:
+        try:
+            meta = json.loads(mp.read_text())
+        except (OSError, ValueError):
+            warn(f"warning: checkpoint {mp.name} is unreadable; trying the previous one")
+            continue
+        if meta.get("icepd_version") != __version__:
+            raise CaseError(case_name, None, f"checkpoint {mp.name} was written by icepd {meta.get('icepd_version')}, "
+                                             f"this is {__version__}; resume with that version or start afresh")
+        if meta.get("case") != case_fp:
+            raise CaseError(case_name, None, f"checkpoint {mp.name} belongs to another case (its materials, bodies, "
+                                             "boundaries, loads or time step differ); start afresh in a new --out")
+        data = mp.with_suffix(".npz")
+        if not data.is_file() or _sha256(data) != meta.get("sha256"):
+            warn(f"warning: checkpoint {data.name} is missing or corrupted (checksum); trying the previous one")
+            continue
+        with np.load(data) as z:
+            state = {k: z[k] for k in z.files}
+        for k in ("step", "initialised"):
+            state[k] = state[k].item()
+        state["dt"] = float(state["dt"])
+        return meta, state
+    return None

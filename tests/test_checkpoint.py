@@ -1,0 +1,135 @@
+"""Long runs never lose work: checkpoints, exact resume after SIGKILL and SIGINT, corrupted
+checkpoints, checkpoints of another case."""
+import json
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+from conftest import SMALL, run_cli
+
+# the small notched plate at 1 mm: ~14k particles, a few seconds, bonds break while it runs
+CASE = (SMALL.replace("spacing = 0.002", "spacing = 0.001").replace("end = 4.0e-5", "end = 2.0e-4")
+        .replace("frame_every = 2.0e-5", "frame_every = 2.0e-5\ncheckpoint_every = 1.0e-5"))
+
+
+def final_frame(out):
+    import xml.etree.ElementTree as ET
+    files = [d.get("file") for d in ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet")]
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(str(out / "frames" / files[-1]))
+    r.Update()
+    g = r.GetOutput()
+    pd = g.GetPointData()
+    arrays = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i)) for i in range(pd.GetNumberOfArrays())}
+    arrays["points"] = vtk_to_numpy(g.GetPoints().GetData())
+    return files, arrays
+
+
+def start(case, out, *extra):
+    return subprocess.Popen([sys.executable, "-m", "icepd", "run", str(case), "--out", str(out), "--quiet", *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for_checkpoints(out, n, proc, timeout=120):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if len(list((out / "checkpoints").glob("ckpt_*.json"))) >= n:
+            return
+        if proc.poll() is not None:
+            pytest.fail(f"run ended before {n} checkpoints: {proc.stderr.read()}")
+        time.sleep(0.02)
+    pytest.fail("no checkpoint appeared")
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    d = tmp_path_factory.mktemp("ref")
+    case = d / "case.toml"
+    case.write_text(CASE)
+    out = d / "run"
+    assert run_cli("run", case, "--out", out, "--quiet")[0] == 0
+    return case, out
+
+
+def assert_same_run(a, b):
+    assert (a / "history.csv").read_bytes() == (b / "history.csv").read_bytes()
+    fa, xa = final_frame(a)
+    fb, xb = final_frame(b)
+    assert fa == fb and xa.keys() == xb.keys()
+    for k in xa:
+        assert np.array_equal(xa[k], xb[k]), k
+    assert json.loads((b / "summary.json").read_text())["status"] == "completed"
+
+
+def test_kill9_then_resume_is_bit_identical(reference, tmp_path):
+    case, ref = reference
+    out = tmp_path / "run"
+    p = start(case, out)
+    wait_for_checkpoints(out, 1, p)
+    time.sleep(random.uniform(0.0, 0.8))
+    assert p.poll() is None, "the run should still be going when it is killed"
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=30)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "running"  # a killed run never looks complete
+    r = subprocess.run([sys.executable, "-m", "icepd", "run", str(case), "--out", str(out), "--quiet", "--resume"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert_same_run(ref, out)
+    assert len(list((out / "checkpoints").glob("ckpt_*.npz"))) <= 2
+
+
+def test_sigint_checkpoints_and_resume_completes(reference, tmp_path):
+    case, ref = reference
+    out = tmp_path / "run"
+    p = start(case, out)
+    wait_for_checkpoints(out, 2, p)
+    assert p.poll() is None
+    p.send_signal(signal.SIGINT)
+    p.wait(timeout=60)
+    assert p.returncode == 130, p.stderr.read()
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and "--resume" in s["message"]
+    assert run_cli("run", case, "--out", out, "--quiet", "--resume")[0] == 0
+    assert_same_run(ref, out)
+
+
+def test_truncated_checkpoint_falls_back(reference, tmp_path):
+    case, ref = reference
+    out = tmp_path / "run"
+    p = start(case, out)
+    wait_for_checkpoints(out, 2, p)
+    p.send_signal(signal.SIGTERM)
+    p.wait(timeout=60)
+    assert p.returncode == 130
+    newest = sorted((out / "checkpoints").glob("ckpt_*.npz"))[-1]
+    newest.write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])
+    rc, so, err = run_cli("run", case, "--out", out, "--quiet", "--resume")
+    assert rc == 0
+    assert "corrupted" in err and newest.name in err
+    assert_same_run(ref, out)
+
+
+def test_checkpoint_of_another_case_is_refused(reference, tmp_path):
+    case, ref = reference
+    out = tmp_path / "run"
+    p = start(case, out)
+    wait_for_checkpoints(out, 1, p)
+    p.send_signal(signal.SIGTERM)
+    p.wait(timeout=60)
+    other = tmp_path / "other.toml"
+    other.write_text(CASE.replace("fracture_energy = 10.0", "fracture_energy = 12.0"))
+    rc, so, err = run_cli("run", other, "--out", out, "--quiet", "--resume")
+    assert rc == 2 and "another case" in err and len(err.strip().splitlines()) == 1
+
+
+def test_resume_without_checkpoint_is_a_clear_error(small_case, tmp_path):
+    rc, so, err = run_cli("run", small_case, "--out", tmp_path / "nothing", "--quiet", "--resume")
+    assert rc == 2 and "no valid checkpoint" in err
