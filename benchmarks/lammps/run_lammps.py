@@ -167,11 +167,27 @@ RE_RSS = re.compile(r"Maximum resident set size \(kbytes\): (\d+)")
 RE_CPU = re.compile(r"Percent of CPU this job got: (\d+)%")
 
 
+DEBIAN_PACKAGES = ["lammps", "openmpi-bin", "time"]
+
+
+def install_lammps():
+    """Install Debian's LAMMPS, Open MPI and GNU time when they are missing (needs root)."""
+    if os.geteuid() != 0:
+        return
+    print("installing " + " ".join(DEBIAN_PACKAGES) + " with apt-get ...", file=sys.stderr, flush=True)
+    subprocess.run(["apt-get", "update", "-qq"], check=False)
+    subprocess.run(["apt-get", "install", "-y", "-qq", *DEBIAN_PACKAGES], check=False,
+                   env=dict(os.environ, DEBIAN_FRONTEND="noninteractive"))
+
+
 def find_tools(args) -> dict:
     def need(name, explicit=None):
         p = explicit or shutil.which(name)
+        if not p and not explicit and not args.no_install:
+            install_lammps()
+            p = shutil.which(name) or (name == "time" and os.path.exists("/usr/bin/time") and "/usr/bin/time")
         if not p:
-            sys.exit(f"error: '{name}' not found (apt-get install -y lammps openmpi-bin time)")
+            sys.exit(f"error: '{name}' not found (apt-get install -y {' '.join(DEBIAN_PACKAGES)})")
         return p
 
     tools = {"lmp": need("lmp", args.lmp), "time": need("time", "/usr/bin/time"
@@ -407,6 +423,7 @@ def main(argv=None) -> int:
                          "(LAMMPS's '%% CPU use' line; default 2 times)")
     ap.add_argument("--min-cpu", type=int, default=90,
                     help="timed-loop CPU%% below which a run counts as contended (default 90)")
+    ap.add_argument("--no-install", action="store_true", help="do not apt-get install lammps when it is missing")
     ap.add_argument("--lmp", help="LAMMPS binary (default: lmp on PATH)")
     ap.add_argument("--mpirun", help="mpirun binary (default: mpirun on PATH)")
     args = ap.parse_args(argv)

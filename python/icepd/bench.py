@@ -36,7 +36,7 @@ def block(n, threads, dx=1e-3):
     k = _core.bulk_modulus(7e9, 0.25)
     d = 3.015 * dx
     sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
-                           [(900.0, _core.bond_constant(k, d), d, dx, 1.0, float("inf"), False)], threads)
+                           [("pmb", 900.0, _core.bond_constant(k, d), k, 0.6 * k, False, d, dx, 1.0, float("inf"), False)], threads)
     sim.dt = 0.5 * sim.stable_dt
     # a small homogeneous stretching so that bonds carry force (nothing breaks: s0 = 1)
     x = sim.reference_positions()

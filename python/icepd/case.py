@@ -57,6 +57,7 @@ class Material:
     fracture_energy: float | None
     critical_stretch: float | None
     compressive_critical_stretch: float | None
+    influence: str = "constant"  # LPS influence function: "constant" (ω = 1) or "inverse_length" (ω = δ/|ξ|)
 
 
 @dataclass
@@ -355,6 +356,8 @@ def from_dict(raw: dict, path=None) -> Case:
         holes = b.get("holes", [])
         if not isinstance(holes, list):
             v.err(f"{k}.holes", f"must be a list of shapes, got {_kind(holes)}")
+        if mats[mat].model == "lps" and b.get("surface_correction") is True:
+            v.err(f"{k}.surface_correction", "is not supported with the state-based model (lps) yet")
         bodies[name] = Body(name, mat, spacing, horizon, v.shape(b["shape"], f"{k}.shape"),
                             v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
                             [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
@@ -414,22 +417,31 @@ def from_dict(raw: dict, path=None) -> Case:
 
 def _material(v, name, m, k):
     v.table(m, k, {"model", "density", "youngs_modulus", "poissons_ratio", "fracture_energy",
-                   "critical_stretch", "compressive_critical_stretch"}, ("model", "density", "youngs_modulus"))
+                   "critical_stretch", "compressive_critical_stretch", "influence", "failure"},
+            ("model", "density", "youngs_modulus"))
     model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
-    if model == "lps":
-        v.err(f"{k}.model", "the state-based model 'lps' is not supported in this version yet; use 'pmb'")
     density = v.number(m["density"], f"{k}.density", positive=True)
     e = v.number(m["youngs_modulus"], f"{k}.youngs_modulus", positive=True)
+    if model == "lps" and "poissons_ratio" not in m:
+        v.err(f"{k}.poissons_ratio", "is required for the state-based model (any 0 < ν < 0.5)")
     nu = v.number(m.get("poissons_ratio", 0.25), f"{k}.poissons_ratio")
     if model == "pmb" and abs(nu - 0.25) > 1e-12:
         v.err(f"{k}.poissons_ratio", f"bond-based PD (pmb) in 3-D admits only 0.25, got {nu:g}; omit it or use model = \"lps\"")
+    if not 0 < nu < 0.5:
+        v.err(f"{k}.poissons_ratio", f"must lie strictly between 0 and 0.5, got {nu:g}")
+    if "influence" in m and model != "lps":
+        v.err(f"{k}.influence", "applies to the state-based model (lps) only")
+    influence = v.string(m.get("influence", "constant"), f"{k}.influence", ("constant", "inverse_length"))
+    failure = v.string(m.get("failure", "stretch"), f"{k}.failure", ("stretch", "energy"))
+    if failure == "energy":
+        v.err(f"{k}.failure", "the energy-based criterion is not supported in this version yet; use \"stretch\"")
     if ("fracture_energy" in m) == ("critical_stretch" in m):
         v.err(k, "needs exactly one of fracture_energy or critical_stretch")
     g0 = v.number(m["fracture_energy"], f"{k}.fracture_energy", positive=True) if "fracture_energy" in m else None
     s0 = v.number(m["critical_stretch"], f"{k}.critical_stretch", positive=True) if "critical_stretch" in m else None
     sc = (v.number(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch", positive=True)
           if "compressive_critical_stretch" in m else None)
-    return Material(name, model, density, e, nu, g0, s0, sc)
+    return Material(name, model, density, e, nu, g0, s0, sc, influence)
 
 
 def _unique(v, b, k, names):

@@ -26,6 +26,10 @@ class BodyInfo:
     wave_speed: float
     surface_correction: bool = False
     bonds: int = 0
+    model: str = "pmb"
+    bulk: float = 0.0
+    shear: float = 0.0
+    influence: str = "constant"
 
 
 @dataclass
@@ -50,12 +54,24 @@ def derived(case: Case):
         m = case.materials[b.material]
         delta = b.horizon * b.spacing
         k = _core.bulk_modulus(m.youngs_modulus, m.poissons_ratio)
-        c = _core.bond_constant(k, delta)
+        g = m.youngs_modulus / (2 * (1 + m.poissons_ratio))
+        if m.model == "pmb":
+            c = _core.bond_constant(k, delta)
+            s0 = _core.critical_stretch(m.fracture_energy, k, delta) if m.critical_stretch is None else m.critical_stretch
+        else:
+            if b.bond_constant == "calibrated":  # docs/theory.md §8: exact moduli along the lattice axes
+                g /= _core.lps_lattice_shear_ratio(b.horizon, m.influence == "inverse_length")
+            # the PMB micromodulus of equal P-wave modulus K + 4G/3 (= 1.8 k of PMB) bounds the stable
+            # step of the LPS body (physics.md §3, docs/theory.md §8)
+            c = _core.bond_constant((k + 4 * g / 3) / 1.8, delta)
+            s0 = (_core.lps_critical_stretch(m.fracture_energy, k, g, delta)
+                  if m.critical_stretch is None else m.critical_stretch)
         if b.bond_constant == "calibrated":
             c /= _core.lattice_modulus_ratio(b.horizon)  # docs/theory.md "Lattice-calibrated micromodulus"
-        s0 = m.critical_stretch if m.critical_stretch is not None else _core.critical_stretch(m.fracture_energy, k, delta)
-        out.append(BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
-                            math.sqrt(m.youngs_modulus / m.density), b.surface_correction))
+        info = BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
+                        math.sqrt(m.youngs_modulus / m.density), b.surface_correction)
+        info.model, info.bulk, info.shear, info.influence = m.model, k, g, m.influence
+        out.append(info)
     return out
 
 
@@ -128,7 +144,8 @@ def body_points(case: Case, infos):
 
 
 def core_params(infos):
-    return [(i.density, i.bond_constant, i.horizon, i.spacing, i.critical_stretch,
+    return [(i.model, i.density, i.bond_constant, i.bulk, i.shear, i.influence == "inverse_length", i.horizon,
+             i.spacing, i.critical_stretch,
              i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf,
              i.surface_correction)
             for i in infos]

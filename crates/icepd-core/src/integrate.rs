@@ -1,6 +1,6 @@
 //! Velocity Verlet and the stable time step (physics.md §1, §3).
 
-use crate::material::pmb::BondParams;
+use crate::material::BondParams;
 
 /// Stable time step of one particle, `sqrt(2ρ / Σ_j V_j β c/|ξ|)`; `stiffness` is `Σ_j β V_j/|ξ|`.
 pub fn stable_dt(density: f64, params: &BondParams, stiffness: f64) -> f64 {

@@ -1,7 +1,7 @@
 //! History quantities: energies, damage, broken bonds, reactions. Sums over particles run in fixed
 //! blocks, then in block order, so they are bit-identical on any number of threads.
 
-use crate::material::pmb;
+use crate::material;
 use crate::neighbors::{BLOCK, GROUP};
 use crate::simulation::Simulation;
 use rayon::prelude::*;
@@ -25,7 +25,7 @@ pub fn kinetic_energy(sim: &Simulation) -> f64 {
 
 /// Strain energy density per particle (J/m³).
 pub fn energy_density(sim: &Simulation) -> Vec<f64> {
-    pmb::energy_density(&sim.cur, &sim.root_lambda, &sim.fam, &sim.body, sim.params())
+    material::energy_density(&sim.cur, &sim.root_lambda, &sim.fam, &sim.body, sim.params(), &sim.lps_m)
 }
 
 pub fn strain_energy(sim: &Simulation) -> f64 {

@@ -6,7 +6,7 @@ use crate::error::Error;
 use crate::integrate::{kick, kick_drift, stable_dt};
 use crate::load::Load;
 use crate::record::Rec;
-use crate::material::pmb::{self, BondParams};
+use crate::material::{self, lps, BondParams, Model};
 use crate::morton;
 use crate::neighbors::{survey, BodyRange, Families};
 use crate::surface;
@@ -52,6 +52,10 @@ pub struct Simulation {
     inv_rho: Vec<f64>,
     /// Whether the forces of the current step have been computed.
     pub initialised: bool,
+    /// LPS weighted volumes (0 for PMB particles; empty without LPS bodies).
+    pub lps_m: Vec<f64>,
+    /// LPS per-particle factors of the current step (lps.rs).
+    lps_pb: Vec<[f64; 2]>,
 }
 
 /// Particles sorted by (body, Morton code), with each body's contiguous range.
@@ -177,6 +181,10 @@ impl Simulation {
         let cur: Vec<Rec> =
             x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
         let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
+        let params: Vec<BondParams> = bodies.iter().map(|b| b.bond).collect();
+        let has_lps = params.iter().any(|p| p.model == Model::Lps);
+        let lps_m = if has_lps { lps::weighted_volume(&vols, &fam, &body, &params) } else { vec![0.0; n] };
+        let lps_pb = if has_lps { vec![[0.0; 2]; n] } else { Vec::new() };
         Ok(Simulation {
             cur,
             vol: vols,
@@ -185,7 +193,9 @@ impl Simulation {
             vel: vec![[0.0; 3]; n],
             force: vec![[0.0; 3]; n],
             body,
-            params: bodies.iter().map(|b| b.bond).collect(),
+            params,
+            lps_m,
+            lps_pb,
             bodies: bodies.to_vec(),
             body_ranges,
             body_bonds,
@@ -215,7 +225,13 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self, t: f64) {
-        pmb::forces(&self.cur, &self.root_lambda, &mut self.fam, &self.body, &self.params, &mut self.force);
+        let lps = if self.lps_pb.is_empty() {
+            None
+        } else {
+            lps::dilatation(&self.cur, &self.fam, &self.body, &self.params, &self.lps_m, &mut self.lps_pb);
+            Some(self.lps_pb.as_slice())
+        };
+        material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.params, &mut self.force);
         for load in &self.loads {
             let b = load.density_at(t);
             for &i in &load.indices {

@@ -1,7 +1,7 @@
 //! Engine-level checks: kernel agreement, thread independence, momentum, critical-stretch vectors.
 
 use icepd_core::lattice::lattice;
-use icepd_core::material::pmb::{self, BondParams, Kernel};
+use icepd_core::material::{self, pmb, BondParams, Kernel, Model};
 use icepd_core::observe;
 use icepd_core::shape::Shape;
 use icepd_core::simulation::{BodyParams, Simulation};
@@ -11,7 +11,17 @@ fn block(n: usize, s0: f64) -> Simulation {
     let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
     let k = pmb::bulk_modulus(7e9, 0.25);
     let d = 3.015 * dx;
-    let bond = BondParams { c: pmb::bond_constant(k, d), horizon: d, spacing: dx, s0, s0c: f64::INFINITY };
+    let bond = BondParams {
+        model: Model::Pmb,
+        c: pmb::bond_constant(k, d),
+        bulk: k,
+        shear: 0.6 * k,
+        inverse_length: false,
+        horizon: d,
+        spacing: dx,
+        s0,
+        s0c: f64::INFINITY,
+    };
     let bp = BodyParams { density: 900.0, bond, surface_correction: false };
     let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
     sim.dt = 0.5 * sim.stable_dt;
@@ -41,8 +51,8 @@ fn simd_and_portable_kernels_agree() {
     let n = sim.len();
     let (mut a, mut b) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
     let sc = &sim.root_lambda;
-    pmb::forces_with(&sim.cur, sc, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
-    pmb::forces_with(&sim.cur, sc, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
+    material::forces_with(&sim.cur, sc, None, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
+    material::forces_with(&sim.cur, sc, None, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
     let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(scale > 0.0);
     for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
@@ -112,4 +122,43 @@ fn runaway_is_reported() {
     sim.vel[5] = [100.0, 0.0, 0.0];
     let e = sim.advance(1).unwrap_err();
     assert!(e.to_string().contains("unstable at step 1"), "{e}");
+}
+
+/// LPS with ν = 1/4 and ω = δ/|ξ| is PMB in the bulk, with the micromodulus `18k/Σ|ξ|βV` of the
+/// discrete family (docs/theory.md §8): interior force densities of a non-affine deformation agree
+/// to the f32 rounding of the stored bond lengths (the weighted volume sums them; the PMB constant
+/// here uses the exact lattice lengths), about 1e-8.
+#[test]
+fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
+    let (n, dx) = (16usize, 1e-3);
+    let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
+    let k = pmb::bulk_modulus(7e9, 0.25);
+    let g = 0.6 * k;
+    let d = 3.015 * dx;
+    let c_iso = 18.0 * k / icepd_core::surface::bulk_moment(3.015, dx);
+    let base = BondParams { model: Model::Pmb, c: c_iso, bulk: k, shear: g, inverse_length: true, horizon: d, spacing: dx, s0: 1.0, s0c: f64::INFINITY };
+    let forces = |model: Model| {
+        let bp = BodyParams { density: 900.0, bond: BondParams { model, ..base }, surface_correction: false };
+        let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
+        sim.dt = 1e-9;
+        let c = 0.5 * n as f64 * dx;
+        for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
+            let (a, b) = (x[0] - c, x[1] - c);
+            *v = [1e-2 * a * a / sim.dt, 1e-2 * a * b / sim.dt, 3e-3 * b * b / sim.dt];
+        }
+        sim.advance(1).unwrap();
+        let inner: Vec<usize> = (0..sim.len())
+            .filter(|&i| sim.x0[i].iter().all(|&x| x > 2.0 * d + dx && x < n as f64 * dx - 2.0 * d - dx))
+            .collect();
+        (inner.iter().map(|&i| sim.force[i]).collect::<Vec<_>>(), inner.len())
+    };
+    let (fp, np) = forces(Model::Pmb);
+    let (fl, nl) = forces(Model::Lps);
+    assert_eq!(np, nl);
+    assert!(np > 0);
+    let scale = fp.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(scale > 1e6);
+    for (a, b) in fp.iter().flatten().zip(fl.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-7 * scale, "{a} vs {b}");
+    }
 }

@@ -3,7 +3,7 @@
 use icepd_core::boundary::Constraint;
 use icepd_core::lattice;
 use icepd_core::load::Load;
-use icepd_core::material::pmb::{self, BondParams};
+use icepd_core::material::{lps, pmb, BondParams, Model};
 use icepd_core::observe;
 use icepd_core::shape::Shape;
 use icepd_core::simulation::{survey_model, BodyParams, Simulation as CoreSim};
@@ -102,20 +102,38 @@ fn lattice_modulus_ratio(horizon_in_spacings: f64) -> f64 {
 }
 
 #[pyfunction]
+fn lps_lattice_shear_ratio(horizon_in_spacings: f64, inverse_length: bool) -> f64 {
+    lps::lattice_shear_ratio(horizon_in_spacings, inverse_length)
+}
+
+#[pyfunction]
+fn lps_critical_stretch(fracture_energy: f64, bulk: f64, shear: f64, horizon: f64) -> f64 {
+    lps::critical_stretch(fracture_energy, bulk, shear, horizon)
+}
+
+#[pyfunction]
 fn critical_stretch(fracture_energy: f64, bulk: f64, horizon: f64) -> f64 {
     pmb::critical_stretch(fracture_energy, bulk, horizon)
 }
 
-/// A body's parameters from Python: (density, c, horizon, spacing, s0, s0c, surface_correction).
-type BodyTuple = (f64, f64, f64, f64, f64, f64, bool);
+/// A body's parameters from Python: (model, density, c, K, G, inverse_length, horizon, spacing, s0,
+/// s0c, surface_correction), model "pmb" or "lps".
+type BodyTuple = (String, f64, f64, f64, f64, bool, f64, f64, f64, f64, bool);
 
-fn body_params(bodies: Vec<BodyTuple>) -> Vec<BodyParams> {
+fn body_params(bodies: Vec<BodyTuple>) -> PyResult<Vec<BodyParams>> {
     bodies
         .into_iter()
-        .map(|(density, c, horizon, spacing, s0, s0c, surface_correction)| BodyParams {
-            density,
-            bond: BondParams { c, horizon, spacing, s0, s0c },
-            surface_correction,
+        .map(|(model, density, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c, surface_correction)| {
+            let model = match model.as_str() {
+                "pmb" => Model::Pmb,
+                "lps" => Model::Lps,
+                m => return Err(PyValueError::new_err(format!("unknown model {m}"))),
+            };
+            Ok(BodyParams {
+                density,
+                bond: BondParams { model, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c },
+                surface_correction,
+            })
         })
         .collect()
 }
@@ -140,7 +158,7 @@ fn survey(
     let pts = points3(&points)?;
     let vols = volumes.as_slice()?.to_vec();
     let ids = body.as_slice()?.to_vec();
-    let bp = body_params(bodies);
+    let bp = body_params(bodies)?;
     let pool = pool(threads)?;
     let s = py.detach(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp)));
     Ok((s.body_bonds, s.stable_dt, s.bytes))
@@ -167,7 +185,7 @@ impl Simulation {
         let pts = points3(&points)?;
         let vols = volumes.as_slice()?.to_vec();
         let ids = body.as_slice()?.to_vec();
-        let bp = body_params(bodies);
+        let bp = body_params(bodies)?;
         let pool = pool(threads)?;
         let sim = py.detach(|| pool.install(|| CoreSim::new(&pts, &vols, &ids, &bp))).map_err(to_py)?;
         Ok(Simulation { sim, pool })
@@ -399,6 +417,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bond_constant, m)?)?;
     m.add_function(wrap_pyfunction!(critical_stretch, m)?)?;
     m.add_function(wrap_pyfunction!(lattice_modulus_ratio, m)?)?;
+    m.add_function(wrap_pyfunction!(lps_critical_stretch, m)?)?;
+    m.add_function(wrap_pyfunction!(lps_lattice_shear_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(survey, m)?)?;
     m.add_class::<Simulation>()?;
     m.add("InstabilityError", m.py().get_type::<InstabilityError>())?;

@@ -1,4 +1,146 @@
-//! Material models: one file per formulation.
+//! Material models: one file per formulation, and the force evaluation that dispatches to them.
+//! PMB rows use the AVX-512 kernel where the processor has it; LPS rows use `lps.rs`.
+
+pub mod lps;
 pub mod pmb;
 #[cfg(target_arch = "x86_64")]
 pub mod pmb_simd;
+
+use crate::neighbors::{split_mut, Families, BLOCK};
+use crate::record::Rec;
+use rayon::prelude::*;
+
+/// The material model of a body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// Bond-based prototype microelastic brittle (physics.md §2).
+    Pmb,
+    /// Ordinary state-based linear peridynamic solid (physics.md §5).
+    Lps,
+}
+
+/// Per-body constants the force kernels need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BondParams {
+    pub model: Model,
+    /// PMB micromodulus (also the stable-step stiffness of an LPS body, integrate.rs).
+    pub c: f64,
+    /// LPS bulk and shear moduli.
+    pub bulk: f64,
+    pub shear: f64,
+    /// LPS influence function: false ω = 1, true ω = δ/|ξ|.
+    pub inverse_length: bool,
+    pub horizon: f64,
+    pub spacing: f64,
+    /// Tensile critical stretch; bonds break when s > s0.
+    pub s0: f64,
+    /// Compressive critical stretch (positive); bonds break when s < −s0c. Infinity for none.
+    pub s0c: f64,
+}
+
+/// The read-only inputs of one force evaluation.
+pub struct Inputs<'a> {
+    /// `[x, y, z, V sqrt(λ)]` per particle.
+    pub cur: &'a [Rec],
+    /// `sqrt(λ_i)` per particle, applied to the row sum (surface.rs).
+    pub scale: &'a [f64],
+    /// LPS per-particle factors `[θ(3K − 5G)/m, 15G/m]` of this step (lps.rs), if any body is LPS.
+    pub lps: Option<&'a [[f64; 2]]>,
+    pub group_start: &'a [u32],
+    pub nbr: &'a [u32],
+    pub len: &'a [f32],
+    pub body: &'a [u16],
+    pub params: &'a [BondParams],
+}
+
+/// Internal force density of every particle (physics.md §1–2), writing `force[i]`; bonds whose
+/// stretch passes a critical value still act in this call and are dead from the next call on.
+/// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
+/// Uses the AVX-512 kernel where the processor has it (detected at run time), else the portable one.
+pub fn forces(
+    cur: &[Rec],
+    scale: &[f64],
+    lps: Option<&[[f64; 2]]>,
+    fam: &mut Families,
+    body: &[u16],
+    params: &[BondParams],
+    force: &mut [[f64; 3]],
+) {
+    forces_with(cur, scale, lps, fam, body, params, force, Kernel::detect())
+}
+
+/// Which implementation of the PMB row kernel to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Kernel {
+    pub fn detect() -> Kernel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::env::var_os("ICEPD_PORTABLE").is_none() && std::is_x86_feature_detected!("avx512f") {
+                return Kernel::Avx512;
+            }
+        }
+        Kernel::Portable
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn forces_with(
+    cur: &[Rec],
+    scale: &[f64],
+    lps: Option<&[[f64; 2]]>,
+    fam: &mut Families,
+    body: &[u16],
+    params: &[BondParams],
+    force: &mut [[f64; 3]],
+    kernel: Kernel,
+) {
+    let n = cur.len();
+    let inp = Inputs { cur, scale, lps, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
+    let gs = inp.group_start;
+    let nblocks = n.div_ceil(BLOCK);
+    let alive_blocks = split_mut(
+        &mut fam.alive,
+        (0..nblocks).map(|b| (gs[((b + 1) * BLOCK).min(n)] - gs[b * BLOCK]) as usize),
+    );
+    alive_blocks.into_par_iter().zip(force.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (alive, fblk))| {
+        match kernel {
+            _ if lps_block(&inp, blk) => lps::block_portable(&inp, blk * BLOCK, alive, fblk),
+            Kernel::Portable => pmb::block_portable(&inp, blk * BLOCK, alive, fblk),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: Avx512 is only chosen when the processor reports avx512f.
+            Kernel::Avx512 => unsafe { pmb_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
+        }
+    });
+}
+
+
+/// Whether a block starts with an LPS particle (bodies are contiguous, so a block that straddles
+/// two bodies is handled row by row in `lps::block_portable`, which falls back to PMB rows).
+fn lps_block(inp: &Inputs, blk: usize) -> bool {
+    let first = blk * BLOCK;
+    let last = ((blk + 1) * BLOCK).min(inp.body.len()) - 1;
+    inp.lps.is_some()
+        && (inp.params[inp.body[first] as usize].model == Model::Lps
+            || inp.params[inp.body[last] as usize].model == Model::Lps)
+}
+
+/// Strain energy density of every particle (J/m³), each by its body's model.
+pub fn energy_density(cur: &[Rec], scale: &[f64], fam: &Families, body: &[u16], params: &[BondParams], m: &[f64]) -> Vec<f64> {
+    (0..cur.len())
+        .into_par_iter()
+        .with_min_len(BLOCK)
+        .map(|i| {
+            let p = &params[body[i] as usize];
+            match p.model {
+                Model::Pmb => pmb::energy_row(i, cur, scale[i], fam, p),
+                Model::Lps => lps::energy_row(i, cur, fam, p, m[i]),
+            }
+        })
+        .collect()
+}

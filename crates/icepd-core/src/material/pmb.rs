@@ -1,8 +1,8 @@
 //! Bond-based prototype microelastic brittle model (physics.md §2, Silling & Askari 2005).
 
-use crate::neighbors::{partial_volume, split_mut, Families, BLOCK, GROUP};
+use super::{BondParams, Inputs};
+use crate::neighbors::{partial_volume, Families, GROUP};
 use crate::record::Rec;
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Bulk modulus from E and ν.
@@ -46,96 +46,9 @@ pub fn lattice_modulus_ratio(m: f64) -> f64 {
     (c11 - c12) * (c11 + 2.0 * c12) / (c11 + c12)
 }
 
-/// Per-body constants the PMB kernel needs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BondParams {
-    pub c: f64,
-    pub horizon: f64,
-    pub spacing: f64,
-    /// Tensile critical stretch; bonds break when s > s0.
-    pub s0: f64,
-    /// Compressive critical stretch (positive); bonds break when s < −s0c. Infinity for none.
-    pub s0c: f64,
-}
-
-/// The read-only inputs of one force evaluation.
-pub struct Inputs<'a> {
-    /// `[x, y, z, V sqrt(λ)]` per particle.
-    pub cur: &'a [Rec],
-    /// `sqrt(λ_i)` per particle, applied to the row sum (surface.rs).
-    pub scale: &'a [f64],
-    pub group_start: &'a [u32],
-    pub nbr: &'a [u32],
-    pub len: &'a [f32],
-    pub body: &'a [u16],
-    pub params: &'a [BondParams],
-}
-
-/// Internal force density of every particle (physics.md §1–2), writing `force[i]`; bonds whose
-/// stretch passes a critical value still act in this call and are dead from the next call on.
-/// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
-/// Uses the AVX-512 kernel where the processor has it (detected at run time), else the portable one.
-pub fn forces(
-    cur: &[Rec],
-    scale: &[f64],
-    fam: &mut Families,
-    body: &[u16],
-    params: &[BondParams],
-    force: &mut [[f64; 3]],
-) {
-    forces_with(cur, scale, fam, body, params, force, Kernel::detect())
-}
-
-/// Which implementation of the PMB row kernel to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kernel {
-    Portable,
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-}
-
-impl Kernel {
-    pub fn detect() -> Kernel {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::env::var_os("ICEPD_PORTABLE").is_none() && std::is_x86_feature_detected!("avx512f") {
-                return Kernel::Avx512;
-            }
-        }
-        Kernel::Portable
-    }
-}
-
-pub fn forces_with(
-    cur: &[Rec],
-    scale: &[f64],
-    fam: &mut Families,
-    body: &[u16],
-    params: &[BondParams],
-    force: &mut [[f64; 3]],
-    kernel: Kernel,
-) {
-    let n = cur.len();
-    let inp = Inputs { cur, scale, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
-    let gs = inp.group_start;
-    let nblocks = n.div_ceil(BLOCK);
-    let alive_blocks = split_mut(
-        &mut fam.alive,
-        (0..nblocks).map(|b| (gs[((b + 1) * BLOCK).min(n)] - gs[b * BLOCK]) as usize),
-    );
-    alive_blocks.into_par_iter().zip(force.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (alive, fblk))| {
-        match kernel {
-            Kernel::Portable => block_portable(&inp, blk * BLOCK, alive, fblk),
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: Avx512 is only chosen when the processor reports avx512f.
-            Kernel::Avx512 => unsafe { super::pmb_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
-        }
-    });
-}
-
 /// The portable row kernel over one block of particles starting at `first`; `alive` holds the
 /// block's groups. Pair force `c β V_j (r − l)/(l r) · Y` (physics.md §2, with s = (r − l)/l).
-fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64; 3]]) {
+pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64; 3]]) {
     let gs = inp.group_start;
     let base = gs[first] as usize;
     for (k, f_out) in fblk.iter_mut().enumerate() {
@@ -174,33 +87,26 @@ fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64
     }
 }
 
-/// Strain energy density of every particle, `W_i = ½ Σ_j ½ c s² |ξ| β V_j sqrt(λ_i λ_j)` over
-/// living bonds.
-pub fn energy_density(cur: &[Rec], scale: &[f64], fam: &Families, body: &[u16], params: &[BondParams]) -> Vec<f64> {
-    (0..cur.len())
-        .into_par_iter()
-        .with_min_len(BLOCK)
-        .map(|i| {
-            let p = &params[body[i] as usize];
-            let xi = cur[i];
-            let mut w = 0.0;
-            for g in fam.groups(i) {
-                let m = fam.alive[g];
-                for lane in 0..GROUP {
-                    if m >> lane & 1 == 0 {
-                        continue;
-                    }
-                    let slot = g * GROUP + lane;
-                    let q = cur[fam.nbr[slot] as usize];
-                    let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-                    let l = fam.len[slot] as f64;
-                    let s = (r - l) / l;
-                    w += 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3];
-                }
+/// Strain energy density of particle i, `W_i = ½ Σ_j ½ c s² |ξ| β V_j sqrt(λ_i λ_j)` over living
+/// bonds (`scale` = sqrt(λ_i)).
+pub fn energy_row(i: usize, cur: &[Rec], scale: f64, fam: &Families, p: &BondParams) -> f64 {
+    let xi = cur[i];
+    let mut w = 0.0;
+    for g in fam.groups(i) {
+        let m = fam.alive[g];
+        for lane in 0..GROUP {
+            if m >> lane & 1 == 0 {
+                continue;
             }
-            w * scale[i]
-        })
-        .collect()
+            let slot = g * GROUP + lane;
+            let q = cur[fam.nbr[slot] as usize];
+            let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
+            let l = fam.len[slot] as f64;
+            let s = (r - l) / l;
+            w += 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3];
+        }
+    }
+    w * scale
 }
 
 #[cfg(test)]

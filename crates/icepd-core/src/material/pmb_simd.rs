@@ -4,7 +4,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::pmb::Inputs;
+use super::Inputs;
 use crate::neighbors::GROUP;
 use std::arch::x86_64::*;
 
