@@ -23,6 +23,7 @@ CORPUS = [
     ("lps with nu 0.5", lambda s: s.replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.5'), "materials.ice.poissons_ratio"),
     ("influence on pmb", lambda s: s.replace('model = "pmb"', 'model = "pmb"\ninfluence = "constant"'), "materials.ice.influence"),
     ("unknown influence", lambda s: s.replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.3\ninfluence = "gauss"'), "materials.ice.influence"),
+    ("energy failure without G0", lambda s: s.replace("fracture_energy = 10.0", "critical_stretch = 1e-3\nfailure = 'energy'"), "materials.ice.failure"),
     ("lps without nu", lambda s: s.replace('model = "pmb"', 'model = "lps"'), "materials.ice.poissons_ratio"),
     ("missing time.end", lambda s: s.replace("end = 4.0e-5", ""), "time.end"),
     ("zero end", lambda s: s.replace("end = 4.0e-5", "end = 0.0"), "time.end"),

@@ -26,3 +26,38 @@ def test_validate_writes_markdown(tmp_path):
     text = out.read_text()
     assert "icepd validate --quick critical_stretch" in text and "PASS" in text
     assert (tmp_path / "validation.json").is_file()
+
+
+def test_lps_poisson_ratio_coarse():
+    """Seed 003's uniaxial compression at Δx = 2.5 mm: ν = 0.33 comes back within 3% (the full
+    Δx = 1 mm table is in docs/validation.md)."""
+    from icepd.validation_cases import compression_poisson
+
+    nu, spread, _ = compression_poisson(0.33, 0.0025)
+    assert abs(nu / 0.33 - 1) < 0.03, nu
+    assert spread < 0.01
+
+
+def test_lps_runs_from_a_case_file(tmp_path):
+    from conftest import SMALL, run_cli
+
+    p = tmp_path / "lps.toml"
+    p.write_text(SMALL.replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.33\ninfluence = "inverse_length"'))
+    rc, so, err = run_cli("run", p, "--out", tmp_path / "run", "--quiet")
+    assert rc == 0, err
+    import json
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["bodies"]["plate"]["model"] == "lps" and s["peaks"]["broken_bond_fraction"] > 0
+
+
+def test_energy_failure_runs_and_breaks_bonds(tmp_path):
+    from conftest import SMALL, run_cli
+
+    p = tmp_path / "energy.toml"
+    p.write_text(SMALL.replace('fracture_energy = 10.0', 'fracture_energy = 10.0\nfailure = "energy"'))
+    rc, so, err = run_cli("run", p, "--out", tmp_path / "run", "--quiet")
+    assert rc == 0, err
+    import json
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["bodies"]["plate"]["critical_bond_energy"] > 0 and s["bodies"]["plate"]["critical_stretch"] is None
+    assert s["peaks"]["broken_bond_fraction"] > 0

@@ -31,12 +31,15 @@ def machine():
     return {"cpu": cpu, "cores": os.cpu_count(), "simd": flags, "python": platform.python_version()}
 
 
-def block(n, threads, dx=1e-3):
+def block(n, threads, dx=1e-3, model="pmb", nu=0.25):
+    """A cube of n³ ice particles (E = 7 GPa) ready to step; `model` "pmb" or "lps" (with ν)."""
     pts = _core.lattice_points("box", [0, 0, 0, n * dx, n * dx, n * dx], dx)
-    k = _core.bulk_modulus(7e9, 0.25)
+    k = _core.bulk_modulus(7e9, nu)
+    g = 7e9 / (2 * (1 + nu))
     d = 3.015 * dx
+    c = _core.bond_constant(k if model == "pmb" else (k + 4 * g / 3) / 1.8, d)
     sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
-                           [("pmb", 900.0, _core.bond_constant(k, d), k, 0.6 * k, False, d, dx, 1.0, float("inf"), False)], threads)
+                           [(model, 900.0, c, k, g, False, d, dx, 1.0, float("inf"), float("inf"), False)], threads)
     sim.dt = 0.5 * sim.stable_dt
     # a small homogeneous stretching so that bonds carry force (nothing breaks: s0 = 1)
     x = sim.reference_positions()
@@ -58,19 +61,20 @@ def time_block(sim, batch_seconds=0.5, batches=5):
     return statistics.median(rates), k * batches
 
 
-def bench(quick=False, threads=None, progress=True):
+def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
     sizes = BLOCKS[:1] if quick else BLOCKS
     threads = threads or sorted({1, os.cpu_count() or 1})
     out = []
     for n in sizes:
-        for t in threads:
-            sim = block(n, t)
-            rate, steps = time_block(sim, batches=3 if quick else 5)
-            rec = {"model": "pmb", "particles": sim.particles, "bonds": sim.bonds, "threads": t, "steps": steps,
-                   "bond_updates_per_second": rate, "bytes_per_particle": sim.bytes / sim.particles}
-            out.append(rec)
-            if progress:
-                print(f"pmb  {rec['particles']:>9,} particles  {t} threads  {rate:.3e} bond-updates/s  "
-                      f"{rec['bytes_per_particle']:.0f} B/particle", file=sys.stdout, flush=True)
-            del sim
+        for model in models:
+            for t in threads:
+                sim = block(n, t, model=model, nu=0.25 if model == "pmb" else 0.33)
+                rate, steps = time_block(sim, batches=3 if quick else 5)
+                rec = {"model": model, "particles": sim.particles, "bonds": sim.bonds, "threads": t, "steps": steps,
+                       "bond_updates_per_second": rate, "bytes_per_particle": sim.bytes / sim.particles}
+                out.append(rec)
+                if progress:
+                    print(f"{model}  {rec['particles']:>9,} particles  {t} threads  {rate:.3e} bond-updates/s  "
+                          f"{rec['bytes_per_particle']:.0f} B/particle", file=sys.stdout, flush=True)
+                del sim
     return out

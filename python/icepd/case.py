@@ -58,6 +58,7 @@ class Material:
     critical_stretch: float | None
     compressive_critical_stretch: float | None
     influence: str = "constant"  # LPS influence function: "constant" (ω = 1) or "inverse_length" (ω = δ/|ξ|)
+    failure: str = "stretch"  # bond failure: "stretch" (critical stretch) or "energy" (critical bond energy)
 
 
 @dataclass
@@ -433,15 +434,15 @@ def _material(v, name, m, k):
         v.err(f"{k}.influence", "applies to the state-based model (lps) only")
     influence = v.string(m.get("influence", "constant"), f"{k}.influence", ("constant", "inverse_length"))
     failure = v.string(m.get("failure", "stretch"), f"{k}.failure", ("stretch", "energy"))
-    if failure == "energy":
-        v.err(f"{k}.failure", "the energy-based criterion is not supported in this version yet; use \"stretch\"")
+    if failure == "energy" and "fracture_energy" not in m:
+        v.err(f"{k}.failure", "the energy criterion is calibrated from fracture_energy; give it instead of critical_stretch")
     if ("fracture_energy" in m) == ("critical_stretch" in m):
         v.err(k, "needs exactly one of fracture_energy or critical_stretch")
     g0 = v.number(m["fracture_energy"], f"{k}.fracture_energy", positive=True) if "fracture_energy" in m else None
     s0 = v.number(m["critical_stretch"], f"{k}.critical_stretch", positive=True) if "critical_stretch" in m else None
     sc = (v.number(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch", positive=True)
           if "compressive_critical_stretch" in m else None)
-    return Material(name, model, density, e, nu, g0, s0, sc, influence)
+    return Material(name, model, density, e, nu, g0, s0, sc, influence, failure)
 
 
 def _unique(v, b, k, names):

@@ -30,6 +30,7 @@ class BodyInfo:
     bulk: float = 0.0
     shear: float = 0.0
     influence: str = "constant"
+    wc: float = math.inf
 
 
 @dataclass
@@ -68,9 +69,12 @@ def derived(case: Case):
                   if m.critical_stretch is None else m.critical_stretch)
         if b.bond_constant == "calibrated":
             c /= _core.lattice_modulus_ratio(b.horizon)  # docs/theory.md "Lattice-calibrated micromodulus"
+        wc = math.inf
+        if m.failure == "energy":  # docs/theory.md §9: w_c from G0 on the actual lattice
+            wc, s0 = _core.critical_bond_energy(m.fracture_energy, b.horizon, b.spacing), math.inf
         info = BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
                         math.sqrt(m.youngs_modulus / m.density), b.surface_correction)
-        info.model, info.bulk, info.shear, info.influence = m.model, k, g, m.influence
+        info.model, info.bulk, info.shear, info.influence, info.wc = m.model, k, g, m.influence, wc
         out.append(info)
     return out
 
@@ -147,7 +151,7 @@ def core_params(infos):
     return [(i.model, i.density, i.bond_constant, i.bulk, i.shear, i.influence == "inverse_length", i.horizon,
              i.spacing, i.critical_stretch,
              i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf,
-             i.surface_correction)
+             i.wc, i.surface_correction)
             for i in infos]
 
 

@@ -84,7 +84,8 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         if advance_wall > 0 else 0.0,
         "peaks": peaks,
         "bodies": {b.name: {"particles": b.particles, "bonds": b.bonds, "horizon": b.horizon,
-                            "bond_constant": b.bond_constant, "critical_stretch": b.critical_stretch}
+                            "bond_constant": b.bond_constant, "critical_stretch": b.critical_stretch if b.critical_stretch != float("inf") else None,
+                            "model": b.model, "critical_bond_energy": b.wc if b.wc != float("inf") else None}
                    for b in model.bodies},
         "threads": getattr(model, "threads", 0),
         "icepd_version": __version__,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -52,63 +53,75 @@ def _interior(x, lo, hi, margin):
     return np.all((x > np.array(lo) + margin) & (x < np.array(hi) - margin), axis=1)
 
 
+def _bar(size, dx, bcs, material, nu, rate, threads, corrected=False):
+    """The driven bar of `elastic_modulus` after 0.1 ms: (sim, reference positions)."""
+    case = _case(size, dx, material, extra={"boundaries": bcs})
+    case.bodies["b"].surface_correction = corrected
+    model = build(case, threads)
+    sim = model.sim
+    x = sim.reference_positions()
+    sim.set_velocities((x - np.array(size) / 2) * np.array([rate, -nu * rate, -nu * rate]))
+    sim.advance(int(round(1.0e-4 / model.dt)))
+    return sim, x
+
+
+def _section_modulus(sim, x, size):
+    """End reaction over the full section divided by the axial strain of the middle half."""
+    u = sim.displacements()
+    mid = np.abs(x[:, 0] - 0.5 * size[0]) < 0.25 * size[0]
+    r = sim.observe()["reactions"]
+    return -(r[0][0] + r[1][0]) / (size[1] * size[2]) / np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
+
+
 @register("elastic_modulus", "Young's modulus from an ice bar in uniaxial tension")
 def elastic_modulus(quick=False, threads=0):
-    dx = 0.0025 if quick else 0.00125
-    size = (0.1, 0.03, 0.03)
-    E, nu = ICE["youngs_modulus"], 0.25
-    xc = np.array(size) / 2
+    dx = 0.002 if quick else 0.001
+    size = (0.1, 0.04, 0.04)
+    E = ICE["youngs_modulus"]
     rate = 1.0  # 1/s axial strain rate; lateral rates -ν times that (uniaxial stress)
+    xc = np.array(size) / 2
     nx = round(size[0] / dx)
-    layers = [0, 1, nx - 2, nx - 1]  # two end layers each side, driven in x at the affine velocity
     bcs = []
-    for i in layers:
+    for i in (0, 1, nx - 2, nx - 1):  # two end layers each side, driven in x at the affine velocity
         xi = (i + 0.5) * dx
         bcs.append({"name": f"end{i}", "body": "b", "velocity": {"x": rate * (xi - xc[0])},
                     "region": {"box": {"min": [xi - 0.25 * dx, -1, -1], "max": [xi + 0.25 * dx, 1, 1]}}})
-    e_bar_corrected = None
-    for corrected in (True, False):  # the uncorrected run is the one measured below
-        case = _case(size, dx, extra={"boundaries": bcs})
-        case.bodies["b"].surface_correction = corrected
-        model = build(case, threads)
-        sim = model.sim
-        x = sim.reference_positions()
-        v = (x - xc) * np.array([rate, -nu * rate, -nu * rate])
-        sim.set_velocities(v)
-        t_end = 1.0e-4
-        sim.advance(int(round(t_end / model.dt)))
-        if corrected:
-            u = sim.displacements()
-            mid = np.abs(x[:, 0] - xc[0]) < 0.25 * size[0]  # whole sections of the middle half
-            ex = np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
-            r = sim.observe()["reactions"]
-            e_bar_corrected = -(r[0][0] + r[1][0]) / (size[1] * size[2]) / ex
-    u = sim.displacements()
-    inner = _interior(x, (0, 0, 0), size, 3.015 * dx + dx)
-    eps = [np.polyfit(x[inner, k], u[inner, k], 1)[0] for k in range(3)]
-    w = sim.energy_density()[inner].mean()
-    lam = mu = E / 2.5  # ν = 1/4
-    w_unit = 0.5 * lam * sum(eps) ** 2 + mu * sum(e * e for e in eps)  # W at E = 1·(E/E)
-    e_int = E * w / w_unit
-    # whole-bar effective modulus from the end reaction (includes the softer surface layer)
-    obs = sim.observe()
-    force = -sum(obs["reactions"][k][0] for k in (0, 1))  # pull on the left end layers
-    mid = np.abs(x[:, 0] - xc[0]) < 0.25 * size[0]
-    e_bar = force / (size[1] * size[2]) / np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
-    setup = (f"Free PMB ice bar {size[0]*1e3:.0f} x {size[1]*1e3:.0f} x {size[2]*1e3:.0f} mm, Δx = {dx*1e3:g} mm, "
-             f"δ = 3.015 Δx, E = 7 GPa, ρ = 900 kg/m³, {sim.particles} particles; the two end layers on each side "
-             "are driven axially at the affine velocity of an axial strain rate of 1/s (lateral faces free), "
-             "starting from the matching uniaxial-stress velocity field, for 0.1 ms; "
-             "strains from linear fits of the interior displacements, E from the mean strain energy density "
-             "of interior particles (more than δ + Δx from every face): E = W / W(ε; E = 1).")
-    checks = [Check("E (interior)", e_int, E, 0.03, "input (analytical)", unit="Pa"),
-              Check("lateral/axial strain −ε_y/ε_x", -eps[1] / eps[0], nu, 0.10,
-                    "ν = 1/4 of PMB (the cubic lattice family predicts 0.269 along its axes)")]
-    notes = (f"Axial strain reached {eps[0]:.3e}. The end reaction over the full cross-section gives an effective modulus of "
+    checks, res = [], {}
+    for model, nu in (("pmb", 0.25), ("lps", 0.33)):
+        mat = {"model": model, "critical_stretch": 1.0}
+        if model == "lps":
+            mat["poissons_ratio"] = nu
+        sim, x = _bar(size, dx, bcs, mat, nu, rate, threads)
+        u = sim.displacements()
+        # interior: more than 2δ + Δx from every face, so no neighbour of a measured particle (and for
+        # LPS no neighbour's neighbour) misses bonds
+        inner = _interior(x, (0, 0, 0), size, 2 * 3.015 * dx + dx)
+        eps = [np.polyfit(x[inner, k], u[inner, k], 1)[0] for k in range(3)]
+        lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+        w_unit = 0.5 * lam * sum(eps) ** 2 + mu * sum(e * e for e in eps)  # W(ε) at modulus E
+        e_int = E * sim.energy_density()[inner].mean() / w_unit
+        ke = sim.observe()["kinetic_energy"]
+        res[model] = (e_int, eps, _section_modulus(sim, x, size), ke, sim.particles)
+        checks.append(Check(f"E (interior), {model.upper()} ν = {nu}", e_int, E, 0.03, "input (analytical)", unit="Pa"))
+        checks.append(Check(f"lateral/axial strain −ε_y/ε_x, {model.upper()}", -eps[1] / eps[0], nu, 0.10,
+                            "input ν" + (" (the cubic lattice PMB family predicts 0.269)" if model == "pmb" else "")))
+    sim_c, x_c = _bar(size, dx, bcs, None, 0.25, rate, threads, corrected=True)
+    e_bar_corrected = _section_modulus(sim_c, x_c, size)
+    e_bar = res["pmb"][2]
+    setup = (f"Ice bars {size[0]*1e3:.0f} x {size[1]*1e3:.0f} x {size[2]*1e3:.0f} mm, Δx = {dx*1e3:g} mm "
+             f"({res['pmb'][4]} particles), δ = 3.015 Δx, E = 7 GPa, ρ = 900 kg/m³, PMB and LPS (ν = 0.33, ω = 1) "
+             "with the automatic (stable) time step; the two end layers on each side are driven axially at the "
+             "affine velocity of an axial strain rate of 1/s (lateral faces free), starting from the matching "
+             "uniaxial-stress velocity field, for 0.1 ms; strains from linear fits of the interior displacements, "
+             "E from the mean strain energy density of interior particles (more than 2δ + Δx from every face): "
+             "E = W / W(ε; E).")
+    notes = (f"Axial strain reached {res['pmb'][1][0]:.3e}; the LPS run ended with kinetic energy {res['lps'][3]:.3g} J "
+             "(stable). The PMB end reaction over the full cross-section gives an effective modulus of "
              f"{e_bar:.4e} Pa ({100*(e_bar/E-1):+.1f}%): particles within δ of a free surface miss bonds and are "
              "softer (the PD surface effect, physics.md §6). With `surface_correction = true` the same bar's "
-             f"end reaction gives {e_bar_corrected:.4e} Pa ({100*(e_bar_corrected/E-1):+.1f}%).")
-    return setup, checks, notes, {"E_bar": e_bar, "E_bar_corrected": e_bar_corrected}
+             f"end reaction gives {e_bar_corrected:.4e} Pa ({100*(e_bar_corrected/E-1):+.1f}%). The LPS bar's "
+             f"section modulus is {res['lps'][2]:.4e} Pa ({100*(res['lps'][2]/E-1):+.1f}%).")
+    return setup, checks, notes, {"E_bar": e_bar, "E_bar_corrected": e_bar_corrected, "E_bar_lps": res["lps"][2]}
 
 
 def _pulse_speed(case, L, dx, tau, c0, threads):
@@ -232,3 +245,160 @@ def momentum(quick=False, threads=0):
     checks = [Check("|Δp| / Σ m|v|", float(np.linalg.norm(p1 - p0) / mv), 0.0, 1e-12, "round-off", absolute=True)]
     notes = f"Broken bond fraction at the end: {broken:.3f}."
     return setup, checks, notes, {}
+
+
+def compression_poisson(nu, dx, model="lps", threads=0, record=None):
+    """Seed 003 §3.2: a 100 x 50 x 50 mm specimen, E = 1 GPa, ρ = 900, compressed along x by 0.1 mm
+    between frictionless ends (two end layers each side move axially, laterally free). Returns the
+    Poisson's ratio −ε_lat/ε_axial of the mid-region, averaged over the last fifth of the loading."""
+    size = (0.1, 0.05, 0.05)
+    E, rho = 1.0e9, 900.0
+    c = math.sqrt(E / rho)
+    transit = size[0] / c
+    t_end, t_ramp = 12 * transit, 3 * transit
+    v = 1.0e-4 / (t_end - 0.5 * t_ramp)  # the moving end travels 0.1 mm by t_end
+    nx = round(size[0] / dx)
+    bcs = [{"body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [2 * dx, 1, 1]}}, "fixed": ["x"]},
+           {"body": "b", "region": {"box": {"min": [(nx - 2) * dx, -1, -1], "max": [1, 1, 1]}},
+            "velocity": {"x": -v}, "time": {"ramp": {"duration": t_ramp}}}]
+    mat = {"model": model, "youngs_modulus": E, "density": rho, "critical_stretch": 1.0}
+    if model == "lps":
+        mat["poissons_ratio"] = nu
+    case = _case(size, dx, mat, extra={"boundaries": bcs})
+    m = build(case, threads)
+    sim = m.sim
+    x = sim.reference_positions()
+    mid = np.abs(x[:, 0] - 0.5 * size[0]) < size[0] / 6
+    steps = int(round(t_end / m.dt))
+    samples = 40
+    ts, nus = [], []
+    for k in range(samples):
+        sim.advance(steps // samples if k < samples - 1 else steps - (samples - 1) * (steps // samples))
+        u = sim.displacements()
+        ex = np.polyfit(x[mid, 0], u[mid, 0], 1)[0]
+        ey = np.polyfit(x[mid, 1], u[mid, 1], 1)[0]
+        ez = np.polyfit(x[mid, 2], u[mid, 2], 1)[0]
+        ts.append(sim.time)
+        nus.append(-0.5 * (ey + ez) / ex)
+    if record is not None:
+        record[(model, nu, dx)] = (ts, nus)
+    tail = nus[-samples // 5:]
+    return float(np.mean(tail)), float(np.ptp(tail)), sim.particles
+
+
+@register("lps_poisson", "Poisson's ratio of the state-based model in uniaxial compression (seed 003 §3.2)")
+def lps_poisson(quick=False, threads=0):
+    dx = 0.0025 if quick else 0.001
+    seed = {0.2: 0.215, 0.25: 0.258, 0.33: 0.333, 0.4: 0.401}
+    checks, rows, record = [], [], {}
+    for nu in (0.2, 0.25, 0.33, 0.4):
+        got, spread, n = compression_poisson(nu, dx, threads=threads, record=record)
+        checks.append(Check(f"ν computed, input {nu}", got, nu, 0.02, f"input (seed 003 got {seed[nu]})"))
+        rows.append((nu, got, spread))
+    pmb, _, _ = compression_poisson(0.25, dx, model="pmb", threads=threads, record=record)
+    _plot_poisson(record, dx, quick)
+    setup = (f"A 100 x 50 x 50 mm LPS specimen (ω = 1, calibrated shear term), E = 1 GPa, ρ = 900 kg/m³, "
+             f"Δx = {dx*1e3:g} mm ({n} particles), δ = 3.015 Δx; the first two layers are held axially, the last "
+             "two move axially (lateral motion free) with a velocity ramped over three axial transit times, "
+             "0.1 mm in all by twelve transit times. ν = −(ε_y + ε_z)/(2 ε_x) from linear fits of the "
+             "displacements of the middle third of the specimen (whole sections), averaged over the last "
+             "fifth of the loading.")
+    notes = ("Fluctuation (peak to peak) of ν over that last fifth: "
+             + ", ".join(f"{s:.4f} at ν = {nu}" for nu, _, s in rows)
+             + f". PMB on the same specimen (ν fixed at 1/4 by the model): {pmb:.4f}. "
+             "Seed 003's values are from its Table 2 (Δx = 1 mm).")
+    return setup, checks, notes, {"pmb": pmb}
+
+
+def _plot_poisson(record, dx, quick):
+    from .plots import plt, _save
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (model, nu, _), (ts, nus) in sorted(record.items()):
+        ax.plot(np.array(ts) * 1e3, nus, label=f"{model.upper()} input {nu}")
+        ax.axhline(nu, color="0.7", lw=0.5)
+    ax.set_ylim(0.1, 0.5)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("computed Poisson's ratio")
+    ax.set_title(f"Uniaxial compression, Δx = {dx*1e3:g} mm")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    Path("docs/figures").mkdir(parents=True, exist_ok=True)
+    _save(fig, f"docs/figures/lps_poisson{'_quick' if quick else ''}.png")
+
+
+@register("energy_failure", "Energy released by the energy failure criterion on separating a notched block")
+def energy_failure(quick=False, threads=0):
+    dx = 0.001
+    W, H, T = (0.02, 0.03, 0.02) if quick else (0.03, 0.04, 0.03)  # crack plane W x T at y = H/2
+    notch = 0.25 * W
+    G0, E = 10.0, 7.0e9
+    c = math.sqrt(E / ICE["density"])
+    v = 0.05  # m/s for each end: about 1e-3 strain in 20 axial transit times
+    t_ramp = 2 * H / c
+    t_end = 2.0e-3 * H / (2 * v) * 2.5
+    bcs = [{"name": "low", "body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [1, 2 * dx, 1]}},
+            "velocity": {"y": -v}, "time": {"ramp": {"duration": t_ramp}}},
+           {"name": "high", "body": "b", "region": {"box": {"min": [-1, H - 2 * dx, -1], "max": [1, 1, 1]}},
+            "velocity": {"y": v}, "time": {"ramp": {"duration": t_ramp}}}]
+    raw = {"time": {"end": t_end}, "output": {"history_every": t_end / 400},
+           "materials": {"ice": dict(ICE, fracture_energy=G0, failure="energy")},
+           "bodies": {"b": {"material": "ice", "spacing": dx, "horizon": 3.015,
+                            "shape": {"box": {"min": [0, 0, 0], "max": [W, H, T]}},
+                            "holes": [{"box": {"min": [-1, 0.5 * H - 0.5 * dx, -1], "max": [notch, 0.5 * H + 0.5 * dx, 1]}}]}},
+           "boundaries": bcs}
+    from .case import from_dict as _fd
+    from .run import run as _run
+    res = _run(_fd(raw), threads=threads, progress=False)
+    h = res.history
+    t = h["time"]
+    power = h["low.fy"] * (-v) * np.minimum(t / t_ramp, 1) + h["high.fy"] * v * np.minimum(t / t_ramp, 1)
+    w_ext = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+    released = w_ext - h["kinetic_energy"][-1] - h["strain_energy"][-1]
+    area = (W - notch) * T
+    # the bonds that cross the crack plane in the ligament, counted on the lattice, as an area
+    x = res.model.sim.reference_positions()
+    a_eff = _crossing_area(x, 0.5 * H, notch, dx, 3.015)
+    setup = (f"PMB ice block {W*1e3:.0f} x {H*1e3:.0f} x {T*1e3:.0f} mm (Δx = 1 mm, δ = 3.015 Δx, "
+             f"{res.model.sim.particles} particles) with a one-spacing notch {notch*1e3:.0f} mm deep at "
+             f"y = {H/2*1e3:.0f} mm; `failure = \"energy\"`, G0 = {G0:g} J/m²; the two end layers on each side are "
+             f"pulled apart at ±{v} m/s (ramped over two transit times) until the block has separated. "
+             "Released energy = work of the end reactions − kinetic − strain energy at the end.")
+    checks = [Check("released energy / (G0 · ligament area)", released / (G0 * area), 1.0, 0.10,
+                    "G0 times the crack area (issue 3)"),
+              Check("released energy / (G0 · lattice crossing area)", released / (G0 * a_eff), 1.0, 0.10,
+                    "G0 times the area the ligament's crossing bonds represent")]
+    notes = (f"Ligament area {area*1e4:.3f} cm²; its crossing bonds represent {a_eff*1e4:.3f} cm² of bulk "
+             f"(fewer near the free faces). Work of the ends {w_ext:.4g} J, released {released:.4g} J, "
+             f"kinetic energy left {h['kinetic_energy'][-1]:.3g} J, broken bond fraction "
+             f"{h['broken_bond_fraction'][-1]:.4f}, end reaction at the end {h['high.fy'][-1]:.3g} N "
+             f"(peak {np.abs(h['high.fy']).max():.3g} N).")
+    return setup, checks, notes, {"released": released}
+
+
+def _crossing_area(x, y0, notch, dx, m):
+    """Σ β V_i V_j over the existing bonds that cross the plane y = y0 (the notch's particles are
+    gone), divided by the bulk value per unit area (Δx⁴ · crossing_moment), for one lattice body."""
+    idx = {tuple(k) for k in np.round(x / dx - 0.5).astype(int).tolist()}
+    near = (x[:, 1] < y0) & (x[:, 1] > y0 - (m + 1) * dx)
+    below = [tuple(p) for p in np.round(x[near] / dx - 0.5).astype(int).tolist()]
+    r = int(math.ceil(m))
+    total = 0.0
+    for a in range(-r, r + 1):
+        for b in range(1, r + 1):
+            for c in range(-r, r + 1):
+                xi = math.sqrt(a * a + b * b + c * c)
+                if xi > m:
+                    continue
+                beta = min(max(m + 0.5 - xi, 0.0), 1.0)
+                for p in below:
+                    q = (p[0] + a, p[1] + b, p[2] + c)
+                    if (q[1] + 0.5) * dx > y0 and q in idx:  # every existing bond across the plane
+                        total += beta
+    moment = 0.0
+    for a in range(-r, r + 1):
+        for b in range(1, r + 1):
+            for c in range(-r, r + 1):
+                xi = math.sqrt(a * a + b * b + c * c)
+                if xi <= m:
+                    moment += b * min(max(m + 0.5 - xi, 0.0), 1.0)
+    return total * dx**2 / moment

@@ -318,6 +318,6 @@ impl Simulation {
     /// Bytes held by the model's arrays.
     pub fn bytes(&self) -> usize {
         let n = self.cur.capacity();
-        self.fam.bytes() + n * PARTICLE_BYTES
+        self.fam.bytes() + n * PARTICLE_BYTES + self.lps_m.capacity() * 8 + self.lps_pb.capacity() * 16
     }
 }

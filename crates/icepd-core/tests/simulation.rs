@@ -21,6 +21,7 @@ fn block(n: usize, s0: f64) -> Simulation {
         spacing: dx,
         s0,
         s0c: f64::INFINITY,
+        wc: f64::INFINITY,
     };
     let bp = BodyParams { density: 900.0, bond, surface_correction: false };
     let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
@@ -136,7 +137,7 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
     let g = 0.6 * k;
     let d = 3.015 * dx;
     let c_iso = 18.0 * k / icepd_core::surface::bulk_moment(3.015, dx);
-    let base = BondParams { model: Model::Pmb, c: c_iso, bulk: k, shear: g, inverse_length: true, horizon: d, spacing: dx, s0: 1.0, s0c: f64::INFINITY };
+    let base = BondParams { model: Model::Pmb, c: c_iso, bulk: k, shear: g, inverse_length: true, horizon: d, spacing: dx, s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY };
     let forces = |model: Model| {
         let bp = BodyParams { density: 900.0, bond: BondParams { model, ..base }, surface_correction: false };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
@@ -160,5 +161,41 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
     assert!(scale > 1e6);
     for (a, b) in fp.iter().flatten().zip(fl.iter().flatten()) {
         assert!((a - b).abs() <= 1e-7 * scale, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn lps_simd_and_portable_kernels_agree() {
+    use icepd_core::material::lps;
+    for inverse_length in [false, true] {
+        let (n, dx) = (12usize, 1e-3);
+        let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
+        let (e, nu) = (7e9, 0.33);
+        let k = e / (3.0 * (1.0 - 2.0 * nu));
+        let g = e / (2.0 * (1.0 + nu));
+        let d = 3.015 * dx;
+        let bond = BondParams { model: Model::Lps, c: pmb::bond_constant((k + 4.0 * g / 3.0) / 1.8, d), bulk: k, shear: g, inverse_length, horizon: d, spacing: dx, s0: 3e-4, s0c: f64::INFINITY, wc: f64::INFINITY };
+        let bp = BodyParams { density: 900.0, bond, surface_correction: false };
+        let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
+        sim.dt = 0.5 * sim.stable_dt;
+        shake(&mut sim, 2.0);
+        sim.advance(20).unwrap();
+        let np = sim.len();
+        let mut out = Vec::new();
+        for kernel in [Kernel::Portable, Kernel::detect()] {
+            let mut pb = vec![[0.0; 2]; np];
+            lps::dilatation_with(&sim.cur, &sim.fam, &sim.body, &[bond], &sim.lps_m, &mut pb, kernel);
+            let mut fam = sim.fam.clone();
+            let mut f = vec![[0.0; 3]; np];
+            material::forces_with(&sim.cur, &sim.root_lambda, Some(&pb), &mut fam, &sim.body, &[bond], &mut f, kernel);
+            out.push((pb, f, fam.alive));
+        }
+        let scale = out[0].1.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0);
+        for (a, b) in out[0].1.iter().flatten().zip(out[1].1.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
+        }
+        assert_eq!(out[0].2, out[1].2);
+        assert!(out[0].2.iter().map(|m| m.count_ones() as u64).sum::<u64>() < sim.fam.bonds, "some bonds broke");
     }
 }

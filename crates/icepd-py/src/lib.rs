@@ -107,6 +107,11 @@ fn lps_lattice_shear_ratio(horizon_in_spacings: f64, inverse_length: bool) -> f6
 }
 
 #[pyfunction]
+fn critical_bond_energy(fracture_energy: f64, horizon_in_spacings: f64, spacing: f64) -> f64 {
+    icepd_core::material::failure::critical_bond_energy(fracture_energy, horizon_in_spacings, spacing)
+}
+
+#[pyfunction]
 fn lps_critical_stretch(fracture_energy: f64, bulk: f64, shear: f64, horizon: f64) -> f64 {
     lps::critical_stretch(fracture_energy, bulk, shear, horizon)
 }
@@ -117,13 +122,13 @@ fn critical_stretch(fracture_energy: f64, bulk: f64, horizon: f64) -> f64 {
 }
 
 /// A body's parameters from Python: (model, density, c, K, G, inverse_length, horizon, spacing, s0,
-/// s0c, surface_correction), model "pmb" or "lps".
-type BodyTuple = (String, f64, f64, f64, f64, bool, f64, f64, f64, f64, bool);
+/// s0c, wc, surface_correction), model "pmb" or "lps".
+type BodyTuple = (String, f64, f64, f64, f64, bool, f64, f64, f64, f64, f64, bool);
 
 fn body_params(bodies: Vec<BodyTuple>) -> PyResult<Vec<BodyParams>> {
     bodies
         .into_iter()
-        .map(|(model, density, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c, surface_correction)| {
+        .map(|(model, density, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c, wc, surface_correction)| {
             let model = match model.as_str() {
                 "pmb" => Model::Pmb,
                 "lps" => Model::Lps,
@@ -131,7 +136,7 @@ fn body_params(bodies: Vec<BodyTuple>) -> PyResult<Vec<BodyParams>> {
             };
             Ok(BodyParams {
                 density,
-                bond: BondParams { model, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c },
+                bond: BondParams { model, c, bulk, shear, inverse_length, horizon, spacing, s0, s0c, wc },
                 surface_correction,
             })
         })
@@ -418,6 +423,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(critical_stretch, m)?)?;
     m.add_function(wrap_pyfunction!(lattice_modulus_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(lps_critical_stretch, m)?)?;
+    m.add_function(wrap_pyfunction!(critical_bond_energy, m)?)?;
     m.add_function(wrap_pyfunction!(lps_lattice_shear_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(survey, m)?)?;
     m.add_class::<Simulation>()?;

@@ -105,10 +105,27 @@ fn theta_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64) -> f
 
 /// The dilatation pass: per-particle factors `[P_i, B_i]` (zero for PMB particles).
 pub fn dilatation(cur: &[Rec], fam: &Families, body: &[u16], params: &[BondParams], m: &[f64], pb: &mut [[f64; 2]]) {
+    dilatation_with(cur, fam, body, params, m, pb, super::Kernel::detect())
+}
+
+pub fn dilatation_with(
+    cur: &[Rec],
+    fam: &Families,
+    body: &[u16],
+    params: &[BondParams],
+    m: &[f64],
+    pb: &mut [[f64; 2]],
+    kernel: super::Kernel,
+) {
     pb.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, out)| {
         let p = &params[body[i] as usize];
         *out = if p.model == Model::Lps && m[i] > 0.0 {
-            let th = theta_row(i, cur, fam, p, m[i]);
+            let th = match kernel {
+                super::Kernel::Portable => theta_row(i, cur, fam, p, m[i]),
+                // SAFETY: Avx512 is only chosen when the processor reports avx512f.
+                #[cfg(target_arch = "x86_64")]
+                super::Kernel::Avx512 => 3.0 * unsafe { super::lps_simd::theta_sum(i, cur, fam, p) } / m[i],
+            };
             [th * (3.0 * p.bulk - 5.0 * p.shear) / m[i], 15.0 * p.shear / m[i]]
         } else {
             [0.0, 0.0]
@@ -157,7 +174,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 f[0] += w * d[0];
                 f[1] += w * d[1];
                 f[2] += w * d[2];
-                if e > p.s0 * l || e < -p.s0c * l {
+                if e > p.s0 * l || e < -p.s0c * l || (e > 0.0 && 0.5 * t * e > p.wc) {
                     broke |= 1 << lane;
                 }
             }

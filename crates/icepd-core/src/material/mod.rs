@@ -1,10 +1,15 @@
 //! Material models: one file per formulation, and the force evaluation that dispatches to them.
 //! PMB rows use the AVX-512 kernel where the processor has it; LPS rows use `lps.rs`.
 
+pub mod failure;
 pub mod lps;
+#[cfg(target_arch = "x86_64")]
+pub mod lps_simd;
 pub mod pmb;
 #[cfg(target_arch = "x86_64")]
 pub mod pmb_simd;
+#[cfg(target_arch = "x86_64")]
+pub mod simd;
 
 use crate::neighbors::{split_mut, Families, BLOCK};
 use crate::record::Rec;
@@ -36,6 +41,9 @@ pub struct BondParams {
     pub s0: f64,
     /// Compressive critical stretch (positive); bonds break when s < −s0c. Infinity for none.
     pub s0c: f64,
+    /// Energy-based failure (failure.rs): a stretched bond breaks when its energy per unit volume
+    /// squared, `½ f e`, exceeds this. Infinity for the stretch criterion alone.
+    pub wc: f64,
 }
 
 /// The read-only inputs of one force evaluation.
@@ -110,10 +118,12 @@ pub fn forces_with(
     );
     alive_blocks.into_par_iter().zip(force.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (alive, fblk))| {
         match kernel {
-            _ if lps_block(&inp, blk) => lps::block_portable(&inp, blk * BLOCK, alive, fblk),
+            Kernel::Portable if lps_block(&inp, blk) => lps::block_portable(&inp, blk * BLOCK, alive, fblk),
             Kernel::Portable => pmb::block_portable(&inp, blk * BLOCK, alive, fblk),
+            // SAFETY (both): Avx512 is only chosen when the processor reports avx512f.
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: Avx512 is only chosen when the processor reports avx512f.
+            Kernel::Avx512 if lps_block(&inp, blk) => unsafe { lps_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
+            #[cfg(target_arch = "x86_64")]
             Kernel::Avx512 => unsafe { pmb_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
         }
     });

@@ -76,7 +76,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 f[0] += w * d[0];
                 f[1] += w * d[1];
                 f[2] += w * d[2];
-                if e > p.s0 * l || e < -p.s0c * l {
+                if e > p.s0 * l || e < -p.s0c * l || (e > 0.0 && 0.5 * p.c * e * e / l > p.wc) {
                     broke |= 1 << lane;
                 }
             }

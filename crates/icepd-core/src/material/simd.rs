@@ -1,0 +1,77 @@
+//! AVX-512 building blocks shared by the SIMD kernels: eight neighbour records gathered by
+//! contiguous 32-byte loads and an in-register transpose (performance-notes.md item 2), and
+//! reciprocals refined by Newton steps.
+
+#![cfg(target_arch = "x86_64")]
+
+use std::arch::x86_64::*;
+
+/// The records `[x, y, z, w]` of the eight neighbours `idx[0..8]` of `cur` (f64 x 4 per particle),
+/// transposed into four vectors (x, y, z, w).
+///
+/// # Safety
+/// AVX-512F; `idx` points at 8 valid particle indices of `cur`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn gather8(cur: *const f64, idx: *const u32) -> (__m512d, __m512d, __m512d, __m512d) {
+    let rec = |lane: usize| _mm256_loadu_pd(cur.add(4 * *idx.add(lane) as usize));
+    let z0 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(0)), rec(4));
+    let z1 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(1)), rec(5));
+    let z2 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(2)), rec(6));
+    let z3 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(3)), rec(7));
+    let t0 = _mm512_unpacklo_pd(z0, z1); // x0 x1 z0 z1 x4 x5 z4 z5
+    let t1 = _mm512_unpackhi_pd(z0, z1); // y0 y1 w0 w1 y4 y5 w4 w5
+    let t2 = _mm512_unpacklo_pd(z2, z3);
+    let t3 = _mm512_unpackhi_pd(z2, z3);
+    let lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+    let hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+    (
+        _mm512_permutex2var_pd(t0, lo, t2),
+        _mm512_permutex2var_pd(t1, lo, t3),
+        _mm512_permutex2var_pd(t0, hi, t2),
+        _mm512_permutex2var_pd(t1, hi, t3),
+    )
+}
+
+/// The pairs `[a, b]` of the eight particles `idx[0..8]` of `pairs` (f64 x 2 per particle) as two
+/// vectors (a, b).
+///
+/// # Safety
+/// AVX-512F; `idx` points at 8 valid particle indices of `pairs`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn gather8_pairs(pairs: *const f64, idx: *const u32) -> (__m512d, __m512d) {
+    let p = |lane: usize| _mm_loadu_pd(pairs.add(2 * *idx.add(lane) as usize));
+    let lo4 = _mm512_insertf64x2::<3>(
+        _mm512_insertf64x2::<2>(_mm512_insertf64x2::<1>(_mm512_castpd128_pd512(p(0)), p(1)), p(2)),
+        p(3),
+    );
+    let hi4 = _mm512_insertf64x2::<3>(
+        _mm512_insertf64x2::<2>(_mm512_insertf64x2::<1>(_mm512_castpd128_pd512(p(4)), p(5)), p(6)),
+        p(7),
+    );
+    let ev = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
+    let od = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+    (_mm512_permutex2var_pd(lo4, ev, hi4), _mm512_permutex2var_pd(lo4, od, hi4))
+}
+
+/// `1/sqrt(x)` from rsqrt14 and two Newton steps (relative error ~1e-16).
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn inv_sqrt(x: __m512d) -> __m512d {
+    let (half, three_half) = (_mm512_set1_pd(0.5), _mm512_set1_pd(1.5));
+    let hx = _mm512_mul_pd(half, x);
+    let mut y = _mm512_rsqrt14_pd(x);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), three_half));
+    _mm512_mul_pd(y, _mm512_fnmadd_pd(hx, _mm512_mul_pd(y, y), three_half))
+}
+
+/// `1/x` from rcp14 and two Newton steps.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn recip(x: __m512d) -> __m512d {
+    let two = _mm512_set1_pd(2.0);
+    let mut y = _mm512_rcp14_pd(x);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(x, y, two));
+    _mm512_mul_pd(y, _mm512_fnmadd_pd(x, y, two))
+}
