@@ -33,10 +33,10 @@ def main():
     for _ in range(a.repeats):
         out = subprocess.run([sys.executable, "-m", "icepd", "bench", "--json"], capture_output=True, text=True, check=True)
         runs.append(json.loads(out.stdout))
-    rows = {}
+    rows, lps_rows = {}, {}
     for run in runs:
         for r in run:
-            rows.setdefault((r["particles"], r["threads"]), []).append(r)
+            (rows if r.get("model", "pmb") == "pmb" else lps_rows).setdefault((r["particles"], r["threads"]), []).append(r)
     lam = {}
     if Path(a.lammps).exists():
         for r in json.loads(Path(a.lammps).read_text())["results"]:
@@ -67,6 +67,17 @@ def main():
     L += ["", "All runs of this table (bond-updates/s):", ""]
     for (n, t), rs in sorted(rows.items()):
         L.append(f"- {n:,} particles, {t} thread(s): " + ", ".join(f"{r['bond_updates_per_second']:.3e}" for r in rs))
+    if lps_rows:
+        L += ["", "## LPS beside PMB", "",
+              "The same blocks with the state-based model (ν = 0.33, ω = 1): two passes per step (dilatation,",
+              "then forces). Time per step relative to PMB on the same block and threads (issue 3 asks ≤ 2.5x);",
+              "LAMMPS's `peri/lps` is about 2.9x slower than its `peri/pmb` (performance-notes.md).", "",
+              "| particles | threads | LPS bond-updates/s | PMB bond-updates/s | LPS time per step / PMB |",
+              "|---:|---:|---:|---:|---:|"]
+        for (n, t), rs in sorted(lps_rows.items()):
+            lr = statistics.median(r["bond_updates_per_second"] for r in rs)
+            pr = statistics.median(r["bond_updates_per_second"] for r in rows[(n, t)])
+            L.append(f"| {n:,} | {t} | {lr:.3e} | {pr:.3e} | {pr / lr:.2f} |")
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
           "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
     if a.memory and Path(a.memory).exists():

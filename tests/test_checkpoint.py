@@ -86,6 +86,22 @@ def test_kill9_then_resume_is_bit_identical(reference, tmp_path):
     assert len(list((out / "checkpoints").glob("ckpt_*.npz"))) <= 2
 
 
+def test_kill9_then_resume_is_bit_identical_lps(tmp_path):
+    case = tmp_path / "lps.toml"
+    case.write_text(CASE.replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.33'))
+    ref = tmp_path / "ref"
+    assert run_cli("run", case, "--out", ref, "--quiet")[0] == 0
+    out = tmp_path / "run"
+    p = start(case, out)
+    wait_for_checkpoints(out, 1, p)
+    time.sleep(random.uniform(0.0, 0.5))
+    assert p.poll() is None, "the run should still be going when it is killed"
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=30)
+    assert run_cli("run", case, "--out", out, "--quiet", "--resume")[0] == 0
+    assert_same_run(ref, out)
+
+
 def test_sigint_checkpoints_and_resume_completes(reference, tmp_path):
     case, ref = reference
     out = tmp_path / "run"

@@ -327,13 +327,13 @@ def _plot_poisson(record, dx, quick):
 
 
 @register("energy_failure", "Energy released by the energy failure criterion on separating a notched block")
-def energy_failure(quick=False, threads=0):
+def energy_failure(quick=False, threads=0, v=0.05):
     dx = 0.001
     W, H, T = (0.02, 0.03, 0.02) if quick else (0.03, 0.04, 0.03)  # crack plane W x T at y = H/2
     notch = 0.25 * W
     G0, E = 10.0, 7.0e9
     c = math.sqrt(E / ICE["density"])
-    v = 0.05  # m/s for each end: about 1e-3 strain in 20 axial transit times
+    # v: m/s for each end, about 1e-3 strain in 20 axial transit times at 0.05 m/s
     t_ramp = 2 * H / c
     t_end = 2.0e-3 * H / (2 * v) * 2.5
     bcs = [{"name": "low", "body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [1, 2 * dx, 1]}},
@@ -352,8 +352,12 @@ def energy_failure(quick=False, threads=0):
     h = res.history
     t = h["time"]
     power = h["low.fy"] * (-v) * np.minimum(t / t_ramp, 1) + h["high.fy"] * v * np.minimum(t / t_ramp, 1)
-    w_ext = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+    w_ext = float(work[-1])
     released = w_ext - h["kinetic_energy"][-1] - h["strain_energy"][-1]
+    # the energy balance before the first bond breaks (should be ~0: a check of the measurement)
+    k0 = int(np.flatnonzero(h["broken_bond_fraction"] == 0)[-1])
+    balance0 = (work[k0] - h["kinetic_energy"][k0] - h["strain_energy"][k0]) / max(work[k0], 1e-30)
     area = (W - notch) * T
     # the bonds that cross the crack plane in the ligament, counted on the lattice, as an area
     x = res.model.sim.reference_positions()
@@ -367,7 +371,8 @@ def energy_failure(quick=False, threads=0):
                     "G0 times the crack area (issue 3)"),
               Check("released energy / (G0 · lattice crossing area)", released / (G0 * a_eff), 1.0, 0.10,
                     "G0 times the area the ligament's crossing bonds represent")]
-    notes = (f"Ligament area {area*1e4:.3f} cm²; its crossing bonds represent {a_eff*1e4:.3f} cm² of bulk "
+    notes = (f"Energy balance just before the first bond breaks: (work − kinetic − strain)/work = {balance0:+.4f}. "
+             f"Ligament area {area*1e4:.3f} cm²; its crossing bonds represent {a_eff*1e4:.3f} cm² of bulk "
              f"(fewer near the free faces). Work of the ends {w_ext:.4g} J, released {released:.4g} J, "
              f"kinetic energy left {h['kinetic_energy'][-1]:.3g} J, broken bond fraction "
              f"{h['broken_bond_fraction'][-1]:.4f}, end reaction at the end {h['high.fy'][-1]:.3g} N "
@@ -402,3 +407,18 @@ def _crossing_area(x, y0, notch, dx, m):
                 if xi <= m:
                     moment += b * min(max(m + 0.5 - xi, 0.0), 1.0)
     return total * dx**2 / moment
+
+
+@register("lps_poisson_mesh", "Mesh sensitivity of the computed Poisson's ratio (seed 003 Table 1)")
+def lps_poisson_mesh(quick=False, threads=0):
+    nu = 0.33
+    spacings = (0.005, 0.0025) if quick else (0.002, 0.001, 0.0005)
+    rows, checks = [], []
+    for dx in spacings:
+        got, spread, n = compression_poisson(nu, dx, threads=threads)
+        rows.append((dx, got, n))
+        checks.append(Check(f"ν computed at Δx = {dx*1e3:g} mm ({n:,} particles)", got, nu, 0.02, "input"))
+    setup = ("The `lps_poisson` specimen and loading at ν = 0.33 for several spacings (δ = 3.015 Δx).")
+    notes = "Change from the coarsest spacing: " + ", ".join(
+        f"Δx = {dx*1e3:g} mm: {got - rows[0][1]:+.4f}" for dx, got, _ in rows[1:]) + "."
+    return setup, checks, notes, {}
