@@ -120,7 +120,7 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) ->
     names = names or list(REGISTRY)
     out = Path(out or "docs/validation.md")
     store_path = out.with_suffix(".json")
-    store = json.loads(store_path.read_text()) if store_path.exists() else {}
+    new = {}
     ok = True
     for n in names:
         o = run_case(n, quick=quick, threads=threads)
@@ -131,12 +131,15 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) ->
         rec["when"] = time.strftime("%Y-%m-%d")
         rec["machine"] = f"{platform.machine()} {machine()['cpu']}"
         rec["version"] = __version__
-        store[f"{n}/{o.variant}"] = rec
+        new[f"{n}/{o.variant}"] = rec
         for c in o.checks:
             print(f"{'PASS' if c.passed else 'FAIL'}  {n} [{o.variant}]  {c.quantity}: {_fmt(c.measured)} "
                   f"vs {_fmt(c.reference)} {c.unit}", file=stream, flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     from .atomic import write_text
+    # re-read just before writing, so that validations run side by side do not drop each other's results
+    store = json.loads(store_path.read_text()) if store_path.exists() else {}
+    store.update(new)
     write_text(store_path, json.dumps(store, indent=1, default=float) + "\n")
     write_text(out, markdown(store))
     return ok

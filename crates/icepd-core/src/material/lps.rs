@@ -85,21 +85,10 @@ fn theta_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64) -> f
     if m <= 0.0 {
         return 0.0;
     }
-    let xi = cur[i];
     let mut t = 0.0;
-    for g in fam.groups(i) {
-        let a = fam.alive[g];
-        for lane in 0..GROUP {
-            if a >> lane & 1 == 0 {
-                continue;
-            }
-            let slot = g * GROUP + lane;
-            let q = cur[fam.nbr[slot] as usize];
-            let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-            let l = fam.len[slot] as f64;
-            t += influence(p, l) * l * (r - l) * partial_volume(l, p.horizon, p.spacing) * q[3];
-        }
-    }
+    super::each_living_bond(i, cur, fam, |q, r, l| {
+        t += influence(p, l) * l * (r - l) * partial_volume(l, p.horizon, p.spacing) * q[3];
+    });
     3.0 * t / m
 }
 
@@ -191,22 +180,11 @@ pub fn energy_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64)
         return 0.0;
     }
     let th = theta_row(i, cur, fam, p, m);
-    let xi = cur[i];
     let mut dev = 0.0;
-    for g in fam.groups(i) {
-        let a = fam.alive[g];
-        for lane in 0..GROUP {
-            if a >> lane & 1 == 0 {
-                continue;
-            }
-            let slot = g * GROUP + lane;
-            let q = cur[fam.nbr[slot] as usize];
-            let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-            let l = fam.len[slot] as f64;
-            let ed = (r - l) - th * l / 3.0;
-            dev += influence(p, l) * ed * ed * partial_volume(l, p.horizon, p.spacing) * q[3];
-        }
-    }
+    super::each_living_bond(i, cur, fam, |q, r, l| {
+        let ed = (r - l) - th * l / 3.0;
+        dev += influence(p, l) * ed * ed * partial_volume(l, p.horizon, p.spacing) * q[3];
+    });
     0.5 * p.bulk * th * th + 7.5 * p.shear / m * dev
 }
 

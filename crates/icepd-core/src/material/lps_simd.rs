@@ -3,7 +3,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, gather8_pairs, inv_sqrt, recip};
+use super::simd::{gather8, gather8_pairs, inv_sqrt, recip, stretch_broken};
 use super::{BondParams, Inputs, Model};
 use crate::neighbors::{Families, GROUP};
 use crate::record::Rec;
@@ -122,10 +122,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             fx = _mm512_fmadd_pd(w, dx, fx);
             fy = _mm512_fmadd_pd(w, dy, fy);
             fz = _mm512_fmadd_pd(w, dz, fz);
-            let mut broke = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, _mm512_mul_pd(s0, l));
-            if compressive {
-                broke |= _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(m, e, _mm512_mul_pd(s0c, l));
-            }
+            let mut broke = stretch_broken(m, e, l, s0, s0c, compressive);
             if energy {
                 // ½ (t_ij + t_ji) e > w_c, for stretched bonds
                 let pos = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, zero);

@@ -140,6 +140,25 @@ fn lps_block(inp: &Inputs, blk: usize) -> bool {
             || inp.params[inp.body[last] as usize].model == Model::Lps)
 }
 
+/// Calls `f(q, r, l)` for every living bond of particle i: the neighbour's record, the current and
+/// the reference bond length (for the scalar observation passes; the kernels inline their own loop).
+#[inline]
+pub fn each_living_bond(i: usize, cur: &[Rec], fam: &Families, mut f: impl FnMut(&Rec, f64, f64)) {
+    let xi = cur[i];
+    for g in fam.groups(i) {
+        let a = fam.alive[g];
+        for lane in 0..crate::neighbors::GROUP {
+            if a >> lane & 1 == 0 {
+                continue;
+            }
+            let slot = g * crate::neighbors::GROUP + lane;
+            let q = &cur[fam.nbr[slot] as usize];
+            let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
+            f(q, r, fam.len[slot] as f64);
+        }
+    }
+}
+
 /// Strain energy density of every particle (J/m³), each by its body's model.
 pub fn energy_density(cur: &[Rec], scale: &[f64], fam: &Families, body: &[u16], params: &[BondParams], m: &[f64]) -> Vec<f64> {
     (0..cur.len())

@@ -90,22 +90,11 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
 /// Strain energy density of particle i, `W_i = ½ Σ_j ½ c s² |ξ| β V_j sqrt(λ_i λ_j)` over living
 /// bonds (`scale` = sqrt(λ_i)).
 pub fn energy_row(i: usize, cur: &[Rec], scale: f64, fam: &Families, p: &BondParams) -> f64 {
-    let xi = cur[i];
     let mut w = 0.0;
-    for g in fam.groups(i) {
-        let m = fam.alive[g];
-        for lane in 0..GROUP {
-            if m >> lane & 1 == 0 {
-                continue;
-            }
-            let slot = g * GROUP + lane;
-            let q = cur[fam.nbr[slot] as usize];
-            let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-            let l = fam.len[slot] as f64;
-            let s = (r - l) / l;
-            w += 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3];
-        }
-    }
+    super::each_living_bond(i, cur, fam, |q, r, l| {
+        let s = (r - l) / l;
+        w += 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3];
+    });
     w * scale
 }
 

@@ -4,7 +4,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, inv_sqrt, recip};
+use super::simd::{gather8, inv_sqrt, recip, stretch_broken};
 use super::Inputs;
 use crate::neighbors::GROUP;
 use std::arch::x86_64::*;
@@ -50,10 +50,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             fx = _mm512_fmadd_pd(w, dx, fx);
             fy = _mm512_fmadd_pd(w, dy, fy);
             fz = _mm512_fmadd_pd(w, dz, fz);
-            let mut broke = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, _mm512_mul_pd(s0, l));
-            if compressive {
-                broke |= _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(m, e, _mm512_mul_pd(s0c, l));
-            }
+            let mut broke = stretch_broken(m, e, l, s0, s0c, compressive);
             if energy {
                 // ½ c e²/l > w_c  ⇔  e² > (2 w_c/c) l, for stretched bonds
                 let pos = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, zero);

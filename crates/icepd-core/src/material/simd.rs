@@ -55,6 +55,18 @@ pub unsafe fn gather8_pairs(pairs: *const f64, idx: *const u32) -> (__m512d, __m
     (_mm512_permutex2var_pd(lo4, ev, hi4), _mm512_permutex2var_pd(lo4, od, hi4))
 }
 
+/// The lanes of `m` whose bond extension `e` passes the tensile (`e > s0 l`) or, if `compressive`,
+/// the compressive (`e < −s0c l`, with `neg_s0c` = −s0c) critical stretch.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn stretch_broken(m: __mmask8, e: __m512d, l: __m512d, s0: __m512d, neg_s0c: __m512d, compressive: bool) -> __mmask8 {
+    let mut broke = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, _mm512_mul_pd(s0, l));
+    if compressive {
+        broke |= _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(m, e, _mm512_mul_pd(neg_s0c, l));
+    }
+    broke
+}
+
 /// `1/sqrt(x)` from rsqrt14 and two Newton steps (relative error ~1e-16).
 #[inline]
 #[target_feature(enable = "avx512f")]
