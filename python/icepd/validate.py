@@ -111,6 +111,8 @@ def markdown(store: dict) -> str:
                              f"{tol} | {c['source']} | {'yes' if c['passed'] else '**no**'} |")
             if o.get("notes"):
                 lines += ["", o["notes"]]
+            if o.get("extra", {}).get("figure"):
+                lines += ["", f"![{n} {o['variant']}]({o['extra']['figure']})"]
             lines += ["", f"<sub>{o['when']}, {o['machine']}, icepd {o['version']}, {o['seconds']:.1f} s</sub>"]
     return "\n".join(lines) + "\n"
 

@@ -307,7 +307,7 @@ def lps_poisson(quick=False, threads=0):
              + ", ".join(f"{s:.4f} at ν = {nu}" for nu, _, s in rows)
              + f". PMB on the same specimen (ν fixed at 1/4 by the model): {pmb:.4f}. "
              "Seed 003's values are from its Table 2 (Δx = 1 mm).")
-    return setup, checks, notes, {"pmb": pmb}
+    return setup, checks, notes, {"pmb": pmb, "figure": f"figures/lps_poisson{'_quick' if quick else ''}.png"}
 
 
 def _plot_poisson(record, dx, quick):
