@@ -139,7 +139,8 @@ pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: 
         stable = stable.min(stable_dt(bodies[b].density, &bodies[b].bond, sv.stiffness[i]));
     }
     let n = p.x0.len();
-    let bytes = groups * (crate::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES;
+    let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
+    let bytes = groups * (crate::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
     ModelSurvey { body_bonds, stable_dt: stable, bytes }
 }
 
