@@ -16,7 +16,7 @@ def test_wave_speeds():
     failed = [(c.quantity, c.measured, c.reference) for c in o.checks if not c.passed]
     assert not failed, failed
     # the uncorrected free bar is measurably slower (the surface effect the correction removes)
-    corrected = next(c for c in o.checks if "correction on" in c.quantity).measured
+    corrected = next(c for c in o.checks if c.quantity == "bar wave speed, pulse, surface correction on").measured
     assert o.extra["plain_bar"] < 0.97 * corrected
 
 

@@ -149,10 +149,30 @@ def _pulse_speed(case, L, dx, tau, c0, threads):
     return float(np.polyfit(arrivals, xs, 1)[0]), sim.particles, xs
 
 
+def _mode_speed(case, L, c0, threads):
+    """Speed from the fundamental free–free mode of a bar: an initial velocity cos(πx/L) makes the
+    kinetic energy vanish first at a quarter period, t = L/(2c); found by a parabola through the
+    minimum."""
+    model = build(case, threads)
+    sim = model.sim
+    x = sim.reference_positions()
+    v = np.zeros_like(x)
+    v[:, 0] = 0.1 * np.cos(math.pi * x[:, 0] / L)
+    sim.set_velocities(v)
+    ts, ke = [], []
+    for _ in range(int(0.8 * L / c0 / model.dt)):
+        sim.advance(1)
+        ts.append(sim.time)
+        ke.append(sim.observe()["kinetic_energy"])
+    ts, ke = np.array(ts), np.array(ke)
+    i = int(np.argmin(ke[: int(0.7 * L / c0 / model.dt)]))
+    a2, a1, _ = np.polyfit(ts[i - 3:i + 4], ke[i - 3:i + 4], 2)
+    return L / (2 * (-a1 / (2 * a2))), sim.particles
+
+
 @register("wave_speed", "Longitudinal wave speed in a thin ice bar")
 def wave_speed(quick=False, threads=0):
-    # a bar 16 (quick) or 24 spacings wide and 200 long; the pulse is about four widths long, so
-    # thin-bar theory holds (lateral inertia and PD dispersion below 1%, docs/theory.md)
+    # a bar 16 (quick) or 24 spacings wide and 200 long
     dx = 0.002
     cells = 16 if quick else 24
     L, b = 200 * dx, cells * dx
@@ -161,6 +181,10 @@ def wave_speed(quick=False, threads=0):
     c_p = math.sqrt(1.2 * E / rho)  # P wave (uniaxial strain), M = E(1-ν)/((1+ν)(1-2ν)) at ν = 1/4
     tau = 4 * b / c0
     speeds = {}
+    for corrected in (False, True):
+        case = _case((L, b, b), dx)
+        case.bodies["b"].surface_correction = corrected
+        speeds["mode", corrected], n = _mode_speed(case, L, c0, threads)
     for mode, corrected in (("bar", True), ("bar", False), ("strain", False)):
         bcs = [{"body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [2 * dx, 1, 1]}},
                 "velocity": {"x": 0.1}, "time": {"half_sine": {"duration": tau}}}]
@@ -170,22 +194,26 @@ def wave_speed(quick=False, threads=0):
         case.bodies["b"].surface_correction = corrected
         speeds[mode, corrected], n, xa = _pulse_speed(case, L, dx, tau, c0, threads)
     setup = (f"PMB ice bar {L*1e3:.0f} x {b*1e3:.0f} x {b*1e3:.0f} mm, Δx = {dx*1e3:g} mm, δ = 3.015 Δx, "
-             f"{n} particles; the end x < 2Δx is given a half-sine axial velocity pulse of "
-             f"{tau*1e6:.1f} µs (about {c0*tau*1e3:.0f} mm long); speed from a straight-line fit of the "
-             f"half-maximum arrival times of the mean axial velocity of four cross-sections between "
-             f"x = {xa[0]*1e3:.0f} and {xa[-1]*1e3:.0f} mm. Run three times: the free bar (uniaxial stress) "
-             "with and without `surface_correction`, and the bar with every particle held laterally "
-             "(uniaxial strain).")
-    checks = [Check("bar wave speed, surface correction on", speeds["bar", True], c0, 0.05,
+             f"{n} particles. (1) Fundamental free–free mode (wavelength 2L, thin-bar theory exact): initial "
+             "velocity 0.1 cos(πx/L) m/s, c = L/(2 t) from the first kinetic-energy minimum t. (2) Pulse: the end "
+             f"x < 2Δx is given a half-sine axial velocity pulse of {tau*1e6:.1f} µs (about {c0*tau*1e3:.0f} mm "
+             "long); speed from a straight-line fit of the half-maximum arrival times of the mean axial velocity "
+             f"of four cross-sections between x = {xa[0]*1e3:.0f} and {xa[-1]*1e3:.0f} mm, for the free bar with and "
+             "without `surface_correction` and for the bar with every particle held laterally (uniaxial strain).")
+    checks = [Check("bar wave speed, fundamental mode", speeds["mode", False], c0, 0.05,
                     "sqrt(E/ρ) (thin-bar theory)", unit="m/s"),
-              Check("P-wave speed, lateral motion held", speeds["strain", False], c_p, 0.05,
+              Check("bar wave speed, fundamental mode, surface correction on", speeds["mode", True], c0, 0.05,
+                    "sqrt(E/ρ) (thin-bar theory)", unit="m/s"),
+              Check("bar wave speed, pulse, surface correction on", speeds["bar", True], c0, 0.05,
+                    "sqrt(E/ρ) (thin-bar theory)", unit="m/s"),
+              Check("P-wave speed, pulse, lateral motion held", speeds["strain", False], c_p, 0.05,
                     "sqrt(M/ρ), M = 1.2 E at ν = 1/4", unit="m/s")]
     plain = speeds["bar", False]
-    notes = (f"Without the surface correction the free bar carries the wave at {plain:.0f} m/s "
-             f"({100*(plain/c0-1):+.1f}% against sqrt(E/ρ)): particles within δ of the four free faces miss "
-             "bonds, so the section is softer than E (see elastic_modulus). The held bar has free lateral "
-             "faces too but no lateral strain; its bulk modulus C11 is 4% above the continuum's on the "
-             "calibrated cubic lattice (docs/theory.md §2).")
+    notes = (f"Without the surface correction the pulse's half-maximum travels at {plain:.0f} m/s "
+             f"({100*(plain/c0-1):+.1f}%), about two per cent below the mode speed of the same bar: the rising edge "
+             "carries wavelengths of about the bar width and disperses (docs/theory.md §7). The mode speeds show "
+             "the PD surface effect (softer free faces, below sqrt(E/ρ)) and the scalar correction's "
+             "over-stiffening (above), both shrinking with the width.")
     return setup, checks, notes, {"plain_bar": plain}
 
 
