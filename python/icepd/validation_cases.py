@@ -355,7 +355,7 @@ def _plot_poisson(record, dx, quick):
 
 
 @register("energy_failure", "Energy released by the energy failure criterion on separating a notched block")
-def energy_failure(quick=False, threads=0, v=0.05):
+def energy_failure(quick=False, threads=0, v=0.05, safety=0.7):
     dx = 0.001
     W, H, T = (0.02, 0.03, 0.02) if quick else (0.03, 0.04, 0.03)  # crack plane W x T at y = H/2
     notch = 0.25 * W
@@ -368,7 +368,7 @@ def energy_failure(quick=False, threads=0, v=0.05):
             "velocity": {"y": -v}, "time": {"ramp": {"duration": t_ramp}}},
            {"name": "high", "body": "b", "region": {"box": {"min": [-1, H - 2 * dx, -1], "max": [1, 1, 1]}},
             "velocity": {"y": v}, "time": {"ramp": {"duration": t_ramp}}}]
-    raw = {"time": {"end": t_end}, "output": {"history_every": t_end / 400},
+    raw = {"time": {"end": t_end, "safety": safety}, "output": {"history_every": t_end / 400},
            "materials": {"ice": dict(ICE, fracture_energy=G0, failure="energy")},
            "bodies": {"b": {"material": "ice", "spacing": dx, "horizon": 3.015,
                             "shape": {"box": {"min": [0, 0, 0], "max": [W, H, T]}},
@@ -389,7 +389,8 @@ def energy_failure(quick=False, threads=0, v=0.05):
     area = (W - notch) * T
     # the bonds that cross the crack plane in the ligament, counted on the lattice, as an area
     x = res.model.sim.reference_positions()
-    a_eff = _crossing_area(x, 0.5 * H, notch, dx, 3.015)
+    a_eff, crossing_pairs = _crossing_area(x, 0.5 * H, notch, dx, 3.015)
+    broken_pairs = h["broken_bond_fraction"][-1] * res.model.sim.bonds / 2
     setup = (f"PMB ice block {W*1e3:.0f} x {H*1e3:.0f} x {T*1e3:.0f} mm (Δx = 1 mm, δ = 3.015 Δx, "
              f"{res.model.sim.particles} particles) with a one-spacing notch {notch*1e3:.0f} mm deep at "
              f"y = {H/2*1e3:.0f} mm; `failure = \"energy\"`, G0 = {G0:g} J/m²; the two end layers on each side are "
@@ -403,19 +404,22 @@ def energy_failure(quick=False, threads=0, v=0.05):
              f"Ligament area {area*1e4:.3f} cm²; its crossing bonds represent {a_eff*1e4:.3f} cm² of bulk "
              f"(fewer near the free faces). Work of the ends {w_ext:.4g} J, released {released:.4g} J, "
              f"kinetic energy left {h['kinetic_energy'][-1]:.3g} J, broken bond fraction "
-             f"{h['broken_bond_fraction'][-1]:.4f}, end reaction at the end {h['high.fy'][-1]:.3g} N "
-             f"(peak {np.abs(h['high.fy']).max():.3g} N).")
+             f"{h['broken_bond_fraction'][-1]:.4f} ({broken_pairs:.0f} bond pairs broken, {crossing_pairs} cross the "
+             f"plane: {broken_pairs / crossing_pairs:.2f}x), end reaction at the end {h['high.fy'][-1]:.3g} N "
+             f"(peak {np.abs(h['high.fy']).max():.3g} N). The rest of the excess over G0·A shrinks with the time "
+             "step: bonds at the running crack tip overshoot w_c within a step (docs/theory.md §9).")
     return setup, checks, notes, {"released": released}
 
 
 def _crossing_area(x, y0, notch, dx, m):
     """Σ β V_i V_j over the existing bonds that cross the plane y = y0 (the notch's particles are
-    gone), divided by the bulk value per unit area (Δx⁴ · crossing_moment), for one lattice body."""
+    gone), divided by the bulk value per unit area (Δx⁴ · crossing_moment), for one lattice body;
+    and the number of those bond pairs."""
     idx = {tuple(k) for k in np.round(x / dx - 0.5).astype(int).tolist()}
     near = (x[:, 1] < y0) & (x[:, 1] > y0 - (m + 1) * dx)
     below = [tuple(p) for p in np.round(x[near] / dx - 0.5).astype(int).tolist()]
     r = int(math.ceil(m))
-    total = 0.0
+    total, pairs = 0.0, 0
     for a in range(-r, r + 1):
         for b in range(1, r + 1):
             for c in range(-r, r + 1):
@@ -427,6 +431,7 @@ def _crossing_area(x, y0, notch, dx, m):
                     q = (p[0] + a, p[1] + b, p[2] + c)
                     if (q[1] + 0.5) * dx > y0 and q in idx:  # every existing bond across the plane
                         total += beta
+                        pairs += 1
     moment = 0.0
     for a in range(-r, r + 1):
         for b in range(1, r + 1):
@@ -434,7 +439,7 @@ def _crossing_area(x, y0, notch, dx, m):
                 xi = math.sqrt(a * a + b * b + c * c)
                 if xi <= m:
                     moment += b * min(max(m + 0.5 - xi, 0.0), 1.0)
-    return total * dx**2 / moment
+    return total * dx**2 / moment, pairs
 
 
 @register("lps_poisson_mesh", "Mesh sensitivity of the computed Poisson's ratio (seed 003 Table 1)")
