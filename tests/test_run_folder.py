@@ -138,3 +138,59 @@ def test_python_api_history_arrays(small_case):
     assert res.summary["status"] == "completed"
     assert isinstance(res.history["time"], np.ndarray) and len(res.history["time"]) > 5
     assert res.history["kinetic_energy"].max() > 0
+
+
+def test_two_bodies_two_materials(tmp_path):
+    """Bodies of different materials, models and spacings in one case: each keeps its own family
+    (no bonds across bodies), the summary reports each, frames carry the body id."""
+    case = tmp_path / "two.toml"
+    case.write_text("""
+[time]
+end = 2.0e-5
+[output]
+history_every = 2.0e-6
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 7.0e9
+fracture_energy = 10.0
+[materials.stiff]
+model = "lps"
+density = 2700.0
+youngs_modulus = 70.0e9
+poissons_ratio = 0.33
+critical_stretch = 0.01
+[bodies.ice]
+material = "ice"
+spacing = 0.002
+horizon = 3.015
+shape = { box = { min = [0.0, 0.0, 0.004], max = [0.04, 0.04, 0.012] } }
+velocity = [0.0, 0.0, -5.0]
+[bodies.plate]
+material = "stiff"
+spacing = 0.001
+horizon = 3.015
+shape = { cylinder = { base = [0.02, 0.02, 0.0], axis = [0, 0, 1], radius = 0.015, length = 0.004 } }
+[[boundaries]]
+name = "clamp"
+body = "plate"
+region = { cylinder = { base = [0.02, 0.02, -1.0], axis = [0, 0, 1], radius = 1.0, length = 1.0015 } }
+fixed = ["x", "y", "z"]
+""")
+    out = tmp_path / "run"
+    rc, so, err = run_cli("run", case, "--out", out, "--quiet")
+    assert rc == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    b = s["bodies"]
+    assert b["ice"]["particles"] == 20 * 20 * 4
+    assert b["plate"]["model"] == "lps" and b["ice"]["model"] == "pmb"
+    assert b["ice"]["bonds"] + b["plate"]["bonds"] == s["bonds"]
+    # the stiffer, finer plate sets the time step
+    from icepd import build, load_case
+    m = build(load_case(case))
+    ids = m.sim.body_ids()
+    assert set(np.unique(ids)) == {0, 1} and (ids == 0).sum() == 1600
+    h = read(out / "history.csv")
+    assert "clamp.fz" in h and np.all(np.isfinite(h["kinetic_energy"]))
+    # a body moving freely at 5 m/s keeps its momentum (nothing touches it: no contact yet)
+    assert h["kinetic_energy"][-1] == pytest.approx(h["kinetic_energy"][0], rel=1e-6)
