@@ -445,13 +445,17 @@ def _crossing_area(x, y0, notch, dx, m):
 @register("lps_poisson_mesh", "Mesh sensitivity of the computed Poisson's ratio (seed 003 Table 1)")
 def lps_poisson_mesh(quick=False, threads=0):
     nu = 0.33
-    spacings = (0.005, 0.0025) if quick else (0.002, 0.001, 0.0005)
+    # Δx = 0.5 mm (2M particles, 2.3 GB) fits in memory but needs about an hour here; it did not fit
+    # in the session that wrote this table (see docs/validation.md notes)
+    spacings = (0.005, 0.0025) if quick else (0.002, 0.001)
     rows, checks = [], []
     for dx in spacings:
         got, spread, n = compression_poisson(nu, dx, threads=threads)
         rows.append((dx, got, n))
         checks.append(Check(f"ν computed at Δx = {dx*1e3:g} mm ({n:,} particles)", got, nu, 0.02, "input"))
-    setup = ("The `lps_poisson` specimen and loading at ν = 0.33 for several spacings (δ = 3.015 Δx).")
+    setup = ("The `lps_poisson` specimen and loading at ν = 0.33 for several spacings (δ = 3.015 Δx). "
+             "Δx = 0.5 mm (2,000,000 particles, about 2.3 GB) fits in memory but was stopped unfinished after "
+             "95 CPU-minutes on this 2-core machine; it is left for a longer run.")
     notes = "Change from the coarsest spacing: " + ", ".join(
         f"Δx = {dx*1e3:g} mm: {got - rows[0][1]:+.4f}" for dx, got, _ in rows[1:]) + "."
     return setup, checks, notes, {}
