@@ -3,7 +3,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, gather8_pairs, inv_sqrt, recip, stretch_broken};
+use super::simd::{gather8, gather8_pairs, inv_sqrt, recip, stretch_broken, transpose_indices};
 use super::{BondParams, Inputs, Model};
 use crate::neighbors::{Families, GROUP};
 use crate::record::Rec;
@@ -53,6 +53,7 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
     let c = cur.as_ptr() as *const f64;
     let xi = cur[i];
     let (px, py, pz) = (_mm512_set1_pd(xi[0]), _mm512_set1_pd(xi[1]), _mm512_set1_pd(xi[2]));
+    let tr = transpose_indices();
     let mut acc = _mm512_setzero_pd();
     for g in fam.groups(i) {
         let m = fam.alive[g];
@@ -60,7 +61,7 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
             continue;
         }
         let slot = g * GROUP;
-        let (qx, qy, qz, vj) = gather8(c, fam.nbr.as_ptr().add(slot));
+        let (qx, qy, qz, vj) = gather8(c, fam.nbr.as_ptr().add(slot), tr);
         let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
         let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
         let r = _mm512_mul_pd(r2, inv_sqrt(r2));
@@ -83,6 +84,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
     let pb = inp.lps.expect("LPS factors");
     let pbp = pb.as_ptr() as *const f64;
     let cur = inp.cur.as_ptr() as *const f64;
+    let tr = transpose_indices();
     for k in 0..fblk.len() {
         let i = first + k;
         let p = &inp.params[inp.body[i] as usize];
@@ -108,7 +110,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             }
             let slot = g * GROUP;
             let idx = inp.nbr.as_ptr().add(slot);
-            let (qx, qy, qz, vj) = gather8(cur, idx);
+            let (qx, qy, qz, vj) = gather8(cur, idx, tr);
             let (pj, bj) = gather8_pairs(pbp, idx);
             let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
             let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));

@@ -4,7 +4,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, inv_sqrt, recip, stretch_broken};
+use super::simd::{gather8, inv_sqrt, recip, stretch_broken, transpose_indices};
 use super::Inputs;
 use crate::neighbors::GROUP;
 use std::arch::x86_64::*;
@@ -16,6 +16,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
     let gs = inp.group_start;
     let base = gs[first] as usize;
     let cur = inp.cur.as_ptr() as *const f64;
+    let tr = transpose_indices();
     for (k, f_out) in fblk.iter_mut().enumerate() {
         let i = first + k;
         let p = &inp.params[inp.body[i] as usize];
@@ -36,7 +37,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
                 continue;
             }
             let slot = g * GROUP;
-            let (qx, qy, qz, vj) = gather8(cur, inp.nbr.as_ptr().add(slot));
+            let (qx, qy, qz, vj) = gather8(cur, inp.nbr.as_ptr().add(slot), tr);
             let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
             let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
             let y = inv_sqrt(r2);

@@ -6,14 +6,21 @@
 
 use std::arch::x86_64::*;
 
+/// The two lane-index vectors of the transpose in `gather8`, made once per kernel call.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn transpose_indices() -> (__m512i, __m512i) {
+    (_mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15))
+}
+
 /// The records `[x, y, z, w]` of the eight neighbours `idx[0..8]` of `cur` (f64 x 4 per particle),
-/// transposed into four vectors (x, y, z, w).
+/// transposed into four vectors (x, y, z, w); `(lo, hi)` from `transpose_indices`.
 ///
 /// # Safety
 /// AVX-512F; `idx` points at 8 valid particle indices of `cur`.
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub unsafe fn gather8(cur: *const f64, idx: *const u32) -> (__m512d, __m512d, __m512d, __m512d) {
+pub unsafe fn gather8(cur: *const f64, idx: *const u32, (lo, hi): (__m512i, __m512i)) -> (__m512d, __m512d, __m512d, __m512d) {
     let rec = |lane: usize| _mm256_loadu_pd(cur.add(4 * *idx.add(lane) as usize));
     let z0 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(0)), rec(4));
     let z1 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(rec(1)), rec(5));
@@ -23,8 +30,6 @@ pub unsafe fn gather8(cur: *const f64, idx: *const u32) -> (__m512d, __m512d, __
     let t1 = _mm512_unpackhi_pd(z0, z1); // y0 y1 w0 w1 y4 y5 w4 w5
     let t2 = _mm512_unpacklo_pd(z2, z3);
     let t3 = _mm512_unpackhi_pd(z2, z3);
-    let lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-    let hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
     (
         _mm512_permutex2var_pd(t0, lo, t2),
         _mm512_permutex2var_pd(t1, lo, t3),
