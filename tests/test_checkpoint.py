@@ -48,6 +48,16 @@ def wait_for_checkpoints(out, n, proc, timeout=120):
     pytest.fail("no checkpoint appeared")
 
 
+def interrupted(case, out, checkpoints, sig=signal.SIGTERM):
+    """Start a run, wait for `checkpoints` checkpoints, send `sig`; returns the finished process."""
+    p = start(case, out)
+    wait_for_checkpoints(out, checkpoints, p)
+    assert p.poll() is None
+    p.send_signal(sig)
+    p.wait(timeout=60)
+    return p
+
+
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     d = tmp_path_factory.mktemp("ref")
@@ -105,11 +115,7 @@ def test_kill9_then_resume_is_bit_identical_lps(tmp_path):
 def test_sigint_checkpoints_and_resume_completes(reference, tmp_path):
     case, ref = reference
     out = tmp_path / "run"
-    p = start(case, out)
-    wait_for_checkpoints(out, 2, p)
-    assert p.poll() is None
-    p.send_signal(signal.SIGINT)
-    p.wait(timeout=60)
+    p = interrupted(case, out, 2, signal.SIGINT)
     assert p.returncode == 130, p.stderr.read()
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "interrupted" and "--resume" in s["message"]
@@ -120,10 +126,7 @@ def test_sigint_checkpoints_and_resume_completes(reference, tmp_path):
 def test_truncated_checkpoint_falls_back(reference, tmp_path):
     case, ref = reference
     out = tmp_path / "run"
-    p = start(case, out)
-    wait_for_checkpoints(out, 2, p)
-    p.send_signal(signal.SIGTERM)
-    p.wait(timeout=60)
+    p = interrupted(case, out, 2)
     assert p.returncode == 130
     newest = sorted((out / "checkpoints").glob("ckpt_*.npz"))[-1]
     newest.write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])
@@ -136,10 +139,7 @@ def test_truncated_checkpoint_falls_back(reference, tmp_path):
 def test_checkpoint_of_another_case_is_refused(reference, tmp_path):
     case, ref = reference
     out = tmp_path / "run"
-    p = start(case, out)
-    wait_for_checkpoints(out, 1, p)
-    p.send_signal(signal.SIGTERM)
-    p.wait(timeout=60)
+    interrupted(case, out, 1)
     other = tmp_path / "other.toml"
     other.write_text(CASE.replace("fracture_energy = 10.0", "fracture_energy = 12.0"))
     rc, so, err = run_cli("run", other, "--out", out, "--quiet", "--resume")

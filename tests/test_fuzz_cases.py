@@ -57,6 +57,17 @@ def mutate(case, path, op, value, key):
         d[last] = d[last] * value if isinstance(value, (int, float)) and not isinstance(value, bool) else d[last]
 
 
+def mutated(mutations):
+    """BASE with the mutations applied, or None if a path vanished under an earlier mutation."""
+    case = copy.deepcopy(BASE)
+    for path, op, value, key in mutations:
+        try:
+            mutate(case, path, op, value, key)
+        except (KeyError, IndexError, TypeError, AttributeError):
+            return None
+    return case
+
+
 MUTATION = st.tuples(st.sampled_from(ALL), st.sampled_from(["set", "delete", "extra", "scale"]), VALUES,
                      st.sampled_from(["bogus", "end", "min", "radius"]))
 
@@ -65,12 +76,9 @@ MUTATION = st.tuples(st.sampled_from(ALL), st.sampled_from(["set", "delete", "ex
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(MUTATION, min_size=1, max_size=3))
 def test_mutated_cases_fail_cleanly(mutations):
-    case = copy.deepcopy(BASE)
-    for path, op, value, key in mutations:
-        try:
-            mutate(case, path, op, value, key)
-        except (KeyError, IndexError, TypeError, AttributeError):
-            return  # the path no longer exists after an earlier mutation
+    case = mutated(mutations)
+    if case is None:
+        return
     try:
         c = from_dict(case)
         survey(c)  # sizes, lattice, stable dt: everything `icepd check` does, without building bonds
@@ -83,12 +91,9 @@ def test_mutated_cases_fail_cleanly(mutations):
 @given(st.lists(MUTATION, min_size=1, max_size=2))
 def test_mutated_cases_build(mutations):
     """A smaller sample goes through the full model build (bonds, regions, dt)."""
-    case = copy.deepcopy(BASE)
-    for path, op, value, key in mutations:
-        try:
-            mutate(case, path, op, value, key)
-        except (KeyError, IndexError, TypeError, AttributeError):
-            return
+    case = mutated(mutations)
+    if case is None:
+        return
     try:
         build(from_dict(case))
     except CaseError:

@@ -240,6 +240,20 @@ impl Families {
         self.group_start[i] as usize..self.group_start[i + 1] as usize
     }
 
+    /// Calls `f(slot, j)` for every real (non-padding) bond of particle i, alive or not.
+    #[inline]
+    pub fn each_bond(&self, i: usize, mut f: impl FnMut(usize, usize)) {
+        for g in self.groups(i) {
+            for lane in 0..GROUP {
+                let slot = g * GROUP + lane;
+                let j = self.nbr[slot] as usize;
+                if j != i {
+                    f(slot, j);
+                }
+            }
+        }
+    }
+
     /// Number of bonds still alive.
     pub fn alive_bonds(&self) -> u64 {
         self.alive.iter().map(|m| m.count_ones() as u64).sum()

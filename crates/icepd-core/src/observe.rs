@@ -41,20 +41,13 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
         .with_min_len(BLOCK)
         .map(|i| {
             let (mut all, mut alive) = (0.0, 0.0);
-            for g in fam.groups(i) {
-                for lane in 0..GROUP {
-                    let slot = g * GROUP + lane;
-                    let j = fam.nbr[slot] as usize;
-                    if j == i {
-                        continue; // padding
-                    }
-                    let v = sim.vol[j];
-                    all += v;
-                    if fam.alive[g] >> lane & 1 == 1 {
-                        alive += v;
-                    }
+            fam.each_bond(i, |slot, j| {
+                let v = sim.vol[j];
+                all += v;
+                if fam.alive[slot / GROUP] >> (slot % GROUP) & 1 == 1 {
+                    alive += v;
                 }
-            }
+            });
             if all > 0.0 {
                 1.0 - alive / all
             } else {

@@ -63,17 +63,10 @@ pub fn weighted_volume(vol: &[f64], fam: &Families, body: &[u16], params: &[Bond
                 return 0.0;
             }
             let mut m = 0.0;
-            for g in fam.groups(i) {
-                for lane in 0..GROUP {
-                    let slot = g * GROUP + lane;
-                    let j = fam.nbr[slot] as usize;
-                    if j == i {
-                        continue; // padding
-                    }
-                    let l = fam.len[slot] as f64;
-                    m += influence(p, l) * l * l * partial_volume(l, p.horizon, p.spacing) * vol[j];
-                }
-            }
+            fam.each_bond(i, |slot, j| {
+                let l = fam.len[slot] as f64;
+                m += influence(p, l) * l * l * partial_volume(l, p.horizon, p.spacing) * vol[j];
+            });
             m
         })
         .collect()
