@@ -61,6 +61,31 @@ def time_block(sim, batch_seconds=0.5, batches=5):
     return statistics.median(rates), k * batches
 
 
+
+
+def contact_bench(threads, quick=False):
+    """The impact case from first touch on: bond-updates/s and the share of step time in contact
+    (structure penalty and friction, short-range forces, their list rebuilds)."""
+    import copy
+
+    from .case import from_dict
+    from .model import build
+    from .validation_structures import ICE_CYLINDER
+
+    raw = copy.deepcopy(ICE_CYLINDER)  # seed 003's ice cylinder at 90 m/s, the first 0.1 ms of the impact
+    raw["time"]["end"] = 1.0e-4
+    raw["bodies"]["ice"]["velocity"] = [0.0, 0.0, -90.0]
+    m = build(from_dict(raw), threads)
+    sim = m.sim
+    steps = min(m.steps, 150 if quick else m.steps)
+    t0 = time.perf_counter()
+    sim.advance(steps)
+    wall = time.perf_counter() - t0
+    return {"model": "pmb", "case": "impact_90mps", "particles": sim.particles, "bonds": sim.bonds, "threads": threads,
+            "steps": steps, "bond_updates_per_second": sim.bonds * steps / wall,
+            "bytes_per_particle": sim.bytes / sim.particles, "contact_share": sim.contact_seconds / wall}
+
+
 def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
     sizes = BLOCKS[:1] if quick else BLOCKS
     threads = threads or sorted({1, os.cpu_count() or 1})
@@ -77,4 +102,10 @@ def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
                     print(f"{model}  {rec['particles']:>9,} particles  {t} threads  {rate:.3e} bond-updates/s  "
                           f"{rec['bytes_per_particle']:.0f} B/particle", file=sys.stdout, flush=True)
                 del sim
+    for t in threads:
+        rec = contact_bench(t, quick)
+        out.append(rec)
+        if progress:
+            print(f"impact  {rec['particles']:>9,} particles  {t} threads  {rec['bond_updates_per_second']:.3e} "
+                  f"bond-updates/s  contact {100 * rec['contact_share']:.1f}% of step time", file=sys.stdout, flush=True)
     return out

@@ -16,10 +16,9 @@ from .errors import CaseError
 COMPONENTS = ("x", "y", "z")
 FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force")
 NOT_YET = {
-    "structures": "rigid structures are not supported in this version yet",
     "interfaces": "interfaces between bodies are not supported in this version yet",
-    "contact": "contact is not supported in this version yet",
 }
+STRUCTURE_SHAPES = ("plane", "box", "cylinder", "sphere", "mesh")
 
 
 @dataclass
@@ -96,6 +95,25 @@ class Load:
 
 
 @dataclass
+class Structure:
+    name: str
+    shape: Shape  # kind plane | box | cylinder | sphere | mesh; a mesh carries (vertices, triangles) in points
+    velocity: list
+    angular_velocity: list
+    pivot: list
+    friction: float
+    time: TimeFunction
+    stiffness: float | None  # N/m per particle, None for "auto"
+    key: str
+
+
+@dataclass
+class Contact:
+    short_range: bool = True  # repulsion between bodies and between fragments (physics.md §4)
+    short_range_factor: float = 15.0  # c_S = factor x c
+
+
+@dataclass
 class Case:
     path: Path
     title: str
@@ -112,6 +130,8 @@ class Case:
     raw: dict = field(repr=False, default_factory=dict)
     checkpoint_every: float | None = None  # s of simulated time between checkpoints
     checkpoint_wall: float = 600.0  # s of wall-clock time between checkpoints
+    structures: dict = field(default_factory=dict)
+    contact: Contact = field(default_factory=Contact)
 
 
 class _V:
@@ -296,7 +316,8 @@ def load(path) -> Case:
 def from_dict(raw: dict, path=None) -> Case:
     """Validate a case given as a dict (as parsed from TOML); `path` anchors relative file names."""
     v = _V(path)
-    top = {"title", "time", "output", "materials", "bodies", "boundaries", "loads"} | set(NOT_YET)
+    top = {"title", "time", "output", "materials", "bodies", "boundaries", "loads", "structures",
+           "contact"} | set(NOT_YET)
     v.table(raw, "", top, ("time", "materials", "bodies"))
     for k, why in NOT_YET.items():
         if k in raw:
@@ -412,8 +433,76 @@ def from_dict(raw: dict, path=None) -> Case:
                           v.vec3(b["force"], f"{k}.force"),
                           v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant"), k))
 
+    structures = {}
+    st = raw.get("structures", {})
+    if not isinstance(st, dict):
+        v.err("structures", f"must be a table of named structures, got {_kind(st)}")
+    for name, s in st.items():
+        k = f"structures.{_name(v, name, 'structures')}"
+        if name in names:
+            v.err(k, f"{name!r} is also the name of a boundary or load; history columns need distinct names")
+        structures[name] = _structure(v, name, s, k)
+
+    c = v.table(raw.get("contact", {}), "contact", {"short_range", "short_range_factor"})
+    contact = Contact(v.boolean(c.get("short_range", True), "contact.short_range"),
+                      v.number(c.get("short_range_factor", 15.0), "contact.short_range_factor", positive=True))
+
     return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
-                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall)
+                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact)
+
+
+def _structure_shape(v, sh, key):
+    if not isinstance(sh, dict) or len(sh) != 1:
+        v.err(key, f"must be a table with exactly one of {', '.join(STRUCTURE_SHAPES)}")
+    (kind, spec), = sh.items()
+    k = f"{key}.{kind}"
+    if kind == "plane":
+        v.table(spec, k, {"point", "normal"}, ("point", "normal"))
+        n = v.vec3(spec["normal"], f"{k}.normal")
+        if math.hypot(*n) == 0:
+            v.err(f"{k}.normal", "must not be the zero vector")
+        return Shape("plane", v.vec3(spec["point"], f"{k}.point") + n)
+    if kind == "mesh":
+        from . import meshes
+
+        v.table(spec, k, {"file", "scale", "translate"}, ("file",))
+        path = v.file_path(spec["file"], f"{k}.file")
+        scale = v.number(spec.get("scale", 1.0), f"{k}.scale", positive=True)
+        shift = v.vec3(spec.get("translate", [0.0, 0.0, 0.0]), f"{k}.translate")
+        try:
+            verts, tris = meshes.read(path, scale, shift)
+        except meshes.MeshError as e:
+            v.err(f"{k}.file", str(e))
+        return Shape("mesh", [], (verts, tris))
+    if kind not in STRUCTURE_SHAPES:
+        v.err(k, f"unknown shape (allowed: {', '.join(STRUCTURE_SHAPES)})")
+    return v.shape(sh, key, allow_points=False)
+
+
+def _shape_centre(shape: Shape):
+    p = shape.params
+    if shape.kind == "plane" or shape.kind == "sphere":
+        return list(p[:3])
+    if shape.kind == "box":
+        return [(p[i] + p[i + 3]) / 2 for i in range(3)]
+    if shape.kind == "cylinder":
+        n = math.hypot(*p[3:6])
+        return [p[i] + p[3 + i] / n * p[7] / 2 for i in range(3)]
+    verts = shape.points[0]
+    return [float(x) for x in (verts.min(axis=0) + verts.max(axis=0)) / 2]
+
+
+def _structure(v, name, s, k):
+    v.table(s, k, {"shape", "velocity", "angular_velocity", "pivot", "friction", "time", "contact_stiffness"},
+            ("shape",))
+    shape = _structure_shape(v, s["shape"], f"{k}.shape")
+    stiff = s.get("contact_stiffness", "auto")
+    stiffness = None if stiff == "auto" else v.number(stiff, f"{k}.contact_stiffness", positive=True)
+    friction = v.number(s.get("friction", 0.0), f"{k}.friction", nonneg=True)
+    pivot = v.vec3(s["pivot"], f"{k}.pivot") if "pivot" in s else _shape_centre(shape)
+    return Structure(name, shape, v.vec3(s.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
+                     v.vec3(s.get("angular_velocity", [0.0, 0.0, 0.0]), f"{k}.angular_velocity"), pivot, friction,
+                     v.time_fn(s["time"], f"{k}.time") if "time" in s else TimeFunction("constant"), stiffness, k)
 
 
 def _material(v, name, m, k):

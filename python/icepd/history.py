@@ -11,6 +11,8 @@ def columns(model):
     cols = list(BASE)
     for name, _ in model.boundary_names:
         cols += [f"{name}.fx", f"{name}.fy", f"{name}.fz"]
+    for name in model.structure_names:
+        cols += [f"{name}.{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
     return cols
 
 
@@ -21,6 +23,8 @@ def row(model):
             obs["damage_mean"]]
     for _, k in model.boundary_names:
         vals += list(obs["reactions"][k])
+    for r in obs["structures"]:
+        vals += list(r)
     return vals
 
 

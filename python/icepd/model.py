@@ -42,6 +42,8 @@ class Model:
     dt: float
     steps: int
     meta: dict = field(default_factory=dict)
+    structure_names: list = field(default_factory=list)
+    contact_stiffness: dict = field(default_factory=dict)  # structure -> N/m per particle, per body
 
     @property
     def particles(self):
@@ -173,9 +175,15 @@ def survey(case: Case, threads: int = 0):
     """What `icepd check` reports, without building bonds."""
     infos = derived(case)
     pts, vols, ids = body_points(case, infos)
-    body_bonds, stable, nbytes = _core.survey(pts, vols, ids, core_params(infos), threads)
+    body_bonds, stable, nbytes, auto_k, auto_dt = _core.survey(pts, vols, ids, core_params(infos), threads)
     for info, nb in zip(infos, body_bonds):
         info.bonds = int(nb)
+    if case.structures:
+        if any(s.stiffness is not None for s in case.structures.values()):
+            # given stiffnesses: build the model for its exact stable step (structures are rare in checks)
+            stable = build(case, threads).sim.stable_dt
+        else:
+            stable = min([stable] + [d for d, i in zip(auto_dt, infos) if i.particles])
     dt, steps = time_step(case, stable)
     return infos, stable, dt, steps, nbytes
 
@@ -190,6 +198,9 @@ def build(case: Case, threads: int = 0) -> Model:
         raise CaseError(case.path.name, "bodies", str(e)) from None
     for info, nb in zip(infos, sim.body_bonds()):
         info.bonds = int(nb)
+    stiffness = add_structures(case, sim)
+    if case.contact.short_range:
+        sim.enable_short_range(case.contact.short_range_factor)
     dt, steps = time_step(case, sim.stable_dt)
     sim.dt = dt
 
@@ -220,5 +231,39 @@ def build(case: Case, threads: int = 0) -> Model:
         sel = select(ld.region, ld.body, ld.key)
         sim.add_load(sel.tolist(), ld.force, float(vol[sel].sum()), ld.time.kind, ld.time.a, ld.time.b)
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
+    max_speed = max([max_speed] + [structure_speed(s) for s in case.structures.values()])
     sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
-    return Model(case, sim, infos, named, dt, steps)
+    return Model(case, sim, infos, named, dt, steps, structure_names=list(case.structures),
+                 contact_stiffness=stiffness)
+
+
+def structure_speed(s):
+    """A bound on the speed of a structure's points near the particles (for the runaway limit)."""
+    peak = max(abs(x) for x in s.time.b) if s.time.kind == "table" else 1.0
+    reach = 0.0
+    if s.shape.kind == "mesh":
+        verts = s.shape.points[0]
+        reach = float(np.linalg.norm(verts - np.asarray(s.pivot), axis=1).max())
+    elif s.shape.kind in ("sphere", "cylinder", "box"):
+        p = s.shape.params
+        reach = {"sphere": lambda: p[3], "cylinder": lambda: math.hypot(p[6], p[7]),
+                 "box": lambda: math.dist(p[:3], p[3:6])}[s.shape.kind]() + math.dist(s.pivot, p[:3])
+    return peak * (math.hypot(*s.velocity) + math.hypot(*s.angular_velocity) * reach)
+
+
+def add_structures(case: Case, sim):
+    """Add the case's rigid structures; the penalty stiffness per body is "auto" or the given value."""
+    auto = sim.auto_contact_stiffness()
+    used = {}
+    for name, s in case.structures.items():
+        k = list(auto) if s.stiffness is None else [s.stiffness] * len(auto)
+        verts = tris = None
+        if s.shape.kind == "mesh":
+            verts, tris = s.shape.points
+        try:
+            sim.add_structure(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity, s.pivot,
+                              s.friction, k, s.time.kind, s.time.a, s.time.b, verts, tris)
+        except ValueError as e:
+            raise CaseError(case.path.name, f"{s.key}.shape", str(e)) from None
+        used[name] = k
+    return used

@@ -22,13 +22,16 @@ def history_plot(hist: dict, path, title=""):
     t = hist["time"] * 1e3
     groups = [("Energy (J)", ["kinetic_energy", "strain_energy"]),
               ("Damage", ["broken_bond_fraction", "damage_mean"])]
-    reactions = sorted({c.rsplit(".", 1)[0] for c in hist if c.endswith(".fx")})
+    structures = sorted({c.rsplit(".", 1)[0] for c in hist if c.endswith(".mx")})
+    reactions = sorted({c.rsplit(".", 1)[0] for c in hist if c.endswith(".fx")} - set(structures))
     if reactions:
         groups.append(("Reaction force (N)", [f"{r}.{a}" for r in reactions for a in ("fx", "fy", "fz")]))
+    if structures:
+        groups.append(("Structure force (N)", [f"{r}.{a}" for r in structures for a in ("fx", "fy", "fz")]))
     fig, axes = plt.subplots(len(groups), 1, figsize=(7, 2.6 * len(groups)), sharex=True, squeeze=False)
     for ax, (label, cols) in zip(axes[:, 0], groups):
         for c in cols:
-            if c in hist and (label != "Reaction force (N)" or np.any(hist[c] != 0)):
+            if c in hist and (not label.endswith("force (N)") or np.any(hist[c] != 0)):
                 ax.plot(t, hist[c], label=c)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)

@@ -7,6 +7,8 @@ pub enum Error {
     Invalid(String),
     /// The integration blew up: a non-finite or runaway velocity.
     Unstable { step: u64, time: f64, particle: usize, position: [f64; 3], speed: f64 },
+    /// A particle sank deeper into a structure than contact allows (it could pass through).
+    Penetration { step: u64, time: f64, particle: usize, position: [f64; 3], structure: String, depth: f64, radius: f64 },
 }
 
 impl fmt::Display for Error {
@@ -16,6 +18,11 @@ impl fmt::Display for Error {
             Error::Unstable { step, time, particle, position, speed } => write!(
                 f,
                 "unstable at step {step} (t = {time:.6e} s): particle {particle} at ({:.4e}, {:.4e}, {:.4e}) m has speed {speed:.3e} m/s",
+                position[0], position[1], position[2]
+            ),
+            Error::Penetration { step, time, particle, position, structure, depth, radius } => write!(
+                f,
+                "contact failed at step {step} (t = {time:.6e} s): particle {particle} (reference position ({:.4e}, {:.4e}, {:.4e}) m) is {depth:.3e} m inside structure {structure:?}, more than half its contact radius {radius:.3e} m; raise the structure's contact_stiffness or lower the time step",
                 position[0], position[1], position[2]
             ),
         }

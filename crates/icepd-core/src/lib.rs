@@ -2,6 +2,7 @@
 //! binding. Formulas cite `physics.md` (the project's physics reference).
 
 pub mod boundary;
+pub mod contact;
 pub mod error;
 pub mod integrate;
 pub mod lattice;
@@ -12,7 +13,10 @@ pub mod neighbors;
 pub mod observe;
 pub mod record;
 pub mod shape;
+pub mod short_range;
 pub mod simulation;
+pub mod skin;
+pub mod structure;
 pub mod surface;
 pub mod time_fn;
 

@@ -254,6 +254,20 @@ impl Families {
         }
     }
 
+    /// The slot of bond (i, j), if j is in i's family (rows are sorted by j, padding at the end).
+    pub fn slot_of(&self, i: usize, j: usize) -> Option<usize> {
+        let g = self.groups(i);
+        let row = &self.nbr[g.start * GROUP..g.end * GROUP];
+        let pad = row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count();
+        let real = &row[..row.len() - pad];
+        real.binary_search(&(j as u32)).ok().map(|k| g.start * GROUP + k)
+    }
+
+    #[inline(always)]
+    pub fn is_alive(&self, slot: usize) -> bool {
+        self.alive[slot / GROUP] >> (slot % GROUP) & 1 == 1
+    }
+
     /// Number of bonds still alive.
     pub fn alive_bonds(&self) -> u64 {
         self.alive.iter().map(|m| m.count_ones() as u64).sum()

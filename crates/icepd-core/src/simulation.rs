@@ -2,13 +2,16 @@
 //! families, boundary conditions and loads, and the velocity-Verlet loop.
 
 use crate::boundary::Constraint;
+use crate::contact::{ParticleView, StructureContact};
 use crate::error::Error;
-use crate::integrate::{kick, kick_drift, stable_dt};
+use crate::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use crate::load::Load;
 use crate::record::Rec;
 use crate::material::{self, lps, BondParams, Model};
 use crate::morton;
 use crate::neighbors::{survey, BodyRange, Families};
+use crate::short_range::ShortRange;
+use crate::structure::Structure;
 use crate::surface;
 use rayon::prelude::*;
 
@@ -56,7 +59,21 @@ pub struct Simulation {
     pub lps_m: Vec<f64>,
     /// LPS per-particle factors of the current step (lps.rs).
     lps_pb: Vec<[f64; 2]>,
+    /// Rigid structures and their contact with the particles (contact.rs).
+    pub contact: StructureContact,
+    /// Repulsion between unbonded particles (short_range.rs), when switched on.
+    pub short_range: Option<ShortRange>,
+    /// Per body: the largest stiffness sum `Σ β V_j/|ξ|` (with surface factors) and smallest volume,
+    /// for contact stiffness defaults and the stable step with contact.
+    body_stiffness: Vec<f64>,
+    body_volume: Vec<f64>,
+    /// Wall-clock seconds spent in structure contact and short-range forces (for `icepd bench`).
+    pub contact_seconds: f64,
 }
+
+/// Verlet skin of the contact lists, in lattice spacings of the finest body.
+const SKIN_SPACINGS: f64 = 0.3;
+
 
 /// Particles sorted by (body, Morton code), with each body's contiguous range.
 struct Prepared {
@@ -122,6 +139,9 @@ fn families0(p: &Prepared, bodies: &[BodyParams]) -> Families0 {
 /// step and the bytes a full model would hold.
 pub struct ModelSurvey {
     pub body_bonds: Vec<u64>,
+    /// Per body: largest stiffness sum and smallest particle volume (for contact, see Simulation).
+    pub body_stiffness: Vec<f64>,
+    pub body_volume: Vec<f64>,
     pub stable_dt: f64,
     pub bytes: usize,
 }
@@ -130,18 +150,22 @@ pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: 
     let p = prepare(points, volumes, body, bodies);
     let sv = families0(&p, bodies);
     let mut body_bonds = vec![0u64; bodies.len()];
+    let mut body_stiffness = vec![0.0f64; bodies.len()];
+    let mut body_volume = vec![f64::INFINITY; bodies.len()];
     let mut groups = 0usize;
     let mut stable = f64::INFINITY;
     for i in 0..p.x0.len() {
         let b = p.body[i] as usize;
         body_bonds[b] += sv.counts[i] as u64;
+        body_stiffness[b] = body_stiffness[b].max(sv.stiffness[i]);
+        body_volume[b] = body_volume[b].min(p.vols[i]);
         groups += (sv.counts[i] as usize).div_ceil(crate::neighbors::GROUP);
         stable = stable.min(stable_dt(bodies[b].density, &bodies[b].bond, sv.stiffness[i]));
     }
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
     let bytes = groups * (crate::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
-    ModelSurvey { body_bonds, stable_dt: stable, bytes }
+    ModelSurvey { body_bonds, body_stiffness, body_volume, stable_dt: stable, bytes }
 }
 
 /// Bytes of per-particle state: position+weight, reference position, velocity, force, volume,
@@ -181,7 +205,15 @@ impl Simulation {
             .fold(f64::INFINITY, f64::min);
         let cur: Vec<Rec> =
             x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
+        let mut body_stiffness = vec![0.0f64; bodies.len()];
+        let mut body_volume = vec![f64::INFINITY; bodies.len()];
+        for i in 0..n {
+            let b = body[i] as usize;
+            body_stiffness[b] = body_stiffness[b].max(sv.stiffness[i]);
+            body_volume[b] = body_volume[b].min(vols[i]);
+        }
         let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
+        let h = bodies.iter().map(|b| b.bond.spacing).fold(f64::INFINITY, f64::min);
         let params: Vec<BondParams> = bodies.iter().map(|b| b.bond).collect();
         let has_lps = params.iter().any(|p| p.model == Model::Lps);
         let lps_m = if has_lps { lps::weighted_volume(&vols, &fam, &body, &params) } else { vec![0.0; n] };
@@ -210,6 +242,11 @@ impl Simulation {
             speed_limit: f64::INFINITY,
             inv_rho,
             initialised: false,
+            contact: StructureContact::new(SKIN_SPACINGS * h),
+            short_range: None,
+            body_stiffness,
+            body_volume,
+            contact_seconds: 0.0,
         })
     }
 
@@ -241,6 +278,78 @@ impl Simulation {
                     f[k] += b[k];
                 }
             }
+        }
+        let t0 = std::time::Instant::now();
+        if !self.contact.is_empty() {
+            let radius: Vec<f64> = self.params.iter().map(|p| 0.5 * p.spacing).collect();
+            let density: Vec<f64> = self.bodies.iter().map(|b| b.density).collect();
+            let view = ParticleView { cur: &self.cur, vel: &self.vel, vol: &self.vol, body: &self.body, radius: &radius, density: &density };
+            self.contact.apply(&view, t, self.dt, self.step, &mut self.force);
+        }
+        if let Some(sr) = &mut self.short_range {
+            sr.apply(&self.cur, &self.x0, &self.vol, &self.body, &self.fam, &mut self.force);
+        }
+        if !self.contact.is_empty() || self.short_range.is_some() {
+            self.contact_seconds += t0.elapsed().as_secs_f64();
+        }
+    }
+
+    /// The default penalty stiffness per particle (N/m) of each body (case-format.md
+    /// `contact_stiffness = "auto"`): a share of the particle's own bond stiffness.
+    pub fn auto_contact_stiffness(&self) -> Vec<f64> {
+        self.params
+            .iter()
+            .zip(&self.body_stiffness)
+            .zip(&self.body_volume)
+            .map(|((p, &s), &v)| auto_contact_stiffness(p, s, v))
+            .collect()
+    }
+
+    /// Add a structure; the stable step shrinks to account for its penalty springs
+    /// (`Δt < sqrt(2 ρ / (c Σ β V_j/|ξ| + k/V))`, physics.md §3 with the contact spring added).
+    /// Fails if particles start inside it.
+    pub fn add_structure(&mut self, s: Structure) -> Result<usize, Error> {
+        if s.stiffness.len() != self.bodies.len() {
+            return Err(Error::Invalid("one contact stiffness per body is needed".into()));
+        }
+        for (b, (&k, bp)) in s.stiffness.iter().zip(&self.bodies).enumerate() {
+            if self.body_ranges[b].is_empty() {
+                continue;
+            }
+            let dt = stable_dt_with_contact(bp.density, &bp.bond, self.body_stiffness[b], self.body_volume[b], k);
+            self.stable_dt = self.stable_dt.min(dt);
+        }
+        let name = s.name.clone();
+        self.contact.push(s);
+        let k = self.contact.structures.len() - 1;
+        let inside = self.contact.inside(k, &self.cur, self.time());
+        if let Some(&i) = inside.first() {
+            self.contact.structures.pop();
+            self.contact.resultant.pop();
+            let p = self.x0[i as usize];
+            return Err(Error::Invalid(format!(
+                "{} particle(s) start inside structure {name:?} (the first at ({:.4e}, {:.4e}, {:.4e}) m); move the structure or the body apart",
+                inside.len(), p[0], p[1], p[2]
+            )));
+        }
+        self.initialised = false;
+        Ok(k)
+    }
+
+    /// Switch on short-range repulsion with `c_S = factor · c` (physics.md §4).
+    pub fn enable_short_range(&mut self, factor: f64) {
+        let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
+        let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
+        let horizon = self.params.iter().map(|p| p.horizon).collect();
+        self.short_range = Some(ShortRange::new(stiffness, radius, horizon, self.contact.width));
+        self.initialised = false;
+    }
+
+    /// Forget derived contact lists (after the state was replaced).
+    pub fn invalidate_contact(&mut self) {
+        self.contact.invalidate();
+        if let Some(sr) = &mut self.short_range {
+            sr.invalidate();
         }
     }
 
@@ -292,6 +401,18 @@ impl Simulation {
 
     /// The first particle (in sorted order) with a non-finite or runaway velocity, as an error.
     pub fn check_stability(&self) -> Result<(), Error> {
+        if let Some(p) = &self.contact.penetration {
+            let b = self.body[p.particle] as usize;
+            return Err(Error::Penetration {
+                step: p.step,
+                time: p.step as f64 * self.dt,
+                particle: self.order[p.particle] as usize,
+                position: self.x0[p.particle],
+                structure: self.contact.structures[p.structure].name.clone(),
+                depth: p.depth,
+                radius: 0.5 * self.params[b].spacing,
+            });
+        }
         let lim2 = self.speed_limit * self.speed_limit;
         let bad = self.vel.par_iter().zip(&self.cur).position_first(|(v, c)| {
             let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
@@ -319,6 +440,11 @@ impl Simulation {
     /// Bytes held by the model's arrays.
     pub fn bytes(&self) -> usize {
         let n = self.cur.capacity();
-        self.fam.bytes() + n * PARTICLE_BYTES + self.lps_m.capacity() * 8 + self.lps_pb.capacity() * 16
+        self.fam.bytes()
+            + n * PARTICLE_BYTES
+            + self.lps_m.capacity() * 8
+            + self.lps_pb.capacity() * 16
+            + self.contact.bytes()
+            + self.short_range.as_ref().map_or(0, |s| s.bytes())
     }
 }

@@ -7,6 +7,7 @@ use icepd_core::material::{lps, pmb, BondParams, Model};
 use icepd_core::observe;
 use icepd_core::shape::Shape;
 use icepd_core::simulation::{survey_model, BodyParams, Simulation as CoreSim};
+use icepd_core::structure::{Geometry, Structure};
 use icepd_core::time_fn::TimeFn;
 use icepd_core::Error;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
@@ -23,6 +24,10 @@ fn to_py(e: Error) -> PyErr {
         Error::Unstable { step, time, particle, position, speed } => {
             let msg = e.to_string();
             InstabilityError::new_err((msg, step, time, particle, position.to_vec(), speed))
+        }
+        Error::Penetration { step, time, particle, position, .. } => {
+            let msg = e.to_string();
+            InstabilityError::new_err((msg, step, time, particle, position.to_vec(), 0.0))
         }
     }
 }
@@ -159,14 +164,19 @@ fn survey(
     body: PyReadonlyArray1<u16>,
     bodies: Vec<BodyTuple>,
     threads: usize,
-) -> PyResult<(Vec<u64>, f64, usize)> {
+) -> PyResult<(Vec<u64>, f64, usize, Vec<f64>, Vec<f64>)> {
     let pts = points3(&points)?;
     let vols = volumes.as_slice()?.to_vec();
     let ids = body.as_slice()?.to_vec();
     let bp = body_params(bodies)?;
     let pool = pool(threads)?;
     let s = py.detach(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp)));
-    Ok((s.body_bonds, s.stable_dt, s.bytes))
+    // per body: the default contact stiffness and the stable step a penalty spring k leaves
+    let auto: Vec<f64> = bp.iter().zip(&s.body_stiffness).zip(&s.body_volume)
+        .map(|((b, &st), &v)| icepd_core::integrate::auto_contact_stiffness(&b.bond, st, v)).collect();
+    let unit_dt: Vec<f64> = bp.iter().zip(&s.body_stiffness).zip(&s.body_volume).zip(&auto)
+        .map(|(((b, &st), &v), &k)| icepd_core::integrate::stable_dt_with_contact(b.density, &b.bond, st, v, k)).collect();
+    Ok((s.body_bonds, s.stable_dt, s.bytes, auto, unit_dt))
 }
 
 /// A model ready to advance in time; see `icepd_core::Simulation`.
@@ -331,6 +341,89 @@ impl Simulation {
         Ok(())
     }
 
+    /// Default penalty stiffness per particle (N/m) of each body.
+    fn auto_contact_stiffness(&self) -> Vec<f64> {
+        self.sim.auto_contact_stiffness()
+    }
+
+    /// Add a rigid structure; `kind` is plane (point, normal), box (min, max), cylinder (base, axis,
+    /// radius, length), sphere (center, radius) or mesh (`vertices`, `triangles`). Returns its index.
+    #[pyo3(signature = (name, kind, params, velocity, angular_velocity, pivot, friction, stiffness, time_kind,
+                        time_a=vec![0.0], time_b=vec![], vertices=None, triangles=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_structure(
+        &mut self,
+        py: Python<'_>,
+        name: String,
+        kind: &str,
+        params: Vec<f64>,
+        velocity: [f64; 3],
+        angular_velocity: [f64; 3],
+        pivot: [f64; 3],
+        friction: f64,
+        stiffness: Vec<f64>,
+        time_kind: &str,
+        time_a: Vec<f64>,
+        time_b: Vec<f64>,
+        vertices: Option<PyReadonlyArray2<f64>>,
+        triangles: Option<PyReadonlyArray2<u32>>,
+    ) -> PyResult<usize> {
+        let p = &params;
+        let v3 = |k: usize| [p[k], p[k + 1], p[k + 2]];
+        let need = |n: usize| {
+            if p.len() == n {
+                Ok(())
+            } else {
+                Err(PyValueError::new_err(format!("structure {kind} takes {n} numbers, got {}", p.len())))
+            }
+        };
+        let geometry = match kind {
+            "plane" => need(6).map(|_| Geometry::Plane { point: v3(0), normal: v3(3) })?,
+            "box" => need(6).map(|_| Geometry::Box { min: v3(0), max: v3(3) })?,
+            "cylinder" => need(8).map(|_| Geometry::Cylinder { base: v3(0), axis: v3(3), radius: p[6], length: p[7] })?,
+            "sphere" => need(4).map(|_| Geometry::Sphere { center: v3(0), radius: p[3] })?,
+            "mesh" => {
+                let (Some(v), Some(t)) = (vertices, triangles) else {
+                    return Err(PyValueError::new_err("a mesh structure needs vertices and triangles"));
+                };
+                let t = t.as_array();
+                if t.ncols() != 3 {
+                    return Err(PyValueError::new_err("triangles must have 3 columns"));
+                }
+                let triangles = t.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+                Geometry::Mesh { vertices: points3(&v)?, triangles }
+            }
+            _ => return Err(PyValueError::new_err(format!("unknown structure shape {kind}"))),
+        };
+        let time = time_fn(time_kind, time_a, time_b)?;
+        let s = Structure::new(name, &geometry, velocity, angular_velocity, pivot, time, friction, stiffness)
+            .map_err(PyValueError::new_err)?;
+        let Simulation { sim, pool } = self;
+        py.detach(|| pool.install(|| sim.add_structure(s))).map_err(to_py)
+    }
+
+    /// Wall-clock seconds spent in contact and short-range forces so far.
+    #[getter]
+    fn contact_seconds(&self) -> f64 {
+        self.sim.contact_seconds
+    }
+
+    /// Switch on short-range repulsion between unbonded particles, `c_S = factor · c`.
+    fn enable_short_range(&mut self, factor: f64) {
+        self.sim.enable_short_range(factor);
+    }
+
+    /// Force and moment of the particles on each structure at the current step.
+    fn structure_resultants(&self) -> Vec<[f64; 6]> {
+        self.sim.contact.resultant.clone()
+    }
+
+    /// Contact bookkeeping: (structure candidates, structure list rebuilds, short-range pairs, rebuilds).
+    fn contact_stats(&self) -> (usize, u64, usize, u64) {
+        let sr = self.sim.short_range.as_ref();
+        (self.sim.contact.candidates(), self.sim.contact.rebuilds, sr.map_or(0, |s| s.pairs()), sr.map_or(0, |s| s.rebuilds))
+    }
+
     /// Advance `steps` steps without holding the GIL.
     fn advance(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let Simulation { sim, pool } = self;
@@ -386,6 +479,7 @@ impl Simulation {
         self.sim.step = get("step")?.extract()?;
         self.sim.dt = get("dt")?.extract()?;
         self.sim.initialised = get("initialised")?.extract()?;
+        self.sim.invalidate_contact();
         Ok(())
     }
 
@@ -406,6 +500,7 @@ impl Simulation {
         out.set_item("damage_mean", dm)?;
         let reactions: Vec<[f64; 3]> = sim.constraints.iter().map(|c| c.reaction(&sim.force, &sim.vol)).collect();
         out.set_item("reactions", reactions)?;
+        out.set_item("structures", sim.contact.resultant.clone())?;
         Ok(out)
     }
 

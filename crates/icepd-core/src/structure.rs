@@ -1,0 +1,396 @@
+//! Rigid structures: a surface (primitive or closed triangle mesh, through parry3d) with a prescribed
+//! translation and rotation about a pivot, scaled by a time function (case-format.md `[structures]`).
+//!
+//! A structure's reference placement maps shape-local points `l` to the world as `X = R0 l + c0`; at
+//! time t it has moved to `x = R(θ(t)) (X − p) + p + T(t)` with `T = v F(t)`, `θ = ω F(t)` and
+//! `F(t) = ∫ f` of its time function (time_fn.rs), so the motion needs no stored state.
+
+use crate::time_fn::TimeFn;
+use parry3d_f64::math::Vector;
+use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+
+pub type V3 = [f64; 3];
+
+#[inline(always)]
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+pub fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline(always)]
+pub fn scale(a: V3, s: f64) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+#[inline(always)]
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline(always)]
+pub fn cross(a: V3, b: V3) -> V3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+#[inline(always)]
+pub fn norm(a: V3) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// A 3x3 rotation, rows first.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rot(pub [V3; 3]);
+
+impl Rot {
+    pub const IDENTITY: Rot = Rot([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+
+    /// Rotation by the vector `θ` (axis θ/|θ|, angle |θ|), Rodrigues' formula.
+    pub fn from_vector(t: V3) -> Rot {
+        let a = norm(t);
+        if a == 0.0 {
+            return Rot::IDENTITY;
+        }
+        let k = scale(t, 1.0 / a);
+        let (s, c) = a.sin_cos();
+        let v = 1.0 - c;
+        Rot([
+            [c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s],
+            [k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s],
+            [k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v],
+        ])
+    }
+
+    /// The rotation taking the unit vector `a` onto the unit vector `b`.
+    pub fn between(a: V3, b: V3) -> Rot {
+        let c = cross(a, b);
+        let s = norm(c);
+        let d = dot(a, b);
+        if s < 1e-15 {
+            if d > 0.0 {
+                return Rot::IDENTITY;
+            }
+            // half turn about any axis perpendicular to a
+            let p = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let q = cross(a, p);
+            return Rot::from_vector(scale(q, std::f64::consts::PI / norm(q)));
+        }
+        Rot::from_vector(scale(c, s.atan2(d) / s))
+    }
+
+    pub fn apply(&self, x: V3) -> V3 {
+        [dot(self.0[0], x), dot(self.0[1], x), dot(self.0[2], x)]
+    }
+
+    /// `Rᵀ x`.
+    pub fn apply_inverse(&self, x: V3) -> V3 {
+        let m = &self.0;
+        [
+            m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
+            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
+            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2],
+        ]
+    }
+}
+
+/// Where a particle's centre lies relative to a structure's surface, in world coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct Proximity {
+    /// Signed distance from the surface, positive outside.
+    pub distance: f64,
+    /// Outward unit normal at the closest surface point.
+    pub normal: V3,
+    /// The closest surface point.
+    pub point: V3,
+}
+
+/// A structure's pose at one time.
+#[derive(Clone, Copy, Debug)]
+pub struct Pose {
+    pub rot: Rot,
+    pub shift: V3,
+    pub theta: V3,
+    /// Time-function factor f(t) on the prescribed velocities.
+    pub factor: f64,
+}
+
+pub struct Structure {
+    pub name: String,
+    shape: SharedShape,
+    /// Reference placement of the shape's local frame.
+    place_rot: Rot,
+    place_origin: V3,
+    pub velocity: V3,
+    pub angular_velocity: V3,
+    pub pivot: V3,
+    pub time: TimeFn,
+    pub friction: f64,
+    /// Penalty stiffness per particle (N/m) for each body.
+    pub stiffness: Vec<f64>,
+    /// Half-extent of the shape's local bounding box about its origin (infinite for a plane).
+    reach: f64,
+}
+
+/// The primitive or mesh surface of a structure, in world coordinates of its reference placement.
+#[derive(Clone, Debug)]
+pub enum Geometry {
+    Plane { point: V3, normal: V3 },
+    Box { min: V3, max: V3 },
+    Cylinder { base: V3, axis: V3, radius: f64, length: f64 },
+    Sphere { center: V3, radius: f64 },
+    /// A closed, outward-oriented triangle mesh.
+    Mesh { vertices: Vec<V3>, triangles: Vec<[u32; 3]> },
+}
+
+fn vec(a: V3) -> Vector {
+    Vector::new(a[0], a[1], a[2])
+}
+
+impl Geometry {
+    /// The parry shape, its placement (rotation, origin) and its reach (or a message why not).
+    fn build(&self) -> Result<(SharedShape, Rot, V3, f64), String> {
+        Ok(match self {
+            Geometry::Plane { point, normal } => {
+                let n = norm(*normal);
+                if !(n > 0.0) {
+                    return Err("plane normal is zero".into());
+                }
+                (SharedShape::halfspace(vec(scale(*normal, 1.0 / n))), Rot::IDENTITY, *point, f64::INFINITY)
+            }
+            Geometry::Box { min, max } => {
+                let h = scale(sub(*max, *min), 0.5);
+                if h.iter().any(|&x| !(x > 0.0)) {
+                    return Err("box max must exceed min in every component".into());
+                }
+                (SharedShape::cuboid(h[0], h[1], h[2]), Rot::IDENTITY, scale(add(*min, *max), 0.5), norm(h))
+            }
+            Geometry::Cylinder { base, axis, radius, length } => {
+                let a = norm(*axis);
+                if !(a > 0.0) || !(*radius > 0.0) || !(*length > 0.0) {
+                    return Err("cylinder needs a non-zero axis and positive radius and length".into());
+                }
+                let u = scale(*axis, 1.0 / a);
+                let centre = add(*base, scale(u, 0.5 * length));
+                // parry's cylinder runs along its local y axis
+                let r0 = Rot::between([0.0, 1.0, 0.0], u);
+                (SharedShape::cylinder(0.5 * length, *radius), r0, centre, (radius * radius + 0.25 * length * length).sqrt())
+            }
+            Geometry::Sphere { center, radius } => {
+                if !(*radius > 0.0) {
+                    return Err("sphere radius must be positive".into());
+                }
+                (SharedShape::ball(*radius), Rot::IDENTITY, *center, *radius)
+            }
+            Geometry::Mesh { vertices, triangles } => {
+                if triangles.is_empty() {
+                    return Err("mesh has no triangles".into());
+                }
+                if let Some(t) = triangles.iter().find(|t| t.iter().any(|&k| k as usize >= vertices.len())) {
+                    return Err(format!("triangle {t:?} refers to a vertex that does not exist"));
+                }
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for v in vertices {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(v[k]);
+                        hi[k] = hi[k].max(v[k]);
+                    }
+                }
+                let c = scale(add(lo, hi), 0.5);
+                let verts = vertices.iter().map(|v| vec(sub(*v, c))).collect();
+                let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+                let s = SharedShape::trimesh_with_flags(verts, triangles.clone(), flags)
+                    .map_err(|e| format!("mesh rejected: {e:?}"))?;
+                (s, Rot::IDENTITY, c, 0.5 * norm(sub(hi, lo)))
+            }
+        })
+    }
+}
+
+impl Structure {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: String,
+        geometry: &Geometry,
+        velocity: V3,
+        angular_velocity: V3,
+        pivot: V3,
+        time: TimeFn,
+        friction: f64,
+        stiffness: Vec<f64>,
+    ) -> Result<Structure, String> {
+        let (shape, place_rot, place_origin, reach) = geometry.build()?;
+        Ok(Structure { name, shape, place_rot, place_origin, velocity, angular_velocity, pivot, time, friction, stiffness, reach })
+    }
+
+    pub fn pose(&self, t: f64) -> Pose {
+        let f = self.time.integral(t);
+        let theta = scale(self.angular_velocity, f);
+        Pose { rot: Rot::from_vector(theta), shift: scale(self.velocity, f), theta, factor: self.time.value(t) }
+    }
+
+    /// The pivot's current position.
+    pub fn pivot_at(&self, pose: &Pose) -> V3 {
+        add(self.pivot, pose.shift)
+    }
+
+    /// Velocity of the structure's material point at world position `y`.
+    pub fn velocity_at(&self, pose: &Pose, y: V3) -> V3 {
+        let r = sub(y, self.pivot_at(pose));
+        scale(add(self.velocity, cross(self.angular_velocity, r)), pose.factor)
+    }
+
+    /// Largest distance any point of the structure can have travelled between two poses, for points
+    /// within `radius` of the pivot (rotation arcs are bounded by |Δθ| r; the axis is fixed).
+    pub fn travel_bound(&self, a: &Pose, b: &Pose, radius: f64) -> f64 {
+        norm(sub(b.shift, a.shift)) + norm(sub(b.theta, a.theta)) * radius
+    }
+
+    /// A distance from the pivot that bounds the structure's own points (infinite for a plane).
+    pub fn reach_from_pivot(&self) -> f64 {
+        self.reach + norm(sub(self.place_origin, self.pivot))
+    }
+
+    /// Signed distance, normal and closest point of `y` when it lies within `max_dist` of the surface
+    /// (or inside it, when `max_dist` is infinite). `None` further away.
+    pub fn proximity(&self, pose: &Pose, y: V3, max_dist: f64) -> Option<Proximity> {
+        let x_ref = add(pose.rot.apply_inverse(sub(y, self.pivot_at(pose))), self.pivot);
+        let l = self.place_rot.apply_inverse(sub(x_ref, self.place_origin));
+        let proj = if max_dist.is_finite() {
+            self.shape.project_local_point_with_max_dist(vec(l), false, max_dist)?
+        } else {
+            self.shape.project_local_point(vec(l), false)
+        };
+        let p = [proj.point.x, proj.point.y, proj.point.z];
+        let d = sub(l, p);
+        let dist = norm(d);
+        if !(dist > 0.0) {
+            return None; // on the surface exactly: no defined normal, and no penetration to resist
+        }
+        let (sd, n_local) = if proj.is_inside { (-dist, scale(d, -1.0 / dist)) } else { (dist, scale(d, 1.0 / dist)) };
+        let to_world = |v: V3| pose.rot.apply(self.place_rot.apply(v));
+        let point_ref = add(self.place_rot.apply(p), self.place_origin);
+        let point = add(add(pose.rot.apply(sub(point_ref, self.pivot)), self.pivot), pose.shift);
+        Some(Proximity { distance: sd, normal: to_world(n_local), point })
+    }
+
+    /// Whether `y` (world, at `pose`) lies inside the structure.
+    pub fn contains(&self, pose: &Pose, y: V3) -> bool {
+        self.proximity(pose, y, f64::INFINITY).is_some_and(|p| p.distance < 0.0)
+    }
+}
+
+/// The contact force on one particle (N): a penalty `k (r − d)` along the outward normal when the
+/// particle's centre is closer than its radius `r` to the surface, and Coulomb friction opposing the
+/// sliding velocity, capped at the force that stops the sliding in one step (physics.md §9).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn contact_force(prox: &Proximity, radius: f64, stiffness: f64, friction: f64, v_rel: V3, mass: f64, dt: f64) -> V3 {
+    let pen = radius - prox.distance;
+    if !(pen > 0.0) {
+        return [0.0; 3];
+    }
+    let fn_mag = stiffness * pen;
+    let mut f = scale(prox.normal, fn_mag);
+    if friction > 0.0 {
+        let vt = sub(v_rel, scale(prox.normal, dot(v_rel, prox.normal)));
+        let s = norm(vt);
+        if s > 0.0 {
+            let ft = (friction * fn_mag).min(mass * s / dt);
+            f = sub(f, scale(vt, ft / s));
+        }
+    }
+    f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: V3, b: V3, tol: f64) -> bool {
+        norm(sub(a, b)) < tol
+    }
+
+    #[test]
+    fn rotations() {
+        let r = Rot::from_vector([0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+        assert!(close(r.apply([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0], 1e-15));
+        assert!(close(r.apply_inverse([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0], 1e-15));
+        for (a, b) in [([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]), ([0.0, 1.0, 0.0], [0.0, -1.0, 0.0]), ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])] {
+            assert!(close(Rot::between(a, b).apply(a), b, 1e-14));
+        }
+    }
+
+    fn fixed(g: Geometry) -> Structure {
+        Structure::new("s".into(), &g, [0.0; 3], [0.0; 3], [0.0; 3], TimeFn::Constant, 0.0, vec![1.0]).unwrap()
+    }
+
+    #[test]
+    fn primitive_distances() {
+        let p0 = fixed(Geometry::Plane { point: [0.0, 0.0, 1.0], normal: [0.0, 0.0, 2.0] });
+        let pose = p0.pose(0.0);
+        let q = p0.proximity(&pose, [3.0, 4.0, 1.25], 1.0).unwrap();
+        assert!((q.distance - 0.25).abs() < 1e-15 && close(q.normal, [0.0, 0.0, 1.0], 1e-15));
+        let q = p0.proximity(&pose, [3.0, 4.0, 0.9], 1.0).unwrap();
+        assert!((q.distance + 0.1).abs() < 1e-14 && close(q.normal, [0.0, 0.0, 1.0], 1e-15));
+        assert!(p0.proximity(&pose, [0.0, 0.0, 3.0], 1.0).is_none());
+
+        // a cylinder along x: distance from its axis minus the radius
+        let c = fixed(Geometry::Cylinder { base: [0.0, 0.0, 0.0], axis: [1.0, 0.0, 0.0], radius: 0.5, length: 4.0 });
+        let q = c.proximity(&c.pose(0.0), [2.0, 0.0, 0.8], 1.0).unwrap();
+        assert!((q.distance - 0.3).abs() < 1e-12 && close(q.normal, [0.0, 0.0, 1.0], 1e-12), "{q:?}");
+        assert!(c.contains(&c.pose(0.0), [3.9, 0.1, 0.1]) && !c.contains(&c.pose(0.0), [4.1, 0.0, 0.0]));
+
+        let s = fixed(Geometry::Sphere { center: [1.0, 1.0, 1.0], radius: 1.0 });
+        let q = s.proximity(&s.pose(0.0), [1.0, 1.0, 1.5], 2.0).unwrap();
+        assert!((q.distance + 0.5).abs() < 1e-14 && close(q.normal, [0.0, 0.0, 1.0], 1e-14));
+    }
+
+    /// A closed cube mesh behaves like the box primitive.
+    #[test]
+    fn mesh_matches_box() {
+        let v: Vec<V3> = (0..8).map(|k| [(k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64]).collect();
+        let t = vec![
+            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
+            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+        ];
+        let m = fixed(Geometry::Mesh { vertices: v, triangles: t });
+        let b = fixed(Geometry::Box { min: [0.0; 3], max: [1.0; 3] });
+        for y in [[0.5, 0.5, 1.2], [0.5, 0.5, 0.9], [1.1, 0.3, 0.4], [0.2, 0.05, 0.5], [-0.1, 0.5, 0.5]] {
+            let (a, c) = (m.proximity(&m.pose(0.0), y, 1.0).unwrap(), b.proximity(&b.pose(0.0), y, 1.0).unwrap());
+            assert!((a.distance - c.distance).abs() < 1e-12, "{y:?}: {a:?} vs {c:?}");
+            assert!(close(a.normal, c.normal, 1e-12));
+        }
+    }
+
+    #[test]
+    fn moving_structure() {
+        // a sphere translating along x and spinning about z through its centre
+        let s = Structure::new(
+            "s".into(),
+            &Geometry::Sphere { center: [0.0; 3], radius: 1.0 },
+            [2.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0; 3],
+            TimeFn::Ramp { duration: 1.0 },
+            0.0,
+            vec![1.0],
+        )
+        .unwrap();
+        let pose = s.pose(2.0); // F = 1.5
+        assert!(close(s.pivot_at(&pose), [3.0, 0.0, 0.0], 1e-15));
+        let q = s.proximity(&pose, [3.0, 0.0, 1.5], 1.0).unwrap();
+        assert!((q.distance - 0.5).abs() < 1e-14);
+        assert!(close(s.velocity_at(&pose, [3.0, 1.0, 0.0]), [1.0, 0.0, 0.0], 1e-15));
+    }
+
+    #[test]
+    fn penalty_and_friction() {
+        let prox = Proximity { distance: 0.3, normal: [0.0, 0.0, 1.0], point: [0.0; 3] };
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1.0, 0.0, -1.0], 100.0, 1.0);
+        assert!(close(f, [-10.0, 0.0, 20.0], 1e-12));
+        // friction never more than what stops the sliding in one step
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1e-3, 0.0, 0.0], 1.0, 1.0);
+        assert!(close(f, [-1e-3, 0.0, 20.0], 1e-12));
+        let far = Proximity { distance: 0.6, ..prox };
+        assert_eq!(contact_force(&far, 0.5, 100.0, 0.5, [1.0, 0.0, 0.0], 1.0, 1.0), [0.0; 3]);
+    }
+}

@@ -1,0 +1,212 @@
+"""Validation cases with rigid structures and contact (seeds 002 and 003): the ice cylinder impact
+on a rigid plate, its contact-stiffness sensitivity, and three-point bending of an ice beam."""
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from .case import from_dict
+from .model import build
+from .validate import Check, register
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+ICE_CYLINDER = {  # seed 003 Table 3; the bundled examples/ice_cylinder_impact.toml is the same case
+    "time": {"end": 3.0e-4},
+    "materials": {"ice": {"model": "pmb", "density": 900.0, "youngs_modulus": 1.8e9, "fracture_energy": 11.14}},
+    "bodies": {"ice": {"material": "ice", "spacing": 7.2e-4, "horizon": 3.015, "velocity": [0.0, 0.0, -30.0],
+                       "shape": {"cylinder": {"base": [0, 0, 0], "axis": [0, 0, 1], "radius": 0.009,
+                                              "length": 0.042}}}},
+    "structures": {"plate": {"shape": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}}},
+    "contact": {"short_range": True},
+}
+SMOOTH = 20e-6  # s: moving average standing in for a load cell's bandwidth (seed 003's "filtering")
+
+
+def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0):
+    """Run the ice cylinder at `v` m/s; returns a dict of the measured force history quantities."""
+    raw = copy.deepcopy(ICE_CYLINDER)
+    raw["time"]["end"] = end
+    raw["bodies"]["ice"]["velocity"] = [0.0, 0.0, -v]
+    raw["bodies"]["ice"]["spacing"] = spacing
+    if nu != 0.25:
+        raw["materials"]["ice"].update(model="lps", poissons_ratio=nu)
+    if stiffness is not None:
+        raw["structures"]["plate"]["contact_stiffness"] = stiffness
+    m = build(from_dict(raw), threads)
+    sim = m.sim
+    mass = float((sim.volumes() * 900.0).sum())
+    t, f = [0.0], [0.0]
+    p0 = sim.momentum()[2]
+    every = max(1, round(1e-6 / m.dt))
+    while sim.step < m.steps:
+        sim.advance(min(every, m.steps - sim.step))
+        t.append(sim.time)
+        f.append(-sim.structure_resultants()[0][2])
+    t, f = np.array(t), np.array(f)
+    p1 = sim.momentum()[2]
+    w = max(1, round(SMOOTH / (t[1] - t[0])))
+    g = np.convolve(f, np.ones(w) / w, mode="same")
+    i, j = int(np.argmax(f)), int(np.argmax(g))
+    return {"v": v, "nu": nu, "peak": float(f[i]), "t_peak": float(t[i]), "peak_smooth": float(g[j]),
+            "t_peak_smooth": float(t[j]), "impulse": float(np.trapezoid(f, t)), "dp": float(p1 - p0),
+            "mv": mass * v, "t": t, "f": f, "dt": m.dt, "particles": sim.particles,
+            "stiffness": m.contact_stiffness["plate"][0]}
+
+
+def _plot_impact(runs, path, title):
+    from .plots import _save, plt
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=False)
+    for ax, v in zip(axes, sorted({r["v"] for r in runs})):
+        for r in (r for r in runs if r["v"] == v):
+            w = max(1, round(SMOOTH / (r["t"][1] - r["t"][0])))
+            ax.plot(r["t"] * 1e3, r["f"] / 1e3, lw=0.5, alpha=0.5)
+            ax.plot(r["t"] * 1e3, np.convolve(r["f"], np.ones(w) / w, mode="same") / 1e3,
+                    label=f"ν = {r['nu']} ({'PMB' if r['nu'] == 0.25 else 'LPS'})")
+        ax.set_title(f"{v:g} m/s")
+        ax.set_xlabel("time (ms)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("plate force (kN); thin: raw, thick: 20 µs mean")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    _save(fig, path)
+
+
+@register("impact", "Ice cylinder impact on a rigid plate (seed 003 §4)")
+def impact_case(quick=False, threads=0):
+    dx = 1.44e-3 if quick else 7.2e-4
+    speeds = (30.0, 150.0) if quick else (30.0, 90.0, 150.0)
+    nus = (0.25, 0.42) if quick else (0.25, 0.33, 0.42)
+    runs = [impact(v, nu, dx, threads=threads) for v in speeds for nu in nus]
+    checks = []
+    for r in runs:
+        checks.append(Check(f"impulse / (m v0 − m v_end) at {r['v']:g} m/s, ν = {r['nu']}", r["impulse"] / r["dp"],
+                            1.0, 0.15, "momentum balance (issue 4: within 15%)"))
+    at150 = [r for r in runs if r["v"] == 150.0]
+    drops = all(a["peak_smooth"] >= b["peak_smooth"] for a, b in zip(at150, at150[1:]))
+    checks.append(Check("smoothed peak falls with ν at 150 m/s (1 = yes)", float(drops), 1.0, 0.0,
+                        "seed 003 Fig. 10: higher ν, lower peak", absolute=True))
+    slow = [r for r in runs if r["v"] == 30.0 and r["nu"] == 0.25][0]
+    checks.append(Check("smoothed peak force, 30 m/s, ν = 0.25", slow["peak_smooth"], 3540.0, 0.10,
+                        "seed 003 PD 3.54 kN (experiment 3.4 kN)", unit="N"))
+    checks.append(Check("time of the smoothed peak, 30 m/s, ν = 0.25", slow["t_peak_smooth"] * 1e3, 0.085, 0.15,
+                        "seed 003 PD 0.085 ms (experiment 0.095 ms)", unit="ms"))
+    rows = ["| v (m/s) | ν | raw peak (kN) | at (ms) | 20 µs-mean peak (kN) | at (ms) | impulse (N s) | m v0 − m v_end (N s) |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        rows.append(f"| {r['v']:g} | {r['nu']} | {r['peak'] / 1e3:.2f} | {r['t_peak'] * 1e3:.4f} | "
+                    f"{r['peak_smooth'] / 1e3:.2f} | {r['t_peak_smooth'] * 1e3:.4f} | {r['impulse']:.4f} | {r['dp']:.4f} |")
+    fig = f"docs/figures/impact{'_quick' if quick else ''}.png"
+    _plot_impact(runs, fig, f"Ice cylinder D 18 mm, H 42 mm on a rigid plate, Δx = {dx * 1e3:g} mm")
+    setup = (f"examples/ice_cylinder_impact.toml at Δx = {dx * 1e3:g} mm ({runs[0]['particles']:,} particles), "
+             "E = 1.8 GPa, ρ = 900, G0 = 11.14 J/m², rigid plane, auto contact stiffness "
+             f"({runs[0]['stiffness']:.3g} N/m per particle), short-range forces on, 0.3 ms. ν = 0.25 is PMB, "
+             "higher ν LPS. The plate force is sampled every 1 µs; seed 003 and its experiment report a filtered "
+             "signal, so the peak of a 20 µs moving mean is compared beside the raw peak.")
+    notes = "\n".join(rows)
+    return setup, checks, notes, {"figure": fig.replace("docs/", "")}
+
+
+@register("contact_stiffness", "Impact peak force against the contact penalty stiffness (x0.5, x1, x2)")
+def contact_stiffness_case(quick=False, threads=0):
+    dx = 1.44e-3 if quick else 7.2e-4
+    base = impact(90.0, spacing=dx, end=1.5e-4, threads=threads)
+    k = base["stiffness"]
+    runs = {1.0: base}
+    for s in (0.5, 2.0):
+        runs[s] = impact(90.0, spacing=dx, end=1.5e-4, stiffness=k * s, threads=threads)
+    checks = []
+    for s in (0.5, 2.0):
+        for key, label in (("peak_smooth", "20 µs-mean peak"), ("peak", "raw peak")):
+            checks.append(Check(f"{label} with k x{s:g} / with k", runs[s][key] / base[key], 1.0, 0.05,
+                                "issue 4: less than 5% change"))
+    setup = (f"The 90 m/s impact of `impact` (PMB, Δx = {dx * 1e3:g} mm, 0.15 ms) with the plate's "
+             f"contact_stiffness at 0.5, 1 and 2 times the automatic {k:.3g} N/m (the time step shrinks with "
+             "the stiffer spring).")
+    notes = " ".join(f"k x{s:g}: raw {r['peak'] / 1e3:.2f} kN at {r['t_peak'] * 1e3:.4f} ms, 20 µs mean "
+                     f"{r['peak_smooth'] / 1e3:.2f} kN, dt {r['dt']:.3e} s." for s, r in sorted(runs.items()))
+    return setup, checks, notes, {}
+
+
+def _bending_case(quick):
+    raw = tomllib.loads((EXAMPLES / "three_point_bending.toml").read_text())
+    raw.pop("output", None)
+    if quick:
+        # 10 mm lattice and a 10x faster indenter: a coarse look, not the validation
+        raw["bodies"]["beam"]["spacing"] = 0.01
+        raw["time"]["end"] = 0.03
+        s = raw["structures"]
+        s["indenter"]["velocity"] = [0.0, 0.0, -0.05]
+        s["indenter"]["time"] = {"ramp": {"duration": 0.0005}}
+        r = 0.0125
+        top, bottom = 0.07 - 0.005, 0.005
+        gap = math.sqrt((r + 0.005) ** 2 - 0.005 ** 2)
+        s["indenter"]["shape"]["cylinder"]["base"][2] = top + gap
+        s["support_left"]["shape"]["cylinder"]["base"][2] = bottom - gap
+        s["support_right"]["shape"]["cylinder"]["base"][2] = bottom - gap
+        s["indenter"]["shape"]["cylinder"]["base"][0] = 0.325
+        s["support_left"]["shape"]["cylinder"]["base"][0] = 0.025
+        s["support_right"]["shape"]["cylinder"]["base"][0] = 0.625
+    return raw
+
+
+@register("three_point_bending", "Three-point bending of an ice beam (seed 002 §3, Xue et al. 2018 experiment)")
+def three_point_bending(quick=False, threads=0):
+    raw = _bending_case(quick)
+    case = from_dict(raw, EXAMPLES / "three_point_bending.toml")
+    m = build(case, threads)
+    sim = m.sim
+    ind = case.structures["indenter"]
+    every = max(1, round((2e-5 if quick else 2e-4) / m.dt))
+    t, f = [0.0], [0.0]
+    while sim.step < m.steps:
+        sim.advance(min(every, m.steps - sim.step))
+        t.append(sim.time)
+        f.append(sim.structure_resultants()[0][2])  # the beam pushes the indenter up
+    t, f = np.array(t), np.array(f)
+    disp = np.array([-ind.velocity[2] * _integral(ind.time, x) for x in t]) * 1e3
+    i = int(np.argmax(f))
+    x0 = sim.reference_positions()
+    d = sim.damage()
+    cracked = (d > 0.3) & (x0[:, 2] < 0.035)  # the lower half: a crack from the tensile face
+    first_crack = x0[cracked]
+    span = case.structures["support_right"].shape.params[0] - case.structures["support_left"].shape.params[0]
+    checks = [Check("peak indenter force", float(f[i]), 1128.0, 0.10, "Xue et al. 2018 experiment (seed 002: PD 1168 N)", unit="N")]
+    if len(first_crack):
+        checks.append(Check("crack position (mean x of damage > 0.3 in the lower half)", float(first_crack[:, 0].mean()),
+                            0.325, 0.02 / 0.325, "mid-span (seed 002 Fig. 2)", unit="m"))
+    _plot_bending(disp, f, "docs/figures/three_point_bending" + ("_quick" if quick else "") + ".png", raw, quick)
+    setup = (f"examples/three_point_bending.toml{' coarsened to Δx = 10 mm with a 50 mm/s indenter' if quick else ''}: "
+             f"beam 0.65 x 0.07 x 0.07 m, {sim.particles:,} particles, E = 6.83 GPa, s0 = 0.00039, supports "
+             f"{span:.2f} m apart, indenter {-ind.velocity[2] * 1e3:g} mm/s, no gravity. Peak at indenter "
+             f"displacement {disp[i]:.3f} mm (t = {t[i]:.4f} s).")
+    return setup, checks, "", {"figure": ("figures/three_point_bending" + ("_quick" if quick else "") + ".png")}
+
+
+def _integral(tf, t):
+    """∫ f for a case TimeFunction (ramp or constant only in the bending example)."""
+    if tf.kind == "constant":
+        return t
+    d = tf.a[0]
+    return 0.5 * t * t / d if t < d else t - 0.5 * d
+
+
+def _plot_bending(disp, f, path, raw, quick):
+    from .plots import _save, plt
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    ax.plot(disp, f, label="icepd")
+    ax.axhline(1128, color="k", ls="--", lw=0.8, label="experiment peak 1128 N")
+    ax.axhline(1168, color="0.5", ls=":", lw=0.8, label="seed 002 PD peak 1168 N")
+    ax.set_xlabel("indenter displacement (mm)")
+    ax.set_ylabel("indenter force (N)")
+    ax.set_title("Three-point bending" + (" (quick, Δx = 10 mm)" if quick else ""))
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    _save(fig, path)
