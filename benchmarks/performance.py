@@ -33,9 +33,12 @@ def main():
     for _ in range(a.repeats):
         out = subprocess.run([sys.executable, "-m", "icepd", "bench", "--json"], capture_output=True, text=True, check=True)
         runs.append(json.loads(out.stdout))
-    rows, lps_rows = {}, {}
+    rows, lps_rows, contact_rows = {}, {}, {}
     for run in runs:
         for r in run:
+            if "case" in r:
+                contact_rows.setdefault(r["threads"], []).append(r)
+                continue
             (rows if r.get("model", "pmb") == "pmb" else lps_rows).setdefault((r["particles"], r["threads"]), []).append(r)
     lam = {}
     if Path(a.lammps).exists():
@@ -78,6 +81,16 @@ def main():
             lr = statistics.median(r["bond_updates_per_second"] for r in rs)
             pr = statistics.median(r["bond_updates_per_second"] for r in rows[(n, t)])
             L.append(f"| {n:,} | {t} | {lr:.3e} | {pr:.3e} | {pr / lr:.2f} |")
+    if contact_rows:
+        L += ["", "## Contact-heavy step: the ice cylinder impact", "",
+              "Seed 003's ice cylinder (28k particles, Δx = 0.72 mm) hitting the rigid plate at 90 m/s, the first",
+              "0.1 ms (crushing and fragmentation from the first step), structure contact and short-range forces on.",
+              "Share of step time spent in contact (penalty and friction, short-range pairs, list rebuilds);",
+              "issue 4 asks under 25%.", "",
+              "| threads | bond-updates/s | contact share of step time (runs) |", "|---:|---:|---|"]
+        for t, rs in sorted(contact_rows.items()):
+            rate = statistics.median(r["bond_updates_per_second"] for r in rs)
+            L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " |")
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
           "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
     if a.memory and Path(a.memory).exists():

@@ -11,6 +11,10 @@ from .model import survey
 # the block runs of benchmarks/memory.py (docs/performance.md "Memory estimate").
 TRANSIENT_BYTES_PER_PARTICLE = 290
 OUTPUT_BYTES = 18 * 2**20
+# Contact lists per particle: the skin's reference positions (24 B) for structure candidates, and for
+# short-range pairs another 24 B plus the alive-bit snapshot (~16 B), row offsets and a few pairs.
+STRUCTURE_BYTES_PER_PARTICLE = 24
+SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 16 + 4 + 16
 
 
 def rss_bytes():
@@ -41,6 +45,10 @@ def check_report(case, threads=0):
     particles = sum(i.particles for i in infos)
     bonds = sum(i.bonds for i in infos)
     rate = calibrate_rate(threads)
+    if case.structures:
+        nbytes += STRUCTURE_BYTES_PER_PARTICLE * particles
+    if case.contact.short_range:
+        nbytes += SHORT_RANGE_BYTES_PER_PARTICLE * particles
     return {
         "particles": particles,
         "bonds": bonds,

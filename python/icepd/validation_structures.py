@@ -26,6 +26,11 @@ ICE_CYLINDER = {  # seed 003 Table 3; the bundled examples/ice_cylinder_impact.t
 SMOOTH = 20e-6  # s: moving average standing in for a load cell's bandwidth (seed 003's "filtering")
 
 
+def trailing_mean(f, w):
+    """Mean of the last `w` samples at each sample (a causal filter, as a load cell's would be)."""
+    return np.convolve(f, np.ones(w) / w)[: len(f)]
+
+
 def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0):
     """Run the ice cylinder at `v` m/s; returns a dict of the measured force history quantities."""
     raw = copy.deepcopy(ICE_CYLINDER)
@@ -48,8 +53,7 @@ def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0):
         f.append(-sim.structure_resultants()[0][2])
     t, f = np.array(t), np.array(f)
     p1 = sim.momentum()[2]
-    w = max(1, round(SMOOTH / (t[1] - t[0])))
-    g = np.convolve(f, np.ones(w) / w, mode="same")
+    g = trailing_mean(f, max(1, round(SMOOTH / (t[1] - t[0]))))
     i, j = int(np.argmax(f)), int(np.argmax(g))
     return {"v": v, "nu": nu, "peak": float(f[i]), "t_peak": float(t[i]), "peak_smooth": float(g[j]),
             "t_peak_smooth": float(t[j]), "impulse": float(np.trapezoid(f, t)), "dp": float(p1 - p0),
@@ -64,12 +68,12 @@ def _plot_impact(runs, path, title):
         for r in (r for r in runs if r["v"] == v):
             w = max(1, round(SMOOTH / (r["t"][1] - r["t"][0])))
             ax.plot(r["t"] * 1e3, r["f"] / 1e3, lw=0.5, alpha=0.5)
-            ax.plot(r["t"] * 1e3, np.convolve(r["f"], np.ones(w) / w, mode="same") / 1e3,
+            ax.plot(r["t"] * 1e3, trailing_mean(r["f"], w) / 1e3,
                     label=f"ν = {r['nu']} ({'PMB' if r['nu'] == 0.25 else 'LPS'})")
         ax.set_title(f"{v:g} m/s")
         ax.set_xlabel("time (ms)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("plate force (kN); thin: raw, thick: 20 µs mean")
+    axes[0].set_ylabel("plate force (kN); thin: raw, thick: trailing 20 µs mean")
     axes[0].legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -107,7 +111,8 @@ def impact_case(quick=False, threads=0):
              "E = 1.8 GPa, ρ = 900, G0 = 11.14 J/m², rigid plane, auto contact stiffness "
              f"({runs[0]['stiffness']:.3g} N/m per particle), short-range forces on, 0.3 ms. ν = 0.25 is PMB, "
              "higher ν LPS. The plate force is sampled every 1 µs; seed 003 and its experiment report a filtered "
-             "signal, so the peak of a 20 µs moving mean is compared beside the raw peak.")
+             "signal, so the peak of a trailing 20 µs mean (a causal filter) is compared beside the raw peak."
+             " The raw peak is the first-contact spike of the bottom particle layer.")
     notes = "\n".join(rows)
     return setup, checks, notes, {"figure": fig.replace("docs/", "")}
 

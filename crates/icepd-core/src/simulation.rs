@@ -71,8 +71,10 @@ pub struct Simulation {
     pub contact_seconds: f64,
 }
 
-/// Verlet skin of the contact lists, in lattice spacings of the finest body.
+/// Verlet skin of the structure candidate lists, in lattice spacings of the finest body.
 const SKIN_SPACINGS: f64 = 0.3;
+/// Verlet skin of the short-range pair lists: wide, since intact bonds keep the lists short anyway.
+const SHORT_RANGE_SKIN_SPACINGS: f64 = 0.5;
 
 
 /// Particles sorted by (body, Morton code), with each body's contiguous range.
@@ -340,8 +342,8 @@ impl Simulation {
     pub fn enable_short_range(&mut self, factor: f64) {
         let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
         let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
-        let horizon = self.params.iter().map(|p| p.horizon).collect();
-        self.short_range = Some(ShortRange::new(stiffness, radius, horizon, self.contact.width));
+        let h = self.params.iter().map(|p| p.spacing).fold(f64::INFINITY, f64::min);
+        self.short_range = Some(ShortRange::new(stiffness, radius, SHORT_RANGE_SKIN_SPACINGS * h));
         self.initialised = false;
     }
 

@@ -11,11 +11,14 @@ pub struct Skin {
     reference: Vec<[f64; 3]>,
     /// Largest particle displacement since then, updated each step.
     pub max_displacement: f64,
+    /// Norm of the per-component range of the displacements since then: no pair's distance has
+    /// changed by more (a body translating as a whole changes no pair distance).
+    pub relative_displacement: f64,
 }
 
 impl Skin {
     pub fn new() -> Skin {
-        Skin { reference: Vec::new(), max_displacement: f64::INFINITY }
+        Skin { reference: Vec::new(), max_displacement: f64::INFINITY, relative_displacement: f64::INFINITY }
     }
 
     /// Whether the lists must be rebuilt before use.
@@ -26,26 +29,40 @@ impl Skin {
     pub fn invalidate(&mut self) {
         self.reference.clear();
         self.max_displacement = f64::INFINITY;
+        self.relative_displacement = f64::INFINITY;
     }
 
     pub fn reset(&mut self, cur: &[Rec]) {
         self.reference.clear();
         self.reference.extend(cur.iter().map(|c| [c[0], c[1], c[2]]));
         self.max_displacement = 0.0;
+        self.relative_displacement = 0.0;
     }
 
-    /// Update `max_displacement` from the current positions (the exact maximum, thread-independent).
+    /// Update both displacement measures from the current positions (exact min/max reductions, so
+    /// thread-independent).
     pub fn measure(&mut self, cur: &[Rec]) {
         if self.reference.is_empty() {
             return;
         }
-        let m2 = cur
+        let id = || (0.0f64, [f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (m2, lo, hi) = cur
             .par_iter()
             .zip(&self.reference)
             .with_min_len(4096)
-            .map(|(c, r)| (c[0] - r[0]).powi(2) + (c[1] - r[1]).powi(2) + (c[2] - r[2]).powi(2))
-            .reduce(|| 0.0, f64::max);
+            .fold(id, |(m, mut lo, mut hi), (c, r)| {
+                let d = [c[0] - r[0], c[1] - r[1], c[2] - r[2]];
+                for k in 0..3 {
+                    lo[k] = lo[k].min(d[k]);
+                    hi[k] = hi[k].max(d[k]);
+                }
+                (m.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), lo, hi)
+            })
+            .reduce(id, |a, b| {
+                (a.0.max(b.0), [0, 1, 2].map(|k| a.1[k].min(b.1[k])), [0, 1, 2].map(|k| a.2[k].max(b.2[k])))
+            });
         self.max_displacement = m2.sqrt();
+        self.relative_displacement = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
     }
 
     pub fn bytes(&self) -> usize {

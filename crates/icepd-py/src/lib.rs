@@ -418,10 +418,12 @@ impl Simulation {
         self.sim.contact.resultant.clone()
     }
 
-    /// Contact bookkeeping: (structure candidates, structure list rebuilds, short-range pairs, rebuilds).
-    fn contact_stats(&self) -> (usize, u64, usize, u64) {
+    /// Contact bookkeeping: (structure candidates, structure list rebuilds, short-range pairs, their
+    /// rebuilds, seconds spent rebuilding them).
+    fn contact_stats(&self) -> (usize, u64, usize, u64, f64) {
         let sr = self.sim.short_range.as_ref();
-        (self.sim.contact.candidates(), self.sim.contact.rebuilds, sr.map_or(0, |s| s.pairs()), sr.map_or(0, |s| s.rebuilds))
+        let c = &self.sim.contact;
+        (c.candidates(), c.rebuilds, sr.map_or(0, |s| s.pairs()), sr.map_or(0, |s| s.rebuilds), sr.map_or(0.0, |s| s.rebuild_seconds))
     }
 
     /// Advance `steps` steps without holding the GIL.
