@@ -122,6 +122,17 @@ class Interface:
 class Contact:
     short_range: bool = True  # repulsion between bodies and between fragments (physics.md §4)
     short_range_factor: float = 15.0  # c_S = factor x c
+    reference_factor: float = 0.9  # d = min(factor |x_j - x_i|, 1.35 (r_i + r_j)), physics.md §4
+
+
+@dataclass
+class LineLoad:
+    """`output.line_load`: the short-range force from the other bodies on `body`, per unit length
+    along `axis`, in `bins` equal bins (line_load.csv, plots/line_load.png)."""
+    body: str
+    axis: int  # 0, 1, 2
+    component: int  # force component summed
+    bins: int
 
 
 @dataclass
@@ -145,6 +156,8 @@ class Case:
     contact: Contact = field(default_factory=Contact)
     interfaces: list = field(default_factory=list)
     pictures_at: list = field(default_factory=list)  # s: extra top-view pictures of damage (and detachment)
+    max_displacement: list = field(default_factory=list)  # bodies with a BODY.max_displacement history column
+    line_load: LineLoad | None = None
 
 
 class _V:
@@ -345,7 +358,8 @@ def from_dict(raw: dict, path=None) -> Case:
         v.err("time.safety", f"must be at most 1, got {safety:g}")
 
     o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields", "checkpoint_every",
-                                                  "checkpoint_wall_seconds", "pictures_at"})
+                                                  "checkpoint_wall_seconds", "pictures_at", "max_displacement",
+                                                  "line_load"})
     pics = o.get("pictures_at", [])
     if not isinstance(pics, list):
         v.err("output.pictures_at", f"must be a list of times in s, got {_kind(pics)}")
@@ -460,9 +474,13 @@ def from_dict(raw: dict, path=None) -> Case:
             v.err(k, f"{name!r} is also the name of a boundary or load; history columns need distinct names")
         structures[name] = _structure(v, name, s, k)
 
-    c = v.table(raw.get("contact", {}), "contact", {"short_range", "short_range_factor"})
+    c = v.table(raw.get("contact", {}), "contact", {"short_range", "short_range_factor", "reference_factor"})
     contact = Contact(v.boolean(c.get("short_range", True), "contact.short_range"),
-                      v.number(c.get("short_range_factor", 15.0), "contact.short_range_factor", positive=True))
+                      v.number(c.get("short_range_factor", 15.0), "contact.short_range_factor", positive=True),
+                      v.number(c.get("reference_factor", 0.9), "contact.reference_factor", positive=True))
+    if contact.reference_factor > 1:
+        v.err("contact.reference_factor", f"must be at most 1 (particles would repel at their reference distance), "
+                                          f"got {contact.reference_factor:g}")
 
     interfaces = []
     il = raw.get("interfaces", [])
@@ -476,12 +494,35 @@ def from_dict(raw: dict, path=None) -> Case:
         if pair in pairs:
             v.err(f"{k}.bodies", "these two bodies already have an interface")
         pairs.add(pair)
+    max_disp = o.get("max_displacement", [])
+    if not isinstance(max_disp, list):
+        v.err("output.max_displacement", f"must be a list of body names, got {_kind(max_disp)}")
+    for i, n in enumerate(max_disp):
+        _body_ref(v, {"body": n}, f"output.max_displacement[{i}]", bodies)
+    if len(set(max_disp)) != len(max_disp):
+        v.err("output.max_displacement", "names a body twice")
+    line_load = _line_load(v, o["line_load"], "output.line_load", bodies, contact) if "line_load" in o else None
     for p_t in pictures_at:
         if p_t > end:
             v.err("output.pictures_at", f"asks for a picture at {p_t:g} s, after time.end = {end:g} s")
 
     return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
-                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact, interfaces, pictures_at)
+                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact, interfaces, pictures_at,
+                [str(n) for n in max_disp], line_load)
+
+
+def _line_load(v, t, k, bodies, contact):
+    v.table(t, k, {"body", "axis", "component", "bins"}, ("body", "axis", "component"))
+    body = _body_ref(v, t, k, bodies)
+    if not contact.short_range or len(bodies) < 2:
+        v.err(k, "needs short-range contact on ([contact] short_range) and at least two bodies: it is the "
+                 "force the other bodies exert on this one")
+    axis = COMPONENTS.index(v.string(t["axis"], f"{k}.axis", COMPONENTS))
+    comp = COMPONENTS.index(v.string(t["component"], f"{k}.component", COMPONENTS))
+    bins = t.get("bins", 50)
+    if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= 100000:
+        v.err(f"{k}.bins", f"must be a whole number from 1 to 100000, got {bins!r}")
+    return LineLoad(body, axis, comp, bins)
 
 
 def _interface(v, b, k, bodies, taken):

@@ -50,6 +50,13 @@ class Model:
     def particles(self):
         return self.sim.particles
 
+    def mask(self, body: str):
+        """Which engine particles belong to `body` (cached; the engine's order is fixed)."""
+        if body not in self.meta.setdefault("masks", {}):
+            ids = self.sim.body_ids()
+            self.meta["masks"][body] = ids == next(b.index for b in self.bodies if b.name == body)
+        return self.meta["masks"][body]
+
 
 def derived(case: Case):
     """Per-body derived constants (physics.md §2) in case order."""
@@ -213,7 +220,7 @@ def build(case: Case, threads: int = 0) -> Model:
     interfaces = add_interfaces(case, sim, infos)
     stiffness = add_structures(case, sim)
     if case.contact.short_range:
-        sim.enable_short_range(case.contact.short_range_factor)
+        sim.enable_short_range(case.contact.short_range_factor, case.contact.reference_factor)
     dt, steps = time_step(case, sim.stable_dt)
     sim.dt = dt
 

@@ -34,6 +34,9 @@ def history_plot(hist: dict, path, title=""):
     strip = sorted(c for c in hist if c.endswith(".stripping_rate"))
     if strip:
         groups.append(("Stripping rate", strip))
+    disp = sorted(c for c in hist if c.endswith(".max_displacement"))
+    if disp:
+        groups.append(("Largest |u| (m)", disp))
     fig, axes = plt.subplots(len(groups), 1, figsize=(7, 2.6 * len(groups)), sharex=True, squeeze=False)
     for ax, (label, cols) in zip(axes[:, 0], groups):
         for c in cols:
@@ -149,6 +152,34 @@ def snapshot(folder, model, when):
         top_view(sim.positions(), sim.damage(), folder / f"damage_top{tag}.png",
                  f"{model.case.title}\ndamage, from above at t = {sim.time * 1e3:.4g} ms", "damage",
                  sim.reference_positions())
+
+
+def line_load_plot(times, positions, profiles, path, title, label, frames=()):
+    """Profiles of a line load (line_load.csv) when the total first reaches 25, 50, 75 and 100% of
+    its peak, and the last one; `frames` are (lo, hi) spans of the body's fixed boundaries, shaded."""
+    width = positions[1] - positions[0] if len(positions) > 1 else 1.0
+    total = profiles.sum(axis=1) * width
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    for lo, hi in frames:
+        ax.axvspan(lo, hi, color="0.85", lw=0)
+    peak = int(np.argmax(np.abs(total))) if len(total) else 0
+    rows = []
+    if len(total) and total[peak] != 0:
+        for share in (0.25, 0.5, 0.75):
+            reached = np.flatnonzero(np.abs(total[: peak + 1]) >= share * abs(total[peak]))
+            rows.append(int(reached[0]))
+        rows.append(peak)
+    rows.append(len(total) - 1)
+    for r in sorted(set(rows)):
+        ax.plot(positions, profiles[r] / 1e3, marker=".", ms=3,
+                label=f"t = {times[r] * 1e3:.3g} ms, total {total[r] / 1e3:.3g} kN" + (" (peak)" if r == peak else ""))
+    ax.set_xlabel("position (m)")
+    ax.set_ylabel("force per unit length (kN/m)")
+    ax.set_title(f"{title}\n{label}" + ("; fixed parts shaded" if frames else ""), fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
 
 
 def write_all(folder, hist, sim, title="", model=None):

@@ -14,6 +14,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import tomli_w
 
 from . import __version__, _core, checkpoint
@@ -22,8 +23,9 @@ from .case import Case
 from .errors import CaseError, SimulationFailed
 from .frames import FrameWriter
 from .history import HistoryWriter, columns, row
+from .line_load import LineLoadWriter
 from .model import Model, build
-from .plots import snapshot, write_all
+from .plots import line_load_plot, snapshot, write_all
 from .progress import Progress
 
 
@@ -57,7 +59,7 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
-        for p in ("history.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
+        for p in ("history.csv", "line_load.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
             q = out / p
             if q.is_dir():
                 shutil.rmtree(q)
@@ -165,6 +167,16 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         frames.restore(meta["frames"])
     else:
         hist = HistoryWriter(out / "history.csv" if out else None, cols)
+    lines = None
+    if case.line_load:
+        lines = LineLoadWriter(out / "line_load.csv" if out else None, model, case.line_load, append=bool(restored))
+        if restored:
+            lines.restore(out / "line_load.csv", meta["history_rows"])
+
+    def add_row():
+        hist.add(row(model))
+        if lines:
+            lines.add(sim)
     start_step = sim.step
     advance_wall = 0.0
     status, message = "running", ""
@@ -185,7 +197,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         write_summary()
     bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
     if not restored:
-        hist.add(row(model))
+        add_row()
         if frames and case.frame_every is not None:
             frames.write(sim)
     chunk = 1
@@ -215,7 +227,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                 chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
                 step = sim.step
                 if step % h_stride == 0 or step == model.steps:
-                    hist.add(row(model))
+                    add_row()
                 if frames and (step % f_stride == 0 or step == model.steps):
                     frames.write(sim)
                 while out and pic_steps and step == pic_steps[0]:
@@ -241,9 +253,14 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         finally:
             bar.close()
             hist.close()
+            if lines:
+                lines.close()
             if out and status != "running":
                 try:
                     write_all(out / "plots", hist.arrays(), sim, case.title, model)
+                    if lines:
+                        line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
+                                       out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
                 except Exception as e:  # plots must never hide the run's own outcome
                     message += f" (plots failed: {e})"
                 write_summary()

@@ -31,9 +31,12 @@ class Check:
     source: str
     absolute: bool = False
     unit: str = ""
+    at_least: bool = False  # passes when measured >= reference (the tolerance is unused)
 
     @property
     def passed(self):
+        if self.at_least:
+            return bool(self.measured >= self.reference)
         err = abs(self.measured - self.reference)
         lim = self.tolerance if self.absolute else self.tolerance * abs(self.reference)
         return bool(err <= lim)
@@ -64,7 +67,8 @@ def register(name, title):
 
 # Cases live in icepd.validation_cases; importing it fills REGISTRY.
 def _load_cases():
-    from . import validation_cases, validation_eidi, validation_interfaces, validation_structures  # noqa: F401
+    from . import (validation_cases, validation_eidi, validation_interfaces, validation_plate,  # noqa: F401
+                   validation_structures)
 
 
 def run_case(name, quick=False, threads=0) -> Outcome:
@@ -106,7 +110,7 @@ def markdown(store: dict) -> str:
                       "| quantity | measured | reference | tolerance | reference source | pass |",
                       "|---|---|---|---|---|---|"]
             for c in o["checks"]:
-                tol = _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
+                tol = "at least the reference" if c.get("at_least") else _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
                 lines.append(f"| {c['quantity']} | {_fmt(c['measured'])} {c['unit']} | {_fmt(c['reference'])} {c['unit']} | "
                              f"{tol} | {c['source']} | {'yes' if c['passed'] else '**no**'} |")
             if o.get("notes"):

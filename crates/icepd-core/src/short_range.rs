@@ -1,6 +1,7 @@
 //! Short-range repulsion between particles that no intact bond joins: particles of different bodies
 //! and broken fragments of one body (physics.md §4, Silling & Askari 2005):
-//! `f = min(0, k (|y_j − y_i| − d)) (y_j − y_i)/|y_j − y_i|`, `d = min(0.9 |x_j − x_i|, 1.35 (r_i + r_j))`,
+//! `f = min(0, k (|y_j − y_i| − d)) (y_j − y_i)/|y_j − y_i|`, `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))`
+//! (`a = 0.9` in physics.md §4; `a = 1` puts bodies placed touching in contact at rest),
 //! `k = c_S/δ` with `c_S = factor · c` per body, and the series value `2 k_i k_j/(k_i + k_j)` across
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
@@ -29,6 +30,8 @@ pub struct ShortRange {
     pub stiffness: Vec<f64>,
     /// Contact radius `r = Δx/2` per body.
     pub radius: Vec<f64>,
+    /// `a` in `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))`.
+    pub reference_factor: f64,
     pub width: f64,
     skin: Skin,
     start: Vec<u32>,
@@ -46,10 +49,11 @@ pub struct ShortRange {
 }
 
 impl ShortRange {
-    pub fn new(stiffness: Vec<f64>, radius: Vec<f64>, width: f64) -> ShortRange {
+    pub fn new(stiffness: Vec<f64>, radius: Vec<f64>, reference_factor: f64, width: f64) -> ShortRange {
         ShortRange {
             stiffness,
             radius,
+            reference_factor,
             width,
             skin: Skin::new(),
             start: Vec::new(),
@@ -79,7 +83,7 @@ impl ShortRange {
         };
         let (xi, xj) = (x0[i], x0[j]);
         let r0 = ((xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2)).sqrt();
-        let d = (0.9 * r0).min(1.35 * (self.radius[a] + self.radius[b]));
+        let d = (self.reference_factor * r0).min(1.35 * (self.radius[a] + self.radius[b]));
         Pair { d, kv: k * vol[j], j: j as u32 }
     }
 
@@ -93,7 +97,6 @@ impl ShortRange {
                 hi[k] = hi[k].max(c[k]);
             }
         }
-        // cells at least the largest contact distance plus the skin, coarser if fragments spread far
         // cells at least the largest contact distance plus the skin, coarser if fragments spread far
         let mut h = 2.7 * rmax + self.width;
         let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();

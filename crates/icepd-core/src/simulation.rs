@@ -394,12 +394,13 @@ impl Simulation {
         Ok(cal)
     }
 
-    /// Switch on short-range repulsion with `c_S = factor · c` (physics.md §4).
-    pub fn enable_short_range(&mut self, factor: f64) {
+    /// Switch on short-range repulsion with `c_S = factor · c` and contact distance
+    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` (physics.md §4: 0.9).
+    pub fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
         let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
         let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
         let h = self.params.iter().map(|p| p.spacing).fold(f64::INFINITY, f64::min);
-        self.short_range = Some(ShortRange::new(stiffness, radius, SHORT_RANGE_SKIN_SPACINGS * h));
+        self.short_range = Some(ShortRange::new(stiffness, radius, reference_factor, SHORT_RANGE_SKIN_SPACINGS * h));
         self.initialised = false;
     }
 

@@ -39,7 +39,7 @@ fn newtons_third_law_with_friction() {
     let mut sim = sphere(0.006, [0.0, 0.0, 0.0065], [3.0, 1.0, -20.0], 1e-2);
     let plate = structure("plate", Geometry::Plane { point: [0.0; 3], normal: [0.2, 0.0, 1.0] }, &sim, 1.0, 0.4);
     sim.add_structure(plate).unwrap();
-    sim.enable_short_range(15.0);
+    sim.enable_short_range(15.0, 0.9);
     sim.dt = 0.5 * sim.stable_dt;
     sim.advance(1).unwrap();
     let mut p0 = observe::momentum(&sim);
@@ -71,7 +71,7 @@ fn no_particle_passes_through_a_thin_plate() {
     let g = Geometry::Box { min: [-0.02, -0.02, 0.0], max: [0.02, 0.02, DX] };
     let plate = structure("plate", g, &sim, 1.0, 0.0);
     sim.add_structure(plate).unwrap();
-    sim.enable_short_range(15.0);
+    sim.enable_short_range(15.0, 0.9);
     sim.dt = 0.7 * sim.stable_dt;
     let steps = (2.0 * 0.0095 / 400.0 / sim.dt) as u64;
     sim.advance(steps).unwrap();
@@ -121,7 +121,7 @@ fn short_range_forces_keep_bodies_apart() {
             *v = if sim.body[i] == 0 { [20.0, 0.0, 0.0] } else { [-20.0, 0.0, 0.0] };
         }
         if short_range {
-            sim.enable_short_range(15.0);
+            sim.enable_short_range(15.0, 0.9);
         }
         sim.dt = 0.5 * sim.stable_dt;
         let p0 = observe::momentum(&sim);
@@ -156,7 +156,7 @@ fn contact_is_thread_independent() {
             let mut sim = sphere(0.005, [0.0, 0.0, 0.0055], [2.0, 0.0, -60.0], 5e-4);
             let s = structure("plate", Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, &sim, 1.0, 0.3);
             sim.add_structure(s).unwrap();
-            sim.enable_short_range(15.0);
+            sim.enable_short_range(15.0, 0.9);
             sim.dt = 0.7 * sim.stable_dt;
             sim.advance(300).unwrap();
             (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), sim.contact.resultant.clone())
@@ -181,7 +181,7 @@ fn skins_change_nothing() {
         let pusher =
             Structure::new("box".into(), &g, [-40.0, 0.0, 0.0], [0.0; 3], [0.0; 3], TimeFn::Constant, 0.2, k).unwrap();
         sim.add_structure(pusher).unwrap();
-        sim.enable_short_range(15.0);
+        sim.enable_short_range(15.0, 0.9);
         sim.dt = 0.7 * sim.stable_dt;
         let mut history = Vec::new();
         for _ in 0..250 {
@@ -216,7 +216,7 @@ fn body_contact_forces_balance_and_give_the_impulse() {
     for (i, v) in sim.vel.iter_mut().enumerate() {
         *v = if sim.body[i] == 0 { [20.0, 0.0, 0.0] } else { [-20.0, 0.0, 0.0] };
     }
-    sim.enable_short_range(15.0);
+    sim.enable_short_range(15.0, 0.9);
     sim.dt = 0.5 * sim.stable_dt;
     let body_momentum = |sim: &Simulation| {
         let mut p = [0.0; 3];
@@ -252,4 +252,35 @@ fn body_contact_forces_balance_and_give_the_impulse() {
             impulse[c]
         );
     }
+}
+
+/// Two blocks placed touching (facing rows one spacing apart): with the reference factor 1 they
+/// press on each other as soon as they approach and not at rest; with physics.md §4's 0.9 they
+/// first close a tenth of a spacing.
+#[test]
+fn reference_factor_sets_when_touching_bodies_meet() {
+    let a = lattice(&Shape::Box { min: [-0.004, 0.0, 0.0], max: [0.0, 0.004, 0.004] }, DX);
+    let b = lattice(&Shape::Box { min: [0.0, 0.0, 0.0], max: [0.004, 0.004, 0.004] }, DX);
+    let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
+    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
+    // the largest force on the resting block while the other closes 2% of a spacing
+    let push = |factor: f64, v: f64| {
+        let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
+        for (i, x) in sim.vel.iter_mut().enumerate() {
+            *x = if sim.body[i] == 0 { [v, 0.0, 0.0] } else { [0.0; 3] };
+        }
+        sim.enable_short_range(15.0, factor);
+        sim.dt = 0.5 * sim.stable_dt;
+        let mut peak = 0.0f64;
+        for _ in 0..(0.02 * DX / v.max(1.0) / sim.dt).ceil() as u64 {
+            sim.advance(1).unwrap();
+            peak = peak.max(sim.short_range.as_ref().unwrap().body_forces(&sim.vol, &sim.body_ranges)[1][0]);
+        }
+        peak
+    };
+    let (rest, moving) = (push(1.0, 0.0), push(1.0, 1.0));
+    assert!(moving > 1.0, "with factor 1 the approach must be felt at once ({moving} N)");
+    // at rest only the f32 kernels' rounding moves particles (~1e-10 m): no preload beyond that
+    assert!(rest < 1e-4 * moving, "touching bodies at rest repel with {rest} N");
+    assert_eq!(push(0.9, 1.0), 0.0, "with factor 0.9 the first tenth of a spacing is free");
 }

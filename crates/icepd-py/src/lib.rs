@@ -521,9 +521,11 @@ impl Simulation {
         self.sim.contact_seconds
     }
 
-    /// Switch on short-range repulsion between unbonded particles, `c_S = factor · c`.
-    fn enable_short_range(&mut self, factor: f64) {
-        self.sim.enable_short_range(factor);
+    /// Switch on short-range repulsion between unbonded particles, `c_S = factor · c`, contact
+    /// distance `min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))`.
+    #[pyo3(signature = (factor, reference_factor=0.9))]
+    fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
+        self.sim.enable_short_range(factor, reference_factor);
     }
 
     /// Force and moment of the particles on each structure at the current step.

@@ -1,0 +1,135 @@
+"""An ice sheet crushing a stiffened steel plate (seed 001): the plate's deflection in the elastic
+stage, the ice-force distribution across the plate's width, and the run on past the first peak.
+Runs go to runs/validation/ and are reused or resumed (icepd.run.ensure_run)."""
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .case import from_dict, load
+from .validate import Check, register
+from .validation_structures import EXAMPLES
+
+SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # seed 001 §4.1, §4.2
+FRAMES = (-0.3, 0.0, 0.3)  # stiffener lines, m (examples/stiffened_plate.toml)
+
+
+def _case(ice_spacing=None, velocity=None, end=None):
+    """examples/stiffened_plate.toml with the ice on another spacing (the drive layer three spacings
+    deep), another ice speed or end time."""
+    path = EXAMPLES / "stiffened_plate.toml"
+    raw = copy.deepcopy(load(path).raw)
+    ice, plate = raw["bodies"]["ice"], raw["bodies"]["plate"]
+    if ice_spacing is not None:
+        ice["spacing"] = ice_spacing
+        raw["boundaries"][0]["region"]["box"]["max"][0] = -1.2 + 3 * ice_spacing
+    if velocity is not None:
+        ice["velocity"][0] = velocity
+        raw["boundaries"][0]["velocity"]["x"] = velocity
+    if end is not None:
+        raw["time"]["end"] = end
+    return from_dict(raw, path)
+
+
+def read_run(out):
+    """History (time, plate force along x, plate max |u|) and the line-load profiles of a run."""
+    from .history import read
+    from .line_load import read as read_lines
+
+    h = read(Path(out) / "history.csv")
+    times, pos, prof = read_lines(Path(out) / "line_load.csv")
+    return h, (times, pos, prof)
+
+
+def span_ratio(pos, profile, half=0.03):
+    """Mean line load within `half` of the stiffeners over that within `half` of the mid-spans
+    (y = ±0.15 m) — seed 001 Fig. 10: lowest in the free span, rising toward the frames."""
+    near = np.zeros(len(pos), bool)
+    for f in FRAMES:
+        near |= np.abs(pos - f) <= half
+    mid = (np.abs(pos - 0.15) <= half) | (np.abs(pos + 0.15) <= half)
+    return float(profile[near].mean() / profile[mid].mean())
+
+
+@register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
+def stiffened_plate(quick=False, threads=0):
+    from .run import ensure_run
+
+    sp = 0.02 if quick else 0.01
+    case = _case(sp, end=4.0e-3 if quick else None)
+    out = Path("runs/validation") / ("stiffened_plate_quick" if quick else "stiffened_plate")
+    s = ensure_run(case, out, threads)
+    h, (lt, lpos, lprof) = read_run(out)
+    t, force, defl = h["time"], h["plate.contact_fx"], h["plate.max_displacement"]
+    peak = int(np.argmax(force))
+    ratio = span_ratio(lpos, lprof[int(np.argmin(np.abs(lt - t[peak])))])
+    compliance = np.polyfit(force[: peak + 1], defl[: peak + 1], 1)[0]  # m/N over the rise
+    at_seed = float(SEED["deflection_mm"] * 1e-3 / compliance)  # force that gives 0.011 mm on this plate
+    after = force[peak + 1:]
+    checks = [
+        Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
+              0.0, 0.5, "seed 001 §4.2: 0.011 mm (experiment 0.013 mm); same order = within a factor 3.2",
+              absolute=True),
+        Check("line load near the stiffeners / in the mid-spans, at the peak", ratio, 1.0, 0.0,
+              "seed 001 Fig. 10: lowest in the free span, higher toward the frames", at_least=True),
+    ]
+    mats = case.materials
+    setup = (f"`icepd run examples/stiffened_plate.toml` with the ice at Δx = {1e3 * sp:g} mm (plate at 4 mm, "
+             f"3 particles through its 12 mm; run folder {out}): ice 1200 x 800 x 200 mm (E = "
+             f"{mats['ice'].youngs_modulus / 1e9:g} GPa, ρ = {mats['ice'].density:g}, s0 = "
+             f"{mats['ice'].critical_stretch:g}, compressive s_c = {mats['ice'].compressive_critical_stretch:g}) at "
+             f"{1e3 * case.bodies['ice'].velocity[0]:g} mm/s into a 1000 x 220 x 12 mm steel plate (E = 210 GPa, "
+             f"ρ = 7800) held along three rigid stiffeners at y = −0.3, 0, 0.3 m; {s['particles']:,} particles, "
+             f"{s['bonds']:,} bonds, dt = {s['dt']:.4e} s, {s['steps']:,} steps to {1e3 * s['end_time']:.3g} ms "
+             f"in {s['wall_seconds']:.0f} s.")
+    notes = (f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
+             f"max plate deflection then {1e3 * defl[peak]:.4f} mm; over the rise the deflection grows "
+             f"{1e9 * compliance:.3g} mm/MN, so 0.011 mm is reached at {at_seed / 1e3:.1f} kN. After the peak "
+             + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
+                f"and {np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact."
+                if len(after) else "— the run ends at the peak.")
+             + f" Line load at the peak: near the stiffeners {ratio:.2f}× the mid-span value.")
+    fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
+    _figure(t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
+    return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
+                                  "deflection_at_peak": float(defl[peak]), "compliance": float(compliance),
+                                  "span_ratio": ratio}
+
+
+def _figure(t, force, defl, lpos, lprof, lt, peak, path, case):
+    import matplotlib.pyplot as plt
+
+    from .atomic import atomic_path
+
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    ax[0].plot(1e3 * t, force / 1e3)
+    ax[0].axvline(1e3 * t[peak], color="0.6", ls=":")
+    ax[0].set_xlabel("time (ms)")
+    ax[0].set_ylabel("ice force on the plate, x (kN)")
+    ax[1].plot(force[: peak + 1] / 1e3, 1e3 * defl[: peak + 1], label="up to the first peak")
+    ax[1].plot(force[peak:] / 1e3, 1e3 * defl[peak:], color="0.7", lw=0.8, label="after")
+    ax[1].axhline(SEED["deflection_mm"], color="C3", ls="--", label="seed 001 PD, 0.011 mm")
+    ax[1].axhline(SEED["experiment_mm"], color="C2", ls=":", label="experiment, 0.013 mm")
+    ax[1].set_xlabel("ice force (kN)")
+    ax[1].set_ylabel("max plate deflection (mm)")
+    ax[1].legend(fontsize=7)
+    for f in FRAMES:
+        ax[2].axvspan(f - 0.005, f + 0.005, color="0.85", lw=0)
+    for share in (0.5, 1.0):
+        r = int(np.flatnonzero(force[: peak + 1] >= share * force[peak])[0])
+        k = int(np.argmin(np.abs(lt - t[r])))
+        ax[2].plot(lpos, lprof[k] / 1e3, marker=".", label=f"{1e3 * t[r]:.2f} ms ({force[r] / 1e3:.0f} kN)")
+    ax[2].set_xlabel("y across the plate (m); stiffeners shaded")
+    ax[2].set_ylabel("line load (kN/m)")
+    ax[2].legend(fontsize=7)
+    for a in ax:
+        a.grid(alpha=0.3)
+    fig.suptitle(f"{case.title}, ice Δx = {1e3 * case.bodies['ice'].spacing:g} mm", fontsize=10)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100, format="png")
+    plt.close(fig)
