@@ -28,7 +28,16 @@ def main():
     ap.add_argument("--memory")
     ap.add_argument("--checkpoint", default="benchmarks/checkpoint_results.json")
     ap.add_argument("--out", default="docs/performance.md")
+    ap.add_argument("--full-cases", default="benchmarks/full_cases.json")
+    ap.add_argument("--only-full-cases", action="store_true",
+                    help="rewrite only the full-case section of --out (no benches run)")
     a = ap.parse_args()
+    if a.only_full_cases:
+        text = Path(a.out).read_text()
+        head = text.split("## Full cases")[0].rstrip("\n") + "\n\n"
+        Path(a.out).write_text(head + "\n".join(full_cases_section(a.full_cases)) + "\n")
+        print(f"wrote {a.out}")
+        return
     runs = []
     for _ in range(a.repeats):
         out = subprocess.run([sys.executable, "-m", "icepd", "bench", "--json"], capture_output=True, text=True, check=True)
@@ -115,8 +124,29 @@ def main():
               "|---:|---:|---:|---:|---:|",
               f"| {c['particles']:,} | {c['bonds']:,} | {c['bytes'] / 2**20:.1f} | {c['write_seconds']:.2f} | "
               f"{c['read_seconds']:.2f} |", ""]
+    L += full_cases_section(a.full_cases)
     Path(a.out).write_text("\n".join(L) + "\n")
     print(f"wrote {a.out}")
+
+
+def full_cases_section(path):
+    """The full-size example cases run by benchmarks/full_cases.py (kept last in the file)."""
+    if not path or not Path(path).exists():
+        return []
+    L = ["## Full cases", "",
+         "`python benchmarks/full_cases.py CASE [--end T]`: the example run as a user runs it (`icepd run`, in a",
+         "child process whose peak RSS is read from `getrusage`); `--end` cuts the simulated time short, and",
+         "the table says how much of the case's own end was run. One run each (these take long).", "",
+         "| case | particles | bonds | threads | steps (simulated / case end) | wall (s) | bond-updates/s | "
+         "peak RSS (MiB) | `icepd check` estimate (MiB) | machine |",
+         "|---|---:|---:|---:|---|---:|---:|---:|---:|---|"]
+    for name, r in json.loads(Path(path).read_text()).items():
+        est = f"{r['estimated_bytes'] / 2**20:,.0f}" if r.get("estimated_bytes") else "—"
+        L.append(f"| `{r['case']}` | {r['particles']:,} | {r['bonds']:,} | {r['threads']} | {r['steps']:,} "
+                 f"({1e3 * r['simulated']:.3g} / {1e3 * r['case_end']:.3g} ms) | {r['wall_seconds']:.0f} | "
+                 f"{r['bond_updates_per_second']:.3e} | {r['peak_rss_bytes'] / 2**20:,.0f} | {est} | "
+                 f"{r['machine'].get('cpu', '')}, {r['when']} |")
+    return L + [""]
 
 
 if __name__ == "__main__":

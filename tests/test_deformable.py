@@ -113,21 +113,42 @@ def test_resume_gives_the_same_line_load(tmp_path):
     assert json.loads((out / "summary.json").read_text())["status"] == "completed"
 
 
-@pytest.mark.parametrize("edit,key,reason", [
-    ('component = "x", ', "output.line_load.component", "is required"),
-    ('body = "plate"', "output.line_load.body", "no body named 'hull'"),
-    ('bins = 12', "output.line_load.bins", "whole number"),
-    ('max_displacement = ["plate"]', "output.max_displacement[0]", "no body named 'deck'"),
-    ("reference_factor = 1.0", "contact.reference_factor", "at most 1"),
+def test_resume_with_other_bins_is_refused(tmp_path):
+    """The fingerprint leaves [output] free, but line_load.csv of other bins cannot be continued."""
+    from icepd import run
+    from icepd.case import load
+    from icepd.errors import CaseError
+
+    out = tmp_path / "run"
+    run(load(write(tmp_path)), out, progress=False)
+    other = load(write(tmp_path, CASE.replace("bins = 12", "bins = 6")))
+    with pytest.raises(CaseError, match="other bins"):
+        run(other, out, progress=False, resume=True)
+    gone = load(write(tmp_path, CASE.replace('line_load = { body = "plate", axis = "y", component = "x", bins = 12 }', "")))
+    run(gone, out, progress=False, resume=True)
+    assert not (out / "line_load.csv").exists()
+
+
+LINE = 'line_load = { body = "plate", axis = "y", component = "x", bins = 12 }'
+MAXD = 'max_displacement = ["plate"]'
+
+
+@pytest.mark.parametrize("old,new,key,reason", [
+    ('component = "x", ', "", "output.line_load.component", "is required"),
+    ('body = "plate", axis', 'body = "hull", axis', "output.line_load.body", "no body named 'hull'"),
+    ("bins = 12", "bins = 2.5", "output.line_load.bins", "whole number"),
+    (LINE, "line_load = 3", "output.line_load", "must be a table"),
+    (MAXD, 'max_displacement = ["deck"]', "output.max_displacement[0]", "no body named 'deck'"),
+    (MAXD, "max_displacement = [3]", "output.max_displacement[0]", "must be a string"),
+    (MAXD, 'max_displacement = "plate"', "output.max_displacement", "must be a list"),
+    ("reference_factor = 1.0", "reference_factor = 1.5", "contact.reference_factor", "at most 1"),
 ])
-def test_new_keys_give_one_line_errors(tmp_path, edit, key, reason):
-    repl = {'component = "x", ': "", 'body = "plate"': 'body = "hull"', "bins = 12": "bins = 2.5",
-            'max_displacement = ["plate"]': 'max_displacement = ["deck"]',
-            "reference_factor = 1.0": "reference_factor = 1.5"}[edit]
-    rc, _, err = run_cli("check", write(tmp_path, CASE.replace(edit, repl, 1)))
+def test_new_keys_give_one_line_errors(tmp_path, old, new, key, reason):
+    assert old in CASE
+    rc, _, err = run_cli("check", write(tmp_path, CASE.replace(old, new, 1)))
     assert rc == 2
     line = err.strip().splitlines()[-1]
-    assert "plate.toml" in line and key in line and reason in line, line
+    assert len(err.strip().splitlines()) == 1 and "plate.toml" in line and key in line and reason in line, err
 
 
 def test_line_load_needs_another_body(tmp_path):

@@ -498,7 +498,8 @@ def from_dict(raw: dict, path=None) -> Case:
     if not isinstance(max_disp, list):
         v.err("output.max_displacement", f"must be a list of body names, got {_kind(max_disp)}")
     for i, n in enumerate(max_disp):
-        _body_ref(v, {"body": n}, f"output.max_displacement[{i}]", bodies)
+        if v.string(n, f"output.max_displacement[{i}]") not in bodies:
+            v.err(f"output.max_displacement[{i}]", f"no body named {n!r} (have: {', '.join(bodies)})")
     if len(set(max_disp)) != len(max_disp):
         v.err("output.max_displacement", "names a body twice")
     line_load = _line_load(v, o["line_load"], "output.line_load", bodies, contact) if "line_load" in o else None

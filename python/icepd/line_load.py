@@ -33,14 +33,25 @@ class LineLoadWriter:
                 self.fh.write(HEADER + "\n")
                 self.fh.flush()
 
-    def restore(self, path, rows):
-        """Keep the profiles of the first `rows` history rows (a resumed run redoes the rest)."""
+    def restore(self, path, rows, case_file):
+        """Keep the profiles of the first `rows` history rows (a resumed run redoes the rest). A file
+        written with other bins (or none) cannot be continued: CaseError, as for history.csv."""
+        from .errors import CaseError
+
         self.fh.close()
         with open(path) as fh:
             lines = fh.readlines()[: 1 + rows * self.spec.bins]
+        try:
+            data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]]).reshape(rows, self.spec.bins, 3)
+            same = lines[0].strip() == HEADER and (rows == 0 or np.allclose(data[0, :, 1], self.centres, rtol=0,
+                                                                            atol=1e-9 * self.width))
+        except (ValueError, IndexError):  # too few rows, or an empty file
+            same = False
+        if not same:
+            raise CaseError(case_file, "output.line_load", f"{path} was written with other bins than the case asks "
+                                                           "for now; start afresh with --overwrite")
         with open(path, "w") as fh:
             fh.writelines(lines)
-        data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]]).reshape(rows, self.spec.bins, 3)
         self.times = list(data[:, 0, 0])
         self.profiles = list(data[:, :, 2])
         self.fh = open(path, "a", newline="")

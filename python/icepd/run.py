@@ -171,7 +171,9 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     if case.line_load:
         lines = LineLoadWriter(out / "line_load.csv" if out else None, model, case.line_load, append=bool(restored))
         if restored:
-            lines.restore(out / "line_load.csv", meta["history_rows"])
+            lines.restore(out / "line_load.csv", meta["history_rows"], case.path.name)
+    elif restored:
+        (out / "line_load.csv").unlink(missing_ok=True)  # the case no longer asks for it
 
     def add_row():
         hist.add(row(model))

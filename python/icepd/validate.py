@@ -31,12 +31,15 @@ class Check:
     source: str
     absolute: bool = False
     unit: str = ""
-    at_least: bool = False  # passes when measured >= reference (the tolerance is unused)
+    bound: str = ""  # "at most": passes when measured <= reference (the tolerance is unused)
+
+    def __post_init__(self):
+        assert self.bound in ("", "at most"), self.bound
 
     @property
     def passed(self):
-        if self.at_least:
-            return bool(self.measured >= self.reference)
+        if self.bound == "at most":
+            return bool(self.measured <= self.reference)
         err = abs(self.measured - self.reference)
         lim = self.tolerance if self.absolute else self.tolerance * abs(self.reference)
         return bool(err <= lim)
@@ -110,7 +113,7 @@ def markdown(store: dict) -> str:
                       "| quantity | measured | reference | tolerance | reference source | pass |",
                       "|---|---|---|---|---|---|"]
             for c in o["checks"]:
-                tol = "at least the reference" if c.get("at_least") else _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
+                tol = "at most the reference" if c.get("bound") == "at most" else _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
                 lines.append(f"| {c['quantity']} | {_fmt(c['measured'])} {c['unit']} | {_fmt(c['reference'])} {c['unit']} | "
                              f"{tol} | {c['source']} | {'yes' if c['passed'] else '**no**'} |")
             if o.get("notes"):

@@ -98,7 +98,38 @@ def eidi(quick=False, threads=0):
                   "clamped edges, densest at their corner, and a few pieces at the free corner. Seed 000 instead "
                   "sees five main radial cracks from the centre to the four edges and the free corner. The "
                   "stripping rate rises more slowly after the pulse than the seed's (78% at 6 ms against 86%).")
+    else:
+        notes += " " + _resolution_note(out, t, strip)
     return setup, checks, notes, {"figure": fig}
+
+
+def _resolution_note(out, t, strip):
+    """What the resolved run (Δx = 1 mm) changes against the coarse one, from both histories."""
+    h = np.genfromtxt(Path(out) / "history.csv", delimiter=",", names=True)
+    coarse = Path("runs/validation/eidi_coarse/history.csv")
+    if not coarse.exists():
+        return ""
+    c = np.genfromtxt(coarse, delimiter=",", names=True)
+    tc, sc = c["time"], c["adhesionstripping_rate"]
+
+    def row(tt, ss, hh):
+        onset = 1e3 * float(tt[np.argmax(ss > 0)])
+        return (f"onset {onset:.2f} ms, {100 * _at(tt, ss, 1e-3):.1f}% at 1 ms, {100 * _at(tt, ss, 2e-3):.1f}% at "
+                f"2 ms, {100 * float(ss[-1]):.1f}% at 6 ms; broken-bond fraction at 1 ms "
+                f"{float(np.interp(1e-3, tt, hh['broken_bond_fraction'])):.3f}, largest kinetic energy "
+                f"{float(hh['kinetic_energy'].max()):.2f} J")
+
+    return ("What the resolved run changes (Δx = 1 mm against 2 mm, same 2 kN pulse): " + row(t, strip, h)
+            + " against " + row(tc, sc, c) + ". With two particle layers the skin bends on its own and "
+            "carries the flexural wave out from the coil; the interface unzips behind it as a growing disc "
+            "(detachment picture at 1 ms: a disc of radius ≈ 0.19 m detached while the ice on it is still "
+            "mostly whole), so the ice comes off in larger pieces with fewer broken bonds, and nearly all of "
+            "it comes off. The one-layer skin of the coarse run has no bending stiffness of its own, moves "
+            "with the ice locally, shatters it over the coil and keeps the ice along the clamped edges. Both "
+            "differ from seed 000 (86% at 6 ms, the ice staying along the clamped edges): the resolved "
+            "model at 2 kN strips too much, the coarse one too little; with the seed's amplitude unknown "
+            "(lost in its text) the 2 kN pulse is ours, and the coarse sweep (`eidi_amplitude`) shows 80% "
+            "needs ~1.4 N·s there. A resolved amplitude sweep (≈ 1.5 h per run here) was not run.")
 
 
 def _figure(out, t, strip, path, case, quick):

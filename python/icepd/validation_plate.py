@@ -44,14 +44,23 @@ def read_run(out):
     return h, (times, pos, prof)
 
 
-def span_ratio(pos, profile, half=0.03):
-    """Mean line load within `half` of the stiffeners over that within `half` of the mid-spans
-    (y = ±0.15 m) — seed 001 Fig. 10: lowest in the free span, rising toward the frames."""
+def first_peak(force, drop=0.8):
+    """Index of the first peak: the largest force before it first falls below `drop` of the running
+    maximum (the end of the elastic rise; later crushing peaks may be higher)."""
+    running = np.maximum.accumulate(force)
+    fell = np.flatnonzero((force < drop * running) & (running > 0))
+    end = int(fell[0]) if len(fell) else len(force)
+    return int(np.argmax(force[:end]))
+
+
+def span_ratio(pos, profile, half=0.025):
+    """Mean line load within `half` of the mid-spans (y = ±0.15 m) over that within `half` of the
+    stiffeners — seed 001 Fig. 10: lowest in the free span, rising toward the frames."""
     near = np.zeros(len(pos), bool)
     for f in FRAMES:
         near |= np.abs(pos - f) <= half
     mid = (np.abs(pos - 0.15) <= half) | (np.abs(pos + 0.15) <= half)
-    return float(profile[near].mean() / profile[mid].mean())
+    return float(profile[mid].mean() / profile[near].mean())
 
 
 @register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
@@ -64,7 +73,9 @@ def stiffened_plate(quick=False, threads=0):
     s = ensure_run(case, out, threads)
     h, (lt, lpos, lprof) = read_run(out)
     t, force, defl = h["time"], h["plate.contact_fx"], h["plate.max_displacement"]
-    peak = int(np.argmax(force))
+    peak = first_peak(force)
+    if peak < 2 or force[peak] <= 0:
+        raise RuntimeError(f"{out}: the ice force on the plate never rose (peak {force[peak]:g} N at row {peak})")
     ratio = span_ratio(lpos, lprof[int(np.argmin(np.abs(lt - t[peak])))])
     compliance = np.polyfit(force[: peak + 1], defl[: peak + 1], 1)[0]  # m/N over the rise
     at_seed = float(SEED["deflection_mm"] * 1e-3 / compliance)  # force that gives 0.011 mm on this plate
@@ -73,8 +84,8 @@ def stiffened_plate(quick=False, threads=0):
         Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
               0.0, 0.5, "seed 001 §4.2: 0.011 mm (experiment 0.013 mm); same order = within a factor 3.2",
               absolute=True),
-        Check("line load near the stiffeners / in the mid-spans, at the peak", ratio, 1.0, 0.0,
-              "seed 001 Fig. 10: lowest in the free span, higher toward the frames", at_least=True),
+        Check("line load in the mid-spans / near the stiffeners, at the peak", ratio, 1.0, 0.0,
+              "seed 001 Fig. 10: lowest in the free span, higher toward the frames", bound="at most"),
     ]
     mats = case.materials
     setup = (f"`icepd run examples/stiffened_plate.toml` with the ice at Δx = {1e3 * sp:g} mm (plate at 4 mm, "
@@ -91,7 +102,7 @@ def stiffened_plate(quick=False, threads=0):
              + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
                 f"and {np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact."
                 if len(after) else "— the run ends at the peak.")
-             + f" Line load at the peak: near the stiffeners {ratio:.2f}× the mid-span value.")
+             + f" Line load at the peak: in the mid-spans {ratio:.3f}× the value near the stiffeners (within 25 mm).")
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
     _figure(t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),

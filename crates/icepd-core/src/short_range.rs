@@ -1,7 +1,8 @@
 //! Short-range repulsion between particles that no intact bond joins: particles of different bodies
 //! and broken fragments of one body (physics.md §4, Silling & Askari 2005):
 //! `f = min(0, k (|y_j − y_i| − d)) (y_j − y_i)/|y_j − y_i|`, `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))`
-//! (`a = 0.9` in physics.md §4; `a = 1` puts bodies placed touching in contact at rest),
+//! (`a = 0.9` in physics.md §4, and always within a body; across bodies `a` may be 1, which puts bodies
+//! placed touching in contact at rest),
 //! `k = c_S/δ` with `c_S = factor · c` per body, and the series value `2 k_i k_j/(k_i + k_j)` across
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
@@ -30,7 +31,7 @@ pub struct ShortRange {
     pub stiffness: Vec<f64>,
     /// Contact radius `r = Δx/2` per body.
     pub radius: Vec<f64>,
-    /// `a` in `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))`.
+    /// `a` in `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))` for pairs of different bodies.
     pub reference_factor: f64,
     pub width: f64,
     skin: Skin,
@@ -83,7 +84,9 @@ impl ShortRange {
         };
         let (xi, xj) = (x0[i], x0[j]);
         let r0 = ((xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2)).sqrt();
-        let d = (self.reference_factor * r0).min(1.35 * (self.radius[a] + self.radius[b]));
+        // across bodies the reference cap is `a` (1 for bodies placed touching); fragments keep 0.9
+        let cap = if a == b { 0.9 } else { self.reference_factor };
+        let d = (cap * r0).min(1.35 * (self.radius[a] + self.radius[b]));
         Pair { d, kv: k * vol[j], j: j as u32 }
     }
 
@@ -375,5 +378,24 @@ impl ShortRange {
             + self.extra.capacity() * std::mem::size_of::<(u32, Pair)>()
             + self.extra_start.capacity() * 4
             + self.cross.capacity() * 24
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ShortRange;
+
+    /// The reference factor caps the contact distance of pairs across bodies only; fragments of one
+    /// body keep physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
+    #[test]
+    fn reference_factor_applies_across_bodies_only() {
+        let sr = ShortRange::new(vec![2.0, 2.0], vec![0.5e-3, 0.5e-3], 1.0, 0.1e-3);
+        let x0 = [[0.0; 3], [1.0e-3, 0.0, 0.0]];
+        let vol = [1e-9, 1e-9];
+        let same = sr.pair(0, 1, &x0, &vol, &[0, 0]);
+        let across = sr.pair(0, 1, &x0, &vol, &[0, 1]);
+        assert!((same.d - 0.9e-3).abs() < 1e-15, "{}", same.d);
+        assert!((across.d - 1.0e-3).abs() < 1e-15, "{}", across.d);
+        assert_eq!(across.kv, 2.0 * 1e-9); // series value of equal stiffnesses
     }
 }

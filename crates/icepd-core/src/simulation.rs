@@ -395,7 +395,8 @@ impl Simulation {
     }
 
     /// Switch on short-range repulsion with `c_S = factor · c` and contact distance
-    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` (physics.md §4: 0.9).
+    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` across bodies (physics.md §4: 0.9,
+    /// kept within a body).
     pub fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
         let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
         let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
