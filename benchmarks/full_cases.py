@@ -21,7 +21,6 @@ from pathlib import Path
 
 import tomli_w
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
 
 def main():

@@ -108,9 +108,12 @@ def test_resume_gives_the_same_line_load(tmp_path):
     run(case, out, progress=False)
     straight = (out / "line_load.csv").read_bytes()
     assert len(list((out / "checkpoints").glob("*.json"))) >= 1
+    before = json.loads(sorted((out / "checkpoints").glob("*.json"))[-1].read_text())["wall_seconds"]
+    assert before > 0
     run(case, out, progress=False, resume=True)
     assert (out / "line_load.csv").read_bytes() == straight
-    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed" and s["wall_seconds"] > before  # earlier segments counted
 
 
 def test_resume_with_other_bins_is_refused(tmp_path):

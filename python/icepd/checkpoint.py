@@ -47,8 +47,9 @@ def _sha256(path):
     return h.hexdigest()
 
 
-def write(folder, sim, case_fp, history_rows, frames):
-    """Write a checkpoint of `sim` and prune older ones; returns the seconds it took."""
+def write(folder, sim, case_fp, history_rows, frames, wall_seconds=None):
+    """Write a checkpoint of `sim` and prune older ones; returns the seconds it took. `wall_seconds`:
+    the run's wall-clock time so far, earlier segments of a resumed run included."""
     t0 = time.perf_counter()
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -62,7 +63,7 @@ def write(folder, sim, case_fp, history_rows, frames):
             os.fsync(fh.fileno())
     meta = {"step": step, "time": float(sim.time), "sha256": _sha256(data), "case": case_fp,
             "icepd_version": __version__, "history_rows": history_rows, "frames": frames,
-            "written": time.strftime("%Y-%m-%dT%H:%M:%S")}
+            "written": time.strftime("%Y-%m-%dT%H:%M:%S"), "wall_seconds": wall_seconds}
     write_json(data.with_suffix(".json"), meta)
     for old in sorted(folder.glob("ckpt_*.json"))[:-KEEP]:
         old.unlink(missing_ok=True)

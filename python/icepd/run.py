@@ -184,14 +184,19 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     status, message = "running", ""
     last_ckpt_wall = time.perf_counter()
 
+    # wall time of the earlier segments of a resumed run (at its checkpoint), so summaries count it all
+    wall_before = float(restored[0].get("wall_seconds") or 0.0) if restored else 0.0
+
     def write_summary():
         if out:
-            write_json(out / "summary.json", summary(model, status, message, time.perf_counter() - t_start,
+            write_json(out / "summary.json", summary(model, status, message,
+                                                     wall_before + time.perf_counter() - t_start,
                                                      advance_wall, hist.arrays(), sim.step - start_step))
 
     def write_checkpoint():
         nonlocal last_ckpt_wall
-        checkpoint.write(out / "checkpoints", sim, fp, len(hist.rows), frames.entries)
+        checkpoint.write(out / "checkpoints", sim, fp, len(hist.rows), frames.entries,
+                         wall_before + time.perf_counter() - t_start)
         last_ckpt_wall = time.perf_counter()
 
     if out:
@@ -266,7 +271,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                 except Exception as e:  # plots must never hide the run's own outcome
                     message += f" (plots failed: {e})"
                 write_summary()
-    return Result(hist.arrays(), summary(model, status, message, time.perf_counter() - t_start, advance_wall,
+    return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
                                          hist.arrays(), sim.step - start_step), model, out)
 
 

@@ -123,13 +123,15 @@ def _resolution_note(out, t, strip):
             + " against " + row(tc, sc, c) + ". With two particle layers the skin bends on its own and "
             "carries the flexural wave out from the coil; the interface unzips behind it as a growing disc "
             "(detachment picture at 1 ms: a disc of radius ≈ 0.19 m detached while the ice on it is still "
-            "mostly whole), so the ice comes off in larger pieces with fewer broken bonds, and nearly all of "
-            "it comes off. The one-layer skin of the coarse run has no bending stiffness of its own, moves "
+            "mostly whole), so the ice comes off in larger pieces with fewer broken bonds, and by 3 ms all of it "
+            "has come off but a few particles at the clamped corner, over the clamped edges too. The one-layer skin of the coarse run has no bending stiffness of its own, moves "
             "with the ice locally, shatters it over the coil and keeps the ice along the clamped edges. Both "
             "differ from seed 000 (86% at 6 ms, the ice staying along the clamped edges): the resolved "
             "model at 2 kN strips too much, the coarse one too little; with the seed's amplitude unknown "
             "(lost in its text) the 2 kN pulse is ours, and the coarse sweep (`eidi_amplitude`) shows 80% "
-            "needs ~1.4 N·s there. A resolved amplitude sweep (≈ 1.5 h per run here) was not run.")
+            "needs ~1.4 N·s there; `eidi_resolved` runs the resolved model at a lower amplitude. (This run was "
+            "cut by a session's end at 3.0 ms and resumed from its checkpoint: its wall time above is the "
+            "second segment's; the first, 19,944 steps at ~6.7 steps/s on 2 threads, took ≈ 3000 s.)")
 
 
 def _figure(out, t, strip, path, case, quick):
@@ -159,6 +161,37 @@ def _figure(out, t, strip, path, case, quick):
 
 
 AMPLITUDES = [500.0, 1000.0, 2000.0, 4000.0, 8000.0]  # N, peak of the half sine
+RESOLVED = [1000.0]  # N: the resolved model (Δx = 1 mm) at a lower amplitude than the example's 2 kN
+
+
+@register("eidi_resolved", "Electro-impulse de-icing: the resolved model (Δx = 1 mm) at a lower pulse amplitude")
+def eidi_resolved(quick=False, threads=0):
+    from .run import ensure_run
+
+    if quick:
+        raise ValueError("eidi_resolved has no quick variant (each run is ~1 h here)")
+    rows = []
+    for a in RESOLVED:
+        out = Path("runs/validation/eidi_resolved") / f"F{a:g}"
+        s = ensure_run(_case(None, a), out, threads)
+        t, strip = _history(out)
+        coarse = Path("runs/validation/eidi_amplitude") / f"F{a:g}"
+        tc, sc = _history(coarse) if (coarse / "history.csv").exists() else (None, None)
+        rows.append((a, s, t, strip, tc, sc))
+    table = ["| peak force (N) | Δx (mm) | onset (ms) | at 1 ms | at 5.75 ms | at 6 ms | wall (s) |",
+             "|---|---|---|---|---|---|---|"]
+    checks = []
+    for a, s, t, strip, tc, sc in rows:
+        for sp, tt, ss, wall in ((1.0, t, strip, f"{s['wall_seconds']:.0f}"), (2.0, tc, sc, "—")):
+            if tt is not None:
+                onset = 1e3 * float(tt[np.argmax(ss > 0)]) if np.any(ss > 0) else float("nan")
+                table.append(f"| {a:g} | {sp:g} | {onset:.2f} | {100 * _at(tt, ss, 1e-3):.1f}% | "
+                             f"{100 * _at(tt, ss, 5.75e-3):.1f}% | {100 * float(ss[-1]):.1f}% | {wall} |")
+        checks.append(Check(f"stripping rate at 5.75 ms, {a:g} N, Δx = 1 mm", _at(t, strip, 5.75e-3),
+                            SEED["at_5_75ms"], 0.10, "seed 000 (85.76%)", absolute=True))
+    setup = ("examples/eidi_plate.toml at its own Δx = 1 mm with the pulse peak lowered, run to 6 ms, beside the "
+             "coarse (Δx = 2 mm) run of the same amplitude from `eidi_amplitude`.\n\n" + "\n".join(table))
+    return setup, checks, "", {}
 
 
 @register("eidi_amplitude", "Electro-impulse de-icing: stripping rate at 6 ms against pulse amplitude (coarse)")

@@ -34,6 +34,20 @@ def _case(ice_spacing=None, velocity=None, end=None):
     return from_dict(raw, path)
 
 
+def stable_steps(case):
+    """The stable step estimate (physics.md §3) of the case with the lattice-calibrated micromodulus
+    (icepd's default) and with `c = 18k/(πδ⁴)` (Silling & Askari's, seed 001's formula)."""
+    from .model import survey
+
+    raw = copy.deepcopy(case.raw)
+    out = {}
+    for kind in ("calibrated", "analytical"):
+        for b in raw["bodies"].values():
+            b["bond_constant"] = kind
+        out[kind] = survey(from_dict(raw, case.path))[1]
+    return out
+
+
 def read_run(out):
     """History (time, plate force along x, plate max |u|) and the line-load profiles of a run."""
     from .history import read
@@ -80,7 +94,10 @@ def stiffened_plate(quick=False, threads=0):
     compliance = np.polyfit(force[: peak + 1], defl[: peak + 1], 1)[0]  # m/N over the rise
     at_seed = float(SEED["deflection_mm"] * 1e-3 / compliance)  # force that gives 0.011 mm on this plate
     after = force[peak + 1:]
+    dts = stable_steps(case)
     checks = [
+        Check("stable step, c = 18k/(πδ⁴) (s)", dts["analytical"], SEED["dt"], 0.10,
+              "seed 001 §4.1: 8.4062e-7 s from the same stability formula"),
         Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
               0.0, 0.5, "seed 001 §4.2: 0.011 mm (experiment 0.013 mm); same order = within a factor 3.2",
               absolute=True),
@@ -96,7 +113,11 @@ def stiffened_plate(quick=False, threads=0):
              f"ρ = 7800) held along three rigid stiffeners at y = −0.3, 0, 0.3 m; {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.4e} s, {s['steps']:,} steps to {1e3 * s['end_time']:.3g} ms "
              f"in {s['wall_seconds']:.0f} s.")
-    notes = (f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
+    notes = (f"Time step: the stable estimate is {dts['calibrated']:.4e} s with icepd's lattice-calibrated "
+             f"micromodulus (c larger by the lattice factor, so dt smaller by its square root) and "
+             f"{dts['analytical']:.4e} s with c = 18k/(πδ⁴); the steel plate on 4 mm decides both; the run uses "
+             f"safety {case.safety:g} × the calibrated one = {s['dt']:.4e} s. "
+             f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
              f"max plate deflection then {1e3 * defl[peak]:.4f} mm; over the rise the deflection grows "
              f"{1e9 * compliance:.3g} mm/MN, so 0.011 mm is reached at {at_seed / 1e3:.1f} kN. After the peak "
              + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
