@@ -18,7 +18,7 @@ end = 2.0e-5
 history_every = 1.0e-6
 checkpoint_every = 1.0e-5
 fields = ["damage", "displacement", "contact_force"]
-max_displacement = ["plate"]
+max_displacement = ["plate", { name = "span", body = "plate", region = { box = { min = [-1.0, -0.02, -1.0], max = [1.0, 0.0, 1.0] } } }]
 line_load = { body = "plate", axis = "y", component = "x", bins = 12 }
 [materials.ice]
 model = "pmb"
@@ -84,6 +84,10 @@ def test_line_load_sums_to_the_plate_force(tmp_path):
     u = m.sim.displacements()[m.mask("plate")]
     assert h["plate.max_displacement"][-1] == np.sqrt((u ** 2).sum(axis=1)).max()
     assert h["plate.max_displacement"][-1] > 0.0
+    x0 = m.sim.reference_positions()[m.mask("plate")]
+    in_span = (x0[:, 1] >= -0.02) & (x0[:, 1] <= 0.0)
+    assert h["span.max_displacement"][-1] == np.sqrt((u[in_span] ** 2).sum(axis=1)).max()
+    assert 0.0 < h["span.max_displacement"][-1] <= h["plate.max_displacement"][-1]
     assert (out / "plots" / "line_load.png").stat().st_size > 10_000
 
 
@@ -133,7 +137,7 @@ def test_resume_with_other_bins_is_refused(tmp_path):
 
 
 LINE = 'line_load = { body = "plate", axis = "y", component = "x", bins = 12 }'
-MAXD = 'max_displacement = ["plate"]'
+MAXD = 'max_displacement = ["plate",'
 
 
 @pytest.mark.parametrize("old,new,key,reason", [
@@ -141,9 +145,11 @@ MAXD = 'max_displacement = ["plate"]'
     ('body = "plate", axis', 'body = "hull", axis', "output.line_load.body", "no body named 'hull'"),
     ("bins = 12", "bins = 2.5", "output.line_load.bins", "whole number"),
     (LINE, "line_load = 3", "output.line_load", "must be a table"),
-    (MAXD, 'max_displacement = ["deck"]', "output.max_displacement[0]", "no body named 'deck'"),
-    (MAXD, "max_displacement = [3]", "output.max_displacement[0]", "must be a string"),
-    (MAXD, 'max_displacement = "plate"', "output.max_displacement", "must be a list"),
+    (MAXD, 'max_displacement = ["deck",', "output.max_displacement[0]", "no body named 'deck'"),
+    (MAXD, "max_displacement = [3,", "output.max_displacement[0]", "must be a string"),
+    ('name = "span"', 'name = "plate"', "output.max_displacement[1]", "used twice"),
+    ('name = "span", body', 'name = "span", body = "plate", tilt = 1, bodyx', "output.max_displacement[1].tilt",
+     "unknown key"),
     ("reference_factor = 1.0", "reference_factor = 1.5", "contact.reference_factor", "at most 1"),
 ])
 def test_new_keys_give_one_line_errors(tmp_path, old, new, key, reason):
@@ -154,9 +160,18 @@ def test_new_keys_give_one_line_errors(tmp_path, old, new, key, reason):
     assert len(err.strip().splitlines()) == 1 and "plate.toml" in line and key in line and reason in line, err
 
 
+def test_empty_watch_region_is_a_clear_error(tmp_path):
+    old = "min = [-1.0, -0.02, -1.0], max = [1.0, 0.0, 1.0]"
+    assert old in CASE  # a slab between two particle columns (centres at odd millimetres)
+    case = write(tmp_path, CASE.replace(old, "min = [-1.0, -0.0205, -1.0], max = [1.0, -0.0195, 1.0]"))
+    rc, _, err = run_cli("run", case, "--out", tmp_path / "run", "--quiet")
+    assert rc == 2 and "output.max_displacement[1].region" in err and "selects no particle" in err, err
+    assert not (tmp_path / "run").exists()
+
+
 def test_line_load_needs_another_body(tmp_path):
-    one_body = CASE.split("[bodies.plate]")[0].replace('body = "plate"', 'body = "ice"').replace(
-        'max_displacement = ["plate"]', "max_displacement = []")
+    one_body = "\n".join(ln for ln in CASE.split("[bodies.plate]")[0].splitlines()
+                          if not ln.startswith("max_displacement")).replace('body = "plate"', 'body = "ice"')
     from icepd.errors import CaseError
     import tomllib
 

@@ -126,6 +126,15 @@ class Contact:
 
 
 @dataclass
+class Watch:
+    """An `output.max_displacement` entry: the largest |u| over `body`'s particles (in `region`)."""
+    name: str  # the history column is NAME.max_displacement
+    body: str
+    region: Shape | None
+    key: str
+
+
+@dataclass
 class LineLoad:
     """`output.line_load`: the short-range force from the other bodies on `body`, per unit length
     along `axis`, in `bins` equal bins (line_load.csv, plots/line_load.png)."""
@@ -156,7 +165,7 @@ class Case:
     contact: Contact = field(default_factory=Contact)
     interfaces: list = field(default_factory=list)
     pictures_at: list = field(default_factory=list)  # s: extra top-view pictures of damage (and detachment)
-    max_displacement: list = field(default_factory=list)  # bodies with a BODY.max_displacement history column
+    max_displacement: list = field(default_factory=list)  # Watch entries: NAME.max_displacement columns
     line_load: LineLoad | None = None
 
 
@@ -496,12 +505,21 @@ def from_dict(raw: dict, path=None) -> Case:
         pairs.add(pair)
     max_disp = o.get("max_displacement", [])
     if not isinstance(max_disp, list):
-        v.err("output.max_displacement", f"must be a list of body names, got {_kind(max_disp)}")
+        v.err("output.max_displacement", f"must be a list of body names or tables, got {_kind(max_disp)}")
+    watches = []
     for i, n in enumerate(max_disp):
-        if v.string(n, f"output.max_displacement[{i}]") not in bodies:
-            v.err(f"output.max_displacement[{i}]", f"no body named {n!r} (have: {', '.join(bodies)})")
-    if len(set(max_disp)) != len(max_disp):
-        v.err("output.max_displacement", "names a body twice")
+        k = f"output.max_displacement[{i}]"
+        if isinstance(n, dict):
+            v.table(n, k, {"name", "body", "region"}, ("body",))
+            w = Watch(_name(v, n.get("name", n["body"]), f"{k}.name"), _body_ref(v, n, k, bodies),
+                      v.shape(n["region"], f"{k}.region", allow_points=False) if "region" in n else None, k)
+        else:
+            if v.string(n, k) not in bodies:
+                v.err(k, f"no body named {n!r} (have: {', '.join(bodies)}), or a table {{ name, body, region }}")
+            w = Watch(n, n, None, k)
+        if any(x.name == w.name for x in watches):
+            v.err(k, f"the column name {w.name!r} is used twice (give a `name`)")
+        watches.append(w)
     line_load = _line_load(v, o["line_load"], "output.line_load", bodies, contact) if "line_load" in o else None
     for p_t in pictures_at:
         if p_t > end:
@@ -509,7 +527,7 @@ def from_dict(raw: dict, path=None) -> Case:
 
     return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
                 mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact, interfaces, pictures_at,
-                [str(n) for n in max_disp], line_load)
+                watches, line_load)
 
 
 def _line_load(v, t, k, bodies, contact):

@@ -18,7 +18,7 @@ def columns(model):
     if model.case.contact.short_range and len(model.bodies) > 1:
         for b in model.bodies:  # the short-range force on each body from the others
             cols += [f"{b.name}.contact_fx", f"{b.name}.contact_fy", f"{b.name}.contact_fz"]
-    cols += [f"{b}.max_displacement" for b in model.case.max_displacement]
+    cols += [f"{w.name}.max_displacement" for w in model.case.max_displacement]
     return cols
 
 
@@ -37,8 +37,8 @@ def row(model):
             vals += list(f)
     if model.case.max_displacement:
         u = sim.displacements()
-        for b in model.case.max_displacement:  # the largest |u| over the body's particles
-            vals.append(float(np.sqrt((u[model.mask(b)] ** 2).sum(axis=1)).max()))
+        for w in model.case.max_displacement:  # the largest |u| over the selected particles
+            vals.append(float(np.sqrt((u[model.watch_mask(w)] ** 2).sum(axis=1)).max()))
     return vals
 
 

@@ -57,6 +57,18 @@ class Model:
             self.meta["masks"][body] = ids == next(b.index for b in self.bodies if b.name == body)
         return self.meta["masks"][body]
 
+    def watch_mask(self, w):
+        """The particles of an `output.max_displacement` entry (case.Watch)."""
+        masks = self.meta.setdefault("watch_masks", {})
+        if w.name not in masks:
+            m = self.mask(w.body)
+            if w.region is not None:
+                m = m & _core.contains(w.region.kind, w.region.params, self.sim.reference_positions())
+                if not m.any():
+                    raise CaseError(self.case.path.name, f"{w.key}.region", f"selects no particle of body {w.body!r}")
+            masks[w.name] = m
+        return masks[w.name]
+
 
 def derived(case: Case):
     """Per-body derived constants (physics.md §2) in case order."""
@@ -253,8 +265,11 @@ def build(case: Case, threads: int = 0) -> Model:
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
     max_speed = max([max_speed] + [structure_speed(s) for s in case.structures.values()])
     sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
-    return Model(case, sim, infos, named, dt, steps, structure_names=list(case.structures),
-                 contact_stiffness=stiffness, interfaces=interfaces)
+    model = Model(case, sim, infos, named, dt, steps, structure_names=list(case.structures),
+                  contact_stiffness=stiffness, interfaces=interfaces)
+    for w in case.max_displacement:
+        model.watch_mask(w)  # an empty region is an error before the run starts
+    return model
 
 
 def add_interfaces(case: Case, sim, infos):

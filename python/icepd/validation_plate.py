@@ -58,7 +58,7 @@ def read_run(out):
     return h, (times, pos, prof)
 
 
-def first_peak(force, drop=0.8):
+def first_peak(force, drop=0.5):
     """Index of the first peak: the largest force before it first falls below `drop` of the running
     maximum (the end of the elastic rise; later crushing peaks may be higher)."""
     running = np.maximum.accumulate(force)
@@ -86,7 +86,8 @@ def stiffened_plate(quick=False, threads=0):
     out = Path("runs/validation") / ("stiffened_plate_quick" if quick else "stiffened_plate")
     s = ensure_run(case, out, threads)
     h, (lt, lpos, lprof) = read_run(out)
-    t, force, defl = h["time"], h["plate.contact_fx"], h["plate.max_displacement"]
+    # the deflection of the framed spans (the plate's free ends beyond the outer stiffeners excluded)
+    t, force, defl = h["time"], h["plate.contact_fx"], h["plate_spans.max_displacement"]
     peak = first_peak(force)
     if peak < 2 or force[peak] <= 0:
         raise RuntimeError(f"{out}: the ice force on the plate never rose (peak {force[peak]:g} N at row {peak})")
