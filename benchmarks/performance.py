@@ -146,6 +146,7 @@ def full_cases_section(path):
                  f"({1e3 * r['simulated']:.3g} / {1e3 * r['case_end']:.3g} ms) | {r['wall_seconds']:.0f} | "
                  f"{r['bond_updates_per_second']:.3e} | {r['peak_rss_bytes'] / 2**20:,.0f} | {est} | "
                  f"{r['machine'].get('cpu', '')}, {r['when']} |")
+    L += [""] + [f"- `{r['case']}`: {r['note']}" for r in json.loads(Path(path).read_text()).values() if r.get("note")]
     return L + [""]
 
 

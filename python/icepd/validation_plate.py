@@ -126,28 +126,41 @@ def stiffened_plate(quick=False, threads=0):
                 if len(after) else "— the run ends at the peak.")
              + f" Line load at the peak: in the mid-spans {ratio:.3f}× the value near the stiffeners (within 25 mm).")
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
-    _figure(t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
+    _figure(out, t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
                                   "deflection_at_peak": float(defl[peak]), "compliance": float(compliance),
                                   "span_ratio": ratio}
 
 
-def _figure(t, force, defl, lpos, lprof, lt, peak, path, case):
+def _frame(out, when):
+    """(time, reference positions, body ids, displacement, damage) of the frame nearest `when`."""
+    import xml.etree.ElementTree as ET
+
+    import meshio
+
+    sets = ET.parse(Path(out) / "frames" / "frames.pvd").getroot().iter("DataSet")
+    t, f = min(((float(d.get("timestep")), d.get("file")) for d in sets), key=lambda x: abs(x[0] - when))
+    m = meshio.read(Path(out) / "frames" / f)
+    u = m.point_data["displacement"]
+    return t, m.points - u, m.point_data["body"], u, m.point_data["damage"]
+
+
+def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     import matplotlib.pyplot as plt
 
     from .atomic import atomic_path
 
-    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    ax = axes[0]
     ax[0].plot(1e3 * t, force / 1e3)
     ax[0].axvline(1e3 * t[peak], color="0.6", ls=":")
     ax[0].set_xlabel("time (ms)")
     ax[0].set_ylabel("ice force on the plate, x (kN)")
     ax[1].plot(force[: peak + 1] / 1e3, 1e3 * defl[: peak + 1], label="up to the first peak")
-    ax[1].plot(force[peak:] / 1e3, 1e3 * defl[peak:], color="0.7", lw=0.8, label="after")
     ax[1].axhline(SEED["deflection_mm"], color="C3", ls="--", label="seed 001 PD, 0.011 mm")
     ax[1].axhline(SEED["experiment_mm"], color="C2", ls=":", label="experiment, 0.013 mm")
     ax[1].set_xlabel("ice force (kN)")
-    ax[1].set_ylabel("max plate deflection (mm)")
+    ax[1].set_ylabel("max deflection of the framed spans (mm)")
     ax[1].legend(fontsize=7)
     for f in FRAMES:
         ax[2].axvspan(f - 0.005, f + 0.005, color="0.85", lw=0)
@@ -160,9 +173,31 @@ def _figure(t, force, defl, lpos, lprof, lt, peak, path, case):
     ax[2].legend(fontsize=7)
     for a in ax:
         a.grid(alpha=0.3)
+    ax = axes[1]
+    tf, x0, body, u, dmg = _frame(out, t[peak])
+    plate = (body == 1) & (x0[:, 0] < 0.004)  # the plate's face layer
+    sc = ax[0].scatter(x0[plate, 1], x0[plate, 2], c=1e3 * u[plate, 0], s=4, marker="s", cmap="viridis")
+    fig.colorbar(sc, ax=ax[0], label="u_x (mm)", shrink=0.8)
+    ax[0].set_title(f"plate face deflection at {1e3 * tf:.2g} ms (frame nearest the peak)", fontsize=9)
+    tf, x0, body, u, dmg = _frame(out, t[-1])
+    h = case.bodies["ice"].spacing
+    front = (body == 0) & (x0[:, 0] > -3 * h)
+    order = np.argsort(x0[front, 0])  # the layer nearest the plate drawn last
+    sc = ax[1].scatter(x0[front, 1][order], x0[front, 2][order], c=dmg[front][order], s=6, marker="s",
+                       cmap="inferno", vmin=0, vmax=1)
+    fig.colorbar(sc, ax=ax[1], label="damage", shrink=0.8)
+    ax[1].set_title(f"ice damage, front {3 * 1e3 * h:g} mm, seen from the plate, {1e3 * tf:.3g} ms", fontsize=9)
+    side = (body == 0) & (x0[:, 0] > -0.2) & (np.abs(x0[:, 1] - 0.15) < 0.6 * h)
+    sc = ax[2].scatter(x0[side, 0], x0[side, 2], c=dmg[side], s=10, marker="s", cmap="inferno", vmin=0, vmax=1)
+    fig.colorbar(sc, ax=ax[2], label="damage", shrink=0.8)
+    ax[2].set_title(f"ice damage in the plane y = 0.15 m (a mid-span), {1e3 * tf:.3g} ms", fontsize=9)
+    for a, (xl, yl) in zip(ax, (("y (m)", "z (m)"), ("y (m)", "z (m)"), ("x (m)", "z (m)"))):
+        a.set_xlabel(xl)
+        a.set_ylabel(yl)
+        a.set_aspect("equal")
     fig.suptitle(f"{case.title}, ice Δx = {1e3 * case.bodies['ice'].spacing:g} mm", fontsize=10)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
+        fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
