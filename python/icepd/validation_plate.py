@@ -40,12 +40,30 @@ def stable_steps(case):
     from .model import survey
 
     raw = copy.deepcopy(case.raw)
-    out = {}
+    out = {"as run": survey(case)[1]}  # with the plate's surface correction (stiffer surface bonds)
     for kind in ("calibrated", "analytical"):
         for b in raw["bodies"].values():
             b["bond_constant"] = kind
+            b["surface_correction"] = False
         out[kind] = survey(from_dict(raw, case.path))[1]
     return out
+
+
+def _uncorrected_note(out=Path("runs/validation/stiffened_plate_nosc")):
+    """The same run without the plate's surface correction, where one was kept beside it."""
+    if not (out / "history.csv").exists():
+        return ""
+    from .history import read
+
+    h = read(out / "history.csv")
+    f, d = h["plate.contact_fx"], h["plate_spans.max_displacement"] if "plate_spans.max_displacement" in h else None
+    if d is None:
+        return ""
+    k = first_peak(f)
+    return (f" Without the plate's surface correction ({out}): first peak {f[k] / 1e3:.1f} kN at "
+            f"{1e3 * h['time'][k]:.3f} ms, span deflection then {1e3 * d[k]:.4f} mm — the deflection at the peak "
+            "hardly changes although the corrected plate is twice as stiff in static bending: at the peak the "
+            "plate is still ringing from the first contact and the load sits on the stiffeners.")
 
 
 def read_run(out):
@@ -114,17 +132,20 @@ def stiffened_plate(quick=False, threads=0):
              f"ρ = 7800) held along three rigid stiffeners at y = −0.3, 0, 0.3 m; {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.4e} s, {s['steps']:,} steps to {1e3 * s['end_time']:.3g} ms "
              f"in {s['wall_seconds']:.0f} s.")
-    notes = (f"Time step: the stable estimate is {dts['calibrated']:.4e} s with icepd's lattice-calibrated "
-             f"micromodulus (c larger by the lattice factor, so dt smaller by its square root) and "
-             f"{dts['analytical']:.4e} s with c = 18k/(πδ⁴); the steel plate on 4 mm decides both; the run uses "
-             f"safety {case.safety:g} × the calibrated one = {s['dt']:.4e} s. "
+    notes = (f"Time step: without surface correction the stable estimate is {dts['calibrated']:.4e} s with icepd's "
+             f"lattice-calibrated micromodulus (c larger by the lattice factor, so dt smaller by its square root) "
+             f"and {dts['analytical']:.4e} s with c = 18k/(πδ⁴), seed 001's formula; the steel plate on 4 mm "
+             f"decides both. The plate's surface correction (its 3 layers are too soft in bending without it, "
+             f"`plate_bending`) stiffens its surface bonds and lowers the estimate to {dts['as run']:.4e} s; the "
+             f"run uses safety {case.safety:g} × that = {s['dt']:.4e} s. "
              f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
              f"max plate deflection then {1e3 * defl[peak]:.4f} mm; over the rise the deflection grows "
              f"{1e9 * compliance:.3g} mm/MN, so 0.011 mm is reached at {at_seed / 1e3:.1f} kN. After the peak "
              + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
                 f"and {np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact."
                 if len(after) else "— the run ends at the peak.")
-             + f" Line load at the peak: in the mid-spans {ratio:.3f}× the value near the stiffeners (within 25 mm).")
+             + f" Line load at the peak: in the mid-spans {ratio:.3f}× the value near the stiffeners (within 25 mm)."
+             + _uncorrected_note())
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
     _figure(out, t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
@@ -201,3 +222,58 @@ def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
+
+
+def _strip_case(layers=3, spacing=4.0e-3, force=1.0e3, ramp=8.0e-3, end=12.0e-3):
+    """A steel strip clamped at both ends (span 0.3 m, 40 mm wide, `layers` particles through its
+    12 mm), loaded by a uniform transverse force ramped slowly to `force` and then held."""
+    t, half, clamp = layers * spacing, 0.15, 2 * spacing
+    raw = {
+        "title": "clamped steel strip under a uniform load",
+        "time": {"end": end},
+        "output": {"history_every": 2.0e-5, "max_displacement": [
+            {"name": "mid", "body": "strip", "region": {"box": {"min": [-1.0, -spacing, -1.0],
+                                                                  "max": [1.0, spacing, 1.0]}}}]},
+        "materials": {"steel": {"model": "pmb", "density": 7800.0, "youngs_modulus": 210.0e9,
+                                "critical_stretch": 0.01}},
+        "bodies": {"strip": {"material": "steel", "spacing": spacing, "horizon": 3.015,
+                             "shape": {"box": {"min": [0.0, -half - clamp, 0.0], "max": [t, half + clamp, 0.04]}}}},
+        "boundaries": [
+            {"body": "strip", "region": {"box": {"min": [-1.0, -1.0, -1.0], "max": [1.0, -half, 1.0]}},
+             "fixed": ["x", "y", "z"]},
+            {"body": "strip", "region": {"box": {"min": [-1.0, half, -1.0], "max": [1.0, 1.0, 1.0]}},
+             "fixed": ["x", "y", "z"]}],
+        "loads": [{"body": "strip", "region": {"box": {"min": [-1.0, -half, -1.0], "max": [1.0, half, 1.0]}},
+                   "force": [force, 0.0, 0.0], "time": {"ramp": {"duration": ramp}}}],
+    }
+    return from_dict(raw, EXAMPLES / "stiffened_plate.toml")
+
+
+@register("plate_bending", "A 3-layer PMB steel strip clamped at both ends: deflection against beam theory")
+def plate_bending(quick=False, threads=0):
+    """How stiff the stiffened plate's 12 mm steel on 4 mm (3 particle layers) is in bending: the
+    mid-span deflection of a clamped–clamped strip, w = q L⁴ / (384 E I), averaged over the hold."""
+    from .run import run
+
+    rows, checks = [], []
+    for layers, sp in ((3, 4.0e-3),) if quick else ((3, 4.0e-3), (6, 2.0e-3)):
+        case = _strip_case(layers, sp)
+        res = run(case, None, threads=threads, progress=False)
+        h = res.history
+        hold = h["time"] >= 9.0e-3
+        w = float(np.mean(h["mid.max_displacement"][hold]))
+        b, t, span, f = 0.04, layers * sp, 0.30, 1.0e3
+        w_beam = (f / span) * span ** 4 / (384 * 210.0e9 * b * t ** 3 / 12)
+        rows.append((layers, sp, w, w_beam, float(np.ptp(h["mid.max_displacement"][hold]))))
+        checks.append(Check(f"mid-span deflection / beam theory, {layers} layers (Δx = {1e3 * sp:g} mm)",
+                            w / w_beam, 1.0, 0.15, "Euler–Bernoulli clamped–clamped beam, E = 210 GPa"))
+    table = ["| layers | Δx (mm) | deflection (mm) | beam theory (mm) | ratio | oscillation over the hold (mm) |",
+             "|---|---|---|---|---|---|"]
+    for layers, sp, w, wb, osc in rows:
+        table.append(f"| {layers} | {1e3 * sp:g} | {1e3 * w:.4f} | {1e3 * wb:.4f} | {w / wb:.3f} | {1e3 * osc:.4f} |")
+    setup = ("A steel strip 300 mm between clamps (two particle columns fixed at each end), 40 mm wide, 12 mm "
+             "thick, under 1 kN in total spread uniformly over the span, ramped over 8 ms (about six periods of "
+             "its first mode) and held to 12 ms; the deflection is the largest |u| within one spacing of "
+             "mid-span, averaged over 9–12 ms. The stiffened plate (seed 001) uses the 3-layer lattice.\n\n"
+             + "\n".join(table))
+    return setup, checks, "", {}
