@@ -224,7 +224,7 @@ def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     plt.close(fig)
 
 
-def _strip_case(layers=3, spacing=4.0e-3, force=1.0e3, ramp=8.0e-3, end=12.0e-3):
+def _strip_case(layers=3, spacing=4.0e-3, corrected=False, force=1.0e3, ramp=8.0e-3, end=12.0e-3):
     """A steel strip clamped at both ends (span 0.3 m, 40 mm wide, `layers` particles through its
     12 mm), loaded by a uniform transverse force ramped slowly to `force` and then held."""
     t, half, clamp = layers * spacing, 0.15, 2 * spacing
@@ -237,6 +237,7 @@ def _strip_case(layers=3, spacing=4.0e-3, force=1.0e3, ramp=8.0e-3, end=12.0e-3)
         "materials": {"steel": {"model": "pmb", "density": 7800.0, "youngs_modulus": 210.0e9,
                                 "critical_stretch": 0.01}},
         "bodies": {"strip": {"material": "steel", "spacing": spacing, "horizon": 3.015,
+                             "surface_correction": corrected,
                              "shape": {"box": {"min": [0.0, -half - clamp, 0.0], "max": [t, half + clamp, 0.04]}}}},
         "boundaries": [
             {"body": "strip", "region": {"box": {"min": [-1.0, -1.0, -1.0], "max": [1.0, -half, 1.0]}},
@@ -256,21 +257,24 @@ def plate_bending(quick=False, threads=0):
     from .run import run
 
     rows, checks = [], []
-    for layers, sp in ((3, 4.0e-3),) if quick else ((3, 4.0e-3), (6, 2.0e-3)):
-        case = _strip_case(layers, sp)
+    variants = [(3, 4.0e-3, False), (3, 4.0e-3, True)] + ([] if quick else [(6, 2.0e-3, False), (6, 2.0e-3, True)])
+    for layers, sp, corrected in variants:
+        case = _strip_case(layers, sp, corrected)
         res = run(case, None, threads=threads, progress=False)
         h = res.history
         hold = h["time"] >= 9.0e-3
         w = float(np.mean(h["mid.max_displacement"][hold]))
         b, t, span, f = 0.04, layers * sp, 0.30, 1.0e3
         w_beam = (f / span) * span ** 4 / (384 * 210.0e9 * b * t ** 3 / 12)
-        rows.append((layers, sp, w, w_beam, float(np.ptp(h["mid.max_displacement"][hold]))))
-        checks.append(Check(f"mid-span deflection / beam theory, {layers} layers (Δx = {1e3 * sp:g} mm)",
-                            w / w_beam, 1.0, 0.15, "Euler–Bernoulli clamped–clamped beam, E = 210 GPa"))
-    table = ["| layers | Δx (mm) | deflection (mm) | beam theory (mm) | ratio | oscillation over the hold (mm) |",
-             "|---|---|---|---|---|---|"]
-    for layers, sp, w, wb, osc in rows:
-        table.append(f"| {layers} | {1e3 * sp:g} | {1e3 * w:.4f} | {1e3 * wb:.4f} | {w / wb:.3f} | {1e3 * osc:.4f} |")
+        rows.append((layers, sp, corrected, w, w_beam, float(np.ptp(h["mid.max_displacement"][hold]))))
+        checks.append(Check(f"mid-span deflection / beam theory, {layers} layers (Δx = {1e3 * sp:g} mm), surface "
+                            f"correction {'on' if corrected else 'off'}", w / w_beam, 1.0, 0.15,
+                            "Euler–Bernoulli clamped–clamped beam, E = 210 GPa"))
+    table = ["| layers | Δx (mm) | surface correction | deflection (mm) | beam theory (mm) | ratio | "
+             "oscillation over the hold (mm) |", "|---|---|---|---|---|---|---|"]
+    for layers, sp, corrected, w, wb, osc in rows:
+        table.append(f"| {layers} | {1e3 * sp:g} | {'on' if corrected else 'off'} | {1e3 * w:.4f} | {1e3 * wb:.4f} | "
+                     f"{w / wb:.3f} | {1e3 * osc:.4f} |")
     setup = ("A steel strip 300 mm between clamps (two particle columns fixed at each end), 40 mm wide, 12 mm "
              "thick, under 1 kN in total spread uniformly over the span, ramped over 8 ms (about six periods of "
              "its first mode) and held to 12 ms; the deflection is the largest |u| within one spacing of "
