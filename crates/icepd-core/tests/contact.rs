@@ -27,6 +27,18 @@ fn sphere(r: f64, c: [f64; 3], v: [f64; 3], s0: f64) -> Simulation {
     sim
 }
 
+/// Two ice bodies (0 and 1) filling shapes `a` and `b`, moving with `va` and `vb`.
+fn two_bodies(a: Shape, b: Shape, va: [f64; 3], vb: [f64; 3]) -> Simulation {
+    let (a, b) = (lattice(&a, DX), lattice(&b, DX));
+    let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
+    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
+    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
+    for (i, v) in sim.vel.iter_mut().enumerate() {
+        *v = if sim.body[i] == 0 { va } else { vb };
+    }
+    sim
+}
+
 fn structure(name: &str, g: Geometry, sim: &Simulation, k_scale: f64, friction: f64) -> Structure {
     let k = sim.auto_contact_stiffness().iter().map(|k| k * k_scale).collect();
     Structure::new(name.into(), &g, [0.0; 3], [0.0; 3], [0.0; 3], TimeFn::Constant, friction, k).unwrap()
@@ -112,14 +124,12 @@ fn particles_inside_a_structure_at_the_start_are_refused() {
 #[test]
 fn short_range_forces_keep_bodies_apart() {
     let run = |short_range: bool| {
-        let a = lattice(&Shape::Sphere { center: [-0.0045, 0.0, 0.0], radius: 0.004 }, DX);
-        let b = lattice(&Shape::Sphere { center: [0.0045, 0.0, 0.0], radius: 0.004 }, DX);
-        let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
-        let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
-        let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
-        for (i, v) in sim.vel.iter_mut().enumerate() {
-            *v = if sim.body[i] == 0 { [20.0, 0.0, 0.0] } else { [-20.0, 0.0, 0.0] };
-        }
+        let mut sim = two_bodies(
+            Shape::Sphere { center: [-0.0045, 0.0, 0.0], radius: 0.004 },
+            Shape::Sphere { center: [0.0045, 0.0, 0.0], radius: 0.004 },
+            [20.0, 0.0, 0.0],
+            [-20.0, 0.0, 0.0],
+        );
         if short_range {
             sim.enable_short_range(15.0, 0.9);
         }
@@ -208,14 +218,12 @@ fn skins_change_nothing() {
 /// the body's change of momentum (velocity Verlet: the mean of the forces at both ends of a step).
 #[test]
 fn body_contact_forces_balance_and_give_the_impulse() {
-    let a = lattice(&Shape::Sphere { center: [-0.0045, 0.0, 0.0], radius: 0.004 }, DX);
-    let b = lattice(&Shape::Sphere { center: [0.0045, 0.0005, 0.0], radius: 0.004 }, DX);
-    let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
-    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
-    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
-    for (i, v) in sim.vel.iter_mut().enumerate() {
-        *v = if sim.body[i] == 0 { [20.0, 0.0, 0.0] } else { [-20.0, 0.0, 0.0] };
-    }
+    let mut sim = two_bodies(
+        Shape::Sphere { center: [-0.0045, 0.0, 0.0], radius: 0.004 },
+        Shape::Sphere { center: [0.0045, 0.0005, 0.0], radius: 0.004 },
+        [20.0, 0.0, 0.0],
+        [-20.0, 0.0, 0.0],
+    );
     sim.enable_short_range(15.0, 0.9);
     sim.dt = 0.5 * sim.stable_dt;
     let body_momentum = |sim: &Simulation| {
@@ -259,16 +267,14 @@ fn body_contact_forces_balance_and_give_the_impulse() {
 /// first close a tenth of a spacing.
 #[test]
 fn reference_factor_sets_when_touching_bodies_meet() {
-    let a = lattice(&Shape::Box { min: [-0.004, 0.0, 0.0], max: [0.0, 0.004, 0.004] }, DX);
-    let b = lattice(&Shape::Box { min: [0.0, 0.0, 0.0], max: [0.004, 0.004, 0.004] }, DX);
-    let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
-    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
     // the largest force on the resting block while the other closes 2% of a spacing
     let push = |factor: f64, v: f64| {
-        let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
-        for (i, x) in sim.vel.iter_mut().enumerate() {
-            *x = if sim.body[i] == 0 { [v, 0.0, 0.0] } else { [0.0; 3] };
-        }
+        let mut sim = two_bodies(
+            Shape::Box { min: [-0.004, 0.0, 0.0], max: [0.0, 0.004, 0.004] },
+            Shape::Box { min: [0.0, 0.0, 0.0], max: [0.004, 0.004, 0.004] },
+            [v, 0.0, 0.0],
+            [0.0; 3],
+        );
         sim.enable_short_range(15.0, factor);
         sim.dt = 0.5 * sim.stable_dt;
         let mut peak = 0.0f64;
