@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import from_dict, load
+from .history import read
 from .validate import Check, register
 from .validation_structures import EXAMPLES
 
@@ -36,8 +37,8 @@ def _case(spacing=None, amplitude=None, end=None):
 
 
 def _history(out):
-    h = np.genfromtxt(Path(out) / "history.csv", delimiter=",", names=True)
-    return h["time"], h["adhesionstripping_rate"]
+    h = read(Path(out) / "history.csv")
+    return h["time"], h["adhesion.stripping_rate"]
 
 
 def _at(t, s, when):
@@ -105,12 +106,12 @@ def eidi(quick=False, threads=0):
 
 def _resolution_note(out, t, strip):
     """What the resolved run (Δx = 1 mm) changes against the coarse one, from both histories."""
-    h = np.genfromtxt(Path(out) / "history.csv", delimiter=",", names=True)
+    h = read(Path(out) / "history.csv")
     coarse = Path("runs/validation/eidi_coarse/history.csv")
     if not coarse.exists():
         return ""
-    c = np.genfromtxt(coarse, delimiter=",", names=True)
-    tc, sc = c["time"], c["adhesionstripping_rate"]
+    c = read(coarse)
+    tc, sc = c["time"], c["adhesion.stripping_rate"]
 
     def row(tt, ss, hh):
         onset = 1e3 * float(tt[np.argmax(ss > 0)])
