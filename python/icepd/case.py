@@ -16,7 +16,7 @@ from .errors import CaseError
 COMPONENTS = ("x", "y", "z")
 FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force", "detachment", "contact_force")
 NOT_YET = {}
-STRUCTURE_SHAPES = ("plane", "box", "cylinder", "sphere", "mesh")
+STRUCTURE_SHAPES = ("plane", "box", "cylinder", "sphere", "mesh", "hull", "propeller")
 
 
 @dataclass
@@ -71,6 +71,7 @@ class Body:
     holes: list = field(default_factory=list)  # shapes whose particles are removed (notches, voids)
     bond_constant: str = "calibrated"  # or "analytical" (c = 18k/(πδ⁴) exactly, as LAMMPS examples)
     surface_correction: bool = False  # scale bonds near free surfaces (docs/theory.md §6)
+    floating: tuple | None = None  # (water density, gravity): weight and buoyancy on still water (§13)
 
 
 @dataclass
@@ -167,6 +168,7 @@ class Case:
     pictures_at: list = field(default_factory=list)  # s: extra top-view pictures of damage (and detachment)
     max_displacement: list = field(default_factory=list)  # Watch entries: NAME.max_displacement columns
     line_load: LineLoad | None = None
+    fragments: bool = True  # fragments.csv, plots/fragments.png and summary statistics at the end
 
 
 class _V:
@@ -203,6 +205,13 @@ class _V:
             self.err(key, f"must be positive, got {v:g}")
         if nonneg and v < 0:
             self.err(key, f"must not be negative, got {v:g}")
+        return v
+
+    def integer(self, v, key, minimum=None):
+        if isinstance(v, bool) or not isinstance(v, int):
+            self.err(key, f"must be a whole number, got {_kind(v)}")
+        if minimum is not None and v < minimum:
+            self.err(key, f"must be at least {minimum}, got {v}")
         return v
 
     def boolean(self, v, key):
@@ -368,7 +377,7 @@ def from_dict(raw: dict, path=None) -> Case:
 
     o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields", "checkpoint_every",
                                                   "checkpoint_wall_seconds", "pictures_at", "max_displacement",
-                                                  "line_load"})
+                                                  "line_load", "fragments"})
     pics = o.get("pictures_at", [])
     if not isinstance(pics, list):
         v.err("output.pictures_at", f"must be a list of times in s, got {_kind(pics)}")
@@ -402,7 +411,7 @@ def from_dict(raw: dict, path=None) -> Case:
     for name, b in bt.items():
         k = f"bodies.{_name(v, name, 'bodies')}"
         v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
-                       "surface_correction"},
+                       "surface_correction", "floating"},
                 ("material", "spacing", "horizon", "shape"))
         mat = v.string(b["material"], f"{k}.material")
         if mat not in mats:
@@ -425,7 +434,8 @@ def from_dict(raw: dict, path=None) -> Case:
                             [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
                             v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant",
                                      ("calibrated", "analytical")),
-                            v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"))
+                            v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"),
+                            _floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
 
     boundaries, names = [], set()
     bl = raw.get("boundaries", [])
@@ -527,7 +537,7 @@ def from_dict(raw: dict, path=None) -> Case:
 
     return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
                 mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact, interfaces, pictures_at,
-                watches, line_load)
+                watches, line_load, v.boolean(o.get("fragments", True), "output.fragments"))
 
 
 def _line_load(v, t, k, bodies, contact):
@@ -598,9 +608,49 @@ def _structure_shape(v, sh, key):
         except meshes.MeshError as e:
             v.err(f"{k}.file", str(e))
         return Shape("mesh", [], (verts, tris))
+    if kind in ("hull", "propeller"):
+        return _generated_shape(v, kind, spec, k)
     if kind not in STRUCTURE_SHAPES:
         v.err(k, f"unknown shape (allowed: {', '.join(STRUCTURE_SHAPES)})")
     return v.shape(sh, key, allow_points=False)
+
+
+def _floating(v, f, k, ice_density):
+    """`floating = true` or `{ water_density = 1025, gravity = 9.81 }` → (water density, gravity)."""
+    if f is False:
+        return None
+    if f is True:
+        f = {}
+    if not isinstance(f, dict):
+        v.err(k, f"must be true, false or a table {{ water_density, gravity }}, got {_kind(f)}")
+    v.table(f, k, {"water_density", "gravity"}, ())
+    rho_w = v.number(f.get("water_density", 1025.0), f"{k}.water_density", positive=True)
+    g = v.number(f.get("gravity", 9.81), f"{k}.gravity", positive=True)
+    if not rho_w > ice_density:
+        v.err(f"{k}.water_density", f"must exceed the body's density {ice_density:g} kg/m³ for it to float, got {rho_w:g}")
+    return (rho_w, g)
+
+
+def _generated_shape(v, kind, spec, k):
+    """A hull or propeller from geometry.py's parameters, moved by `translate`."""
+    from . import geometry, meshes
+
+    defaults = geometry.HULL_KEYS if kind == "hull" else geometry.PROPELLER_KEYS
+    required = tuple(n for n, d in defaults.items() if d is None and n not in ("depth", "hub_length"))
+    v.table(spec, k, set(defaults) | {"translate"}, required)
+    args = {}
+    for n in defaults:
+        if n in spec:
+            args[n] = (v.integer(spec[n], f"{k}.{n}", minimum=1) if n == "blades"
+                       else v.number(spec[n], f"{k}.{n}", nonneg=n in ("skew", "flare_angle"),
+                                     positive=n not in ("skew", "flare_angle")))
+    shift = v.vec3(spec.get("translate", [0.0, 0.0, 0.0]), f"{k}.translate")
+    try:
+        verts, tris = (geometry.hull if kind == "hull" else geometry.propeller)(**args)
+        verts, tris = meshes.check(verts, tris, kind, 1.0, shift)
+    except (ValueError, meshes.MeshError) as e:
+        v.err(k, str(e))
+    return Shape("mesh", [], (verts, tris))
 
 
 def _shape_centre(shape: Shape):

@@ -1,4 +1,4 @@
-"""The `icepd` command: run, check, bench, validate.
+"""The `icepd` command: run, sweep, check, bench, validate.
 
 Exit status (case-format.md): 0 completed, 2 invalid case (one line), 3 simulation failed,
 130 interrupted.
@@ -33,6 +33,25 @@ def cmd_run(a):
     s = res.summary
     print(f"completed: {s['particles']} particles, {s['bonds']} bonds, {s['steps']} steps in "
           f"{s['wall_seconds']:.1f} s ({s['bond_updates_per_second']:.3g} bond-updates/s) -> {a.out}")
+    return 0
+
+
+def cmd_sweep(a):
+    from .sweep import parse_quantity, parse_set, sweep
+
+    params = [parse_set(t, a.case) for t in a.set]
+    qs = [parse_quantity(t, a.case) for t in a.quantity] or None
+    window = None
+    if a.window:
+        try:
+            window = [float(x) for x in a.window.split(",")]
+            assert len(window) == 2 and window[0] < window[1]
+        except (ValueError, AssertionError):
+            from .errors import CaseError
+
+            raise CaseError(a.case, None, f"--window {a.window!r}: expected T0,T1 with T0 < T1") from None
+    rows = sweep(a.case, params, a.out, qs, window, a.zip, _threads(a.threads), not a.quiet)
+    print(f"{len(rows)} variants -> {a.out}/sweep.csv, {a.out}/sweep.png")
     return 0
 
 
@@ -94,6 +113,17 @@ def main(argv=None):
     r.add_argument("--overwrite", action="store_true", help="replace the outputs of a previous run in --out")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--resume", action="store_true", help="continue from the newest valid checkpoint in --out")
+    w = sub.add_parser("sweep", help="run variants of a case over parameter values and tabulate results")
+    w.add_argument("case")
+    w.add_argument("--set", action="append", required=True, metavar="KEY=V1,V2,...",
+                   help="dotted case key (list items as name[i]) and its values; repeat for a grid")
+    w.add_argument("--zip", action="store_true", help="vary the --set keys together instead of as a grid")
+    w.add_argument("--quantity", action="append", default=[], metavar="COLUMN[:STAT]",
+                   help="history column and statistic (mean, max, min, peak, final, rms; default mean)")
+    w.add_argument("--window", help="T0,T1: statistics over this time window only (s)")
+    w.add_argument("--out", required=True, help="folder for the variants' run folders and the table")
+    w.add_argument("--threads", type=int)
+    w.add_argument("--quiet", action="store_true")
     c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
     c.add_argument("case")
     c.add_argument("--json", action="store_true")
@@ -119,7 +149,7 @@ def main(argv=None):
     from .errors import CaseError, SimulationFailed
 
     try:
-        return {"run": cmd_run, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
+        return {"run": cmd_run, "sweep": cmd_sweep, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
     except CaseError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -258,6 +258,10 @@ def build(case: Case, threads: int = 0) -> Model:
             named.append((bc.name, k))
         peak = max(abs(x) for x in bc.time.b) if bc.time.kind == "table" else 1.0
         max_speed = max(max_speed, math.hypot(*bc.velocity) * peak)
+    for name, b in case.bodies.items():
+        if b.floating:
+            z = x0[body == index[name], 2]
+            sim.add_buoyancy(index[name], b.floating[0], b.floating[1], float(z.max() - z.min()) + b.spacing)
     vol = sim.volumes()
     for ld in case.loads:
         sel = select(ld.region, ld.body, ld.key)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from . import __version__, _core, checkpoint
+from . import __version__, _core, checkpoint, fragments
 from .atomic import write_json, write_text
 from .case import Case
 from .errors import CaseError, SimulationFailed
@@ -59,7 +59,7 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
-        for p in ("history.csv", "line_load.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
+        for p in ("history.csv", "line_load.csv", "fragments.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
             q = out / p
             if q.is_dir():
                 shutil.rmtree(q)
@@ -92,6 +92,7 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
                    for b in model.bodies},
         "threads": getattr(model, "threads", 0),
         "interfaces": model.interfaces,
+        "fragments": getattr(model, "fragment_stats", None),
         "icepd_version": __version__,
     }
 
@@ -270,6 +271,8 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                                        out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
                 except Exception as e:  # plots must never hide the run's own outcome
                     message += f" (plots failed: {e})"
+                if case.fragments:
+                    model.fragment_stats = fragments.write(out, model, case.title)
                 write_summary()
     return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
                                          hist.arrays(), sim.step - start_step), model, out)

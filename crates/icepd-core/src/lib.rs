@@ -2,8 +2,10 @@
 //! binding. Formulas cite `physics.md` (the project's physics reference).
 
 pub mod boundary;
+pub mod buoyancy;
 pub mod contact;
 pub mod error;
+pub mod fragments;
 pub mod integrate;
 pub mod interface;
 pub mod lattice;

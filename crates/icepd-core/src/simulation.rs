@@ -2,6 +2,7 @@
 //! families, boundary conditions and loads, and the velocity-Verlet loop.
 
 use crate::boundary::Constraint;
+use crate::buoyancy::Buoyancy;
 use crate::contact::{ParticleView, StructureContact};
 use crate::error::Error;
 use crate::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
@@ -46,6 +47,8 @@ pub struct Simulation {
     pub order: Vec<u32>,
     pub constraints: Vec<Constraint>,
     pub loads: Vec<Load>,
+    /// Floating bodies' weight and buoyancy (buoyancy.rs).
+    pub buoyancy: Vec<Buoyancy>,
     pub dt: f64,
     pub step: u64,
     /// Stable time step estimate (physics.md §3), minimum over particles.
@@ -243,6 +246,7 @@ impl Simulation {
             order,
             constraints: Vec::new(),
             loads: Vec::new(),
+            buoyancy: Vec::new(),
             dt: 0.0,
             step: 0,
             stable_dt: stable,
@@ -291,6 +295,10 @@ impl Simulation {
                     f[k] += b[k];
                 }
             }
+        }
+        for b in &self.buoyancy {
+            let cur = &self.cur;
+            b.add(|i| cur[i][2], &self.x0, &mut self.force);
         }
         let t0 = std::time::Instant::now();
         if !self.contact.is_empty() {

@@ -1,6 +1,8 @@
 //! Thin PyO3 binding of icepd-core: array conversion and error mapping only, no physics.
 
 use icepd_core::boundary::Constraint;
+use icepd_core::buoyancy::Buoyancy;
+use icepd_core::fragments;
 use icepd_core::interface::{InterfaceSpec, ShearCalibration, Strength};
 use icepd_core::lattice;
 use icepd_core::load::Load;
@@ -450,6 +452,19 @@ impl Simulation {
         let time = time_fn(time_kind, time_a, time_b)?;
         self.sim.loads.push(Load::new(indices, force, region_volume, time));
         Ok(())
+    }
+
+    /// Float body `body` on still water (buoyancy.rs): column height `thickness` (m).
+    fn add_buoyancy(&mut self, body: usize, water_density: f64, gravity: f64, thickness: f64) -> PyResult<()> {
+        let range = self.sim.body_ranges.get(body).cloned().ok_or_else(|| PyValueError::new_err("no such body"))?;
+        let ice_density = self.sim.bodies[body].density;
+        self.sim.buoyancy.push(Buoyancy { range, water_density, ice_density, gravity, thickness });
+        Ok(())
+    }
+
+    /// Fragment label per particle (fragments.rs), in the engine's particle order.
+    fn fragment_labels<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        fragments::labels(&self.sim.fam, self.sim.len()).into_pyarray(py)
     }
 
     /// Default penalty stiffness per particle (N/m) of each body.
