@@ -251,3 +251,41 @@ def test_sweep_errors_are_one_line(tmp_path, extra, needle):
     p.write_text(SWEEP)
     rc, out, err = run_cli("sweep", p, *extra, "--out", tmp_path / "sw", "--quiet")
     assert rc == 2 and err.count("\n") == 1 and needle in err, err
+
+
+IMPULSE = """
+[time]
+end = 6.0e-5
+[output]
+history_every = 3.0e-6
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 1.8e9
+fracture_energy = 11.14
+[bodies.ice]
+material = "ice"
+spacing = 1.0e-3
+horizon = 3.015
+shape = { cylinder = { base = [0.0, 0.0, 0.0005], axis = [0, 0, 1], radius = 0.004, length = 0.01 } }
+velocity = [0.0, 0.0, -40.0]
+[structures.plate]
+shape = { plane = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] } }
+"""
+
+
+def test_mean_structure_forces_integrate_to_the_impulse_the_ice_lost(tmp_path):
+    """Σ mean_fz Δt over the rows = the ice's momentum change (the plate is the only external force),
+    while the sampled fz misses most of the intermittent contact."""
+    import icepd
+
+    p = tmp_path / "i.toml"
+    p.write_text(IMPULSE)
+    res = icepd.run(icepd.load_case(p), out=tmp_path / "run", threads=1, progress=False)
+    h = read(tmp_path / "run" / "history.csv")
+    sim = res.model.sim
+    m = sim.volumes() * 900.0
+    lost = float((m * (sim.velocities()[:, 2] - (-40.0))).sum())  # upward momentum gained by the ice
+    impulse = float((h["plate.mean_fz"][1:] * np.diff(h["time"])).sum())
+    assert lost > 0
+    assert -impulse == pytest.approx(lost, rel=1e-3)  # the ice pushes the plate down

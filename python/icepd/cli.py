@@ -1,4 +1,4 @@
-"""The `icepd` command: run, sweep, check, bench, validate.
+"""The `icepd` command: run, sweep, geometry, check, bench, validate.
 
 Exit status (case-format.md): 0 completed, 2 invalid case (one line), 3 simulation failed,
 130 interrupted.
@@ -52,6 +52,27 @@ def cmd_sweep(a):
             raise CaseError(a.case, None, f"--window {a.window!r}: expected T0,T1 with T0 < T1") from None
     rows = sweep(a.case, params, a.out, qs, window, a.zip, _threads(a.threads), not a.quiet)
     print(f"{len(rows)} variants -> {a.out}/sweep.csv, {a.out}/sweep.png")
+    return 0
+
+
+def cmd_geometry(a):
+    from pathlib import Path
+
+    from . import geometry, meshes
+    from .errors import CaseError
+
+    keys = geometry.HULL_KEYS if a.kind == "hull" else geometry.PROPELLER_KEYS
+    args = {k: getattr(a, k) for k in keys if getattr(a, k) is not None}
+    try:
+        v, t = (geometry.hull if a.kind == "hull" else geometry.propeller)(**args)
+        v, t = meshes.check(v, t, a.kind)
+    except (TypeError, ValueError, meshes.MeshError) as e:
+        raise CaseError(a.kind, None, str(e)) from None
+    meshes.write_stl(Path(a.out), v, t)
+    if a.picture:
+        geometry.picture(v, t, Path(a.picture), f"{a.kind}: " + ", ".join(f"{k} = {x:g}" for k, x in args.items()))
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    print(f"{a.kind}: {len(t)} triangles, extent {hi - lo} m -> {a.out}")
     return 0
 
 
@@ -124,6 +145,19 @@ def main(argv=None):
     w.add_argument("--out", required=True, help="folder for the variants' run folders and the table")
     w.add_argument("--threads", type=int)
     w.add_argument("--quiet", action="store_true")
+    g = sub.add_parser("geometry", help="write a generated hull or propeller as STL (docs/geometry.md)")
+    gs = g.add_subparsers(dest="kind", required=True)
+    from .geometry import HULL_KEYS, PROPELLER_KEYS
+
+    for kind, keys in (("hull", HULL_KEYS), ("propeller", PROPELLER_KEYS)):
+        q = gs.add_parser(kind)
+        for k, d in keys.items():
+            typ = int if k == "blades" else float
+            req = d is None and k not in ("depth", "hub_length")
+            q.add_argument(f"--{k}", type=typ, required=req, default=None,
+                           help="required" if req else f"default {d}" if d is not None else "derived")
+        q.add_argument("--out", required=True, help="STL file to write")
+        q.add_argument("--picture", help="PNG with three views")
     c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
     c.add_argument("case")
     c.add_argument("--json", action="store_true")
@@ -149,7 +183,7 @@ def main(argv=None):
     from .errors import CaseError, SimulationFailed
 
     try:
-        return {"run": cmd_run, "sweep": cmd_sweep, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
+        return {"run": cmd_run, "sweep": cmd_sweep, "geometry": cmd_geometry, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
     except CaseError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -198,3 +198,32 @@ def propeller(diameter, hub_diameter, pitch_ratio, blades=4, area_ratio=0.6, ske
     v = np.asarray(verts, dtype=np.float64)
     parts = [_oriented(v, tris)[1], _oriented(v, tris_hub)[1]]
     return v, np.concatenate(parts)
+
+
+def picture(vertices, triangles, path, title=""):
+    """Three views of a mesh (perspective, side, front or top) as a PNG."""
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .plots import _save
+
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    c, r = (lo + hi) / 2, (hi - lo).max() / 2
+    fig = plt.figure(figsize=(13, 4.2))
+    views = ((25, -60, "perspective"), (0, -90, "side (x–z)"), (0, 0, "front (y–z)"), (90, -90, "top (x–y)"))
+    for k, (el, az, name) in enumerate(views):
+        ax = fig.add_subplot(1, 4, k + 1, projection="3d")
+        ax.add_collection3d(Poly3DCollection(vertices[triangles], facecolor="lightsteelblue", edgecolor="0.2",
+                                             linewidth=0.08))
+        ax.set_xlim(c[0] - r, c[0] + r)
+        ax.set_ylim(c[1] - r, c[1] + r)
+        ax.set_zlim(c[2] - r, c[2] + r)
+        ax.view_init(el, az)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+        ax.tick_params(labelsize=6)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)

@@ -13,6 +13,8 @@ def columns(model):
         cols += [f"{name}.fx", f"{name}.fy", f"{name}.fz"]
     for name in model.structure_names:
         cols += [f"{name}.{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
+    for name in model.structure_names:  # means over the interval since the previous row (impulse / time)
+        cols += [f"{name}.mean_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
     for name in model.interfaces:
         cols.append(f"{name}.stripping_rate")
     if model.case.contact.short_range and len(model.bodies) > 1:
@@ -22,7 +24,8 @@ def columns(model):
     return cols
 
 
-def row(model):
+def row(model, previous_time=None):
+    """The values of one row; `previous_time` is the time of the row before (None for the first)."""
     sim = model.sim
     obs = sim.observe()
     vals = [sim.time, sim.step, obs["kinetic_energy"], obs["strain_energy"], obs["broken_bond_fraction"],
@@ -31,6 +34,10 @@ def row(model):
         vals += list(obs["reactions"][k])
     for r in obs["structures"]:
         vals += list(r)
+    if model.structure_names:
+        span = sim.time - previous_time if previous_time is not None else 0.0
+        for j in sim.take_impulses():
+            vals += [x / span if span > 0 else 0.0 for x in j]
     vals += list(obs["interfaces"])
     if model.case.contact.short_range and len(model.bodies) > 1:
         for f in obs["body_contact"]:

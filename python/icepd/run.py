@@ -177,7 +177,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         (out / "line_load.csv").unlink(missing_ok=True)  # the case no longer asks for it
 
     def add_row():
-        hist.add(row(model))
+        hist.add(row(model, hist.rows[-1][0] if hist.rows else None))
         if lines:
             lines.add(sim)
     start_step = sim.step
@@ -269,10 +269,10 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                     if lines:
                         line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
                                        out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
+                    if case.fragments:
+                        model.fragment_stats = fragments.write(out, model, case.title)
                 except Exception as e:  # plots must never hide the run's own outcome
                     message += f" (plots failed: {e})"
-                if case.fragments:
-                    model.fragment_stats = fragments.write(out, model, case.title)
                 write_summary()
     return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
                                          hist.arrays(), sim.step - start_step), model, out)

@@ -127,11 +127,14 @@ def default_quantities(columns) -> list:
 def sweep(case_path, params, out, quantities=None, window=None, zipped=False, threads=0, progress=True):
     """Run every variant and write sweep.csv, sweep.json and sweep.png into `out`; return the rows."""
     from . import history
-    from .case import from_dict, load
+    from .case import Case, from_dict, load
     from .run import ensure_run
 
-    case_path = Path(case_path)
-    base = load(case_path)  # the unchanged case must be valid too
+    if isinstance(case_path, Case):  # a case built in Python (validations)
+        base, case_path = case_path, case_path.path
+    else:
+        case_path = Path(case_path)
+        base = load(case_path)  # the unchanged case must be valid too
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     combos = variants(params, zipped)

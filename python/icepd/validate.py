@@ -70,8 +70,8 @@ def register(name, title):
 
 # Cases live in icepd.validation_cases; importing it fills REGISTRY.
 def _load_cases():
-    from . import (validation_cases, validation_eidi, validation_interfaces, validation_plate,  # noqa: F401
-                   validation_structures)
+    from . import (validation_cases, validation_eidi, validation_fullscale, validation_interfaces,  # noqa: F401
+                   validation_plate, validation_structures)
 
 
 def run_case(name, quick=False, threads=0) -> Outcome:

@@ -56,6 +56,8 @@ pub struct StructureContact {
     pub width: f64,
     /// Force and moment (about the current pivot) of the particles on each structure, last step.
     pub resultant: Vec<[f64; 6]>,
+    /// Time integral of `resultant` since it was last taken (`take_impulses`), N·s and N·m·s.
+    pub impulse: Vec<[f64; 6]>,
     pub penetration: Option<Penetration>,
     /// A centre may sink this share of its radius below the surface before the run is stopped.
     pub depth_limit: f64,
@@ -75,6 +77,7 @@ impl StructureContact {
             skin: Skin::new(),
             width,
             resultant: Vec::new(),
+            impulse: Vec::new(),
             penetration: None,
             depth_limit: 0.5,
             rebuilds: 0,
@@ -85,6 +88,7 @@ impl StructureContact {
     pub fn push(&mut self, s: Structure) {
         self.structures.push(s);
         self.resultant.push([0.0; 6]);
+        self.impulse.push([0.0; 6]);
         self.skin.invalidate();
     }
 
@@ -153,6 +157,22 @@ impl StructureContact {
         }
         self.skin.reset(p.cur);
         self.rebuilds += 1;
+    }
+
+    /// Add `resultant · dt` to each structure's impulse (once per step, after the forces).
+    pub fn accumulate(&mut self, dt: f64) {
+        for (j, r) in self.impulse.iter_mut().zip(&self.resultant) {
+            for a in 0..6 {
+                j[a] += r[a] * dt;
+            }
+        }
+    }
+
+    /// The impulses since the last call, reset to zero: divided by the elapsed time they are the
+    /// mean force and moment over it, free of the aliasing of sampling `resultant` (contact is
+    /// intermittent where ice crushes).
+    pub fn take_impulses(&mut self) -> Vec<[f64; 6]> {
+        std::mem::replace(&mut self.impulse, vec![[0.0; 6]; self.structures.len()])
     }
 
     /// Add the contact force densities to `force` and record each structure's resultant.

@@ -456,6 +456,7 @@ impl Simulation {
             self.step += 1;
             let t1 = self.time();
             self.compute_forces(t1);
+            self.contact.accumulate(dt);
             let body = &self.body;
             let inv_rho = &self.inv_rho;
             self.vel

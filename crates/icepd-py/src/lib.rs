@@ -548,6 +548,11 @@ impl Simulation {
         self.sim.contact.resultant.clone()
     }
 
+    /// Each structure's impulse (force and moment integrated over the steps) since the last call.
+    fn take_impulses(&mut self) -> Vec<[f64; 6]> {
+        self.sim.contact.take_impulses()
+    }
+
     /// Contact bookkeeping: (structure candidates, structure list rebuilds, short-range pairs, their
     /// rebuilds, seconds spent rebuilding them).
     fn contact_stats(&self) -> (usize, u64, usize, u64, f64) {
@@ -581,6 +586,8 @@ impl Simulation {
         d.set_item("interface_alive", ia.into_pyarray(py))?;
         let disp: Vec<[f64; 3]> = s.constraints.iter().map(|c| c.displacement).collect();
         d.set_item("constraint_displacement", array3(py, &disp)?)?;
+        let imp: Vec<f64> = s.contact.impulse.iter().flatten().copied().collect();
+        d.set_item("impulse", imp.into_pyarray(py))?;
         d.set_item("step", s.step)?;
         d.set_item("dt", s.dt)?;
         d.set_item("initialised", s.initialised)?;
@@ -630,6 +637,17 @@ impl Simulation {
         }
         for (c, d) in self.sim.constraints.iter_mut().zip(disp) {
             c.displacement = d;
+        }
+        // checkpoints written before impulses were kept restore none (the first mean after resume is short)
+        let imp: Option<PyReadonlyArray1<f64>> = state.get_item("impulse")?.map(|x| x.extract()).transpose()?;
+        if let Some(imp) = &imp {
+            let imp = imp.as_slice()?;
+            if imp.len() != 6 * self.sim.contact.impulse.len() {
+                return Err(PyValueError::new_err("checkpoint has another set of structures"));
+            }
+            for (j, c) in self.sim.contact.impulse.iter_mut().zip(imp.chunks(6)) {
+                j.copy_from_slice(c);
+            }
         }
         self.sim.step = get("step")?.extract()?;
         self.sim.dt = get("dt")?.extract()?;
