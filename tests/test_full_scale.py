@@ -79,6 +79,8 @@ SHAPE
     ("shape = { hull = { length = 20.0, beam = 4.0, draught = 3.0, stem_angle = 95.0, translate = [-1, 0, 0] } }",
      "structures.s.shape.hull", "stem_angle"),
     ("shape = { hull = { length = 20.0, draught = 3.0 } }", "structures.s.shape.hull.beam", "is required"),
+    ("shape = { hull = { length = 40.0, beam = 8.0, draught = 6.0, stem_angle = 5.0, translate = [-1, 0, 0] } }",
+     "structures.s.shape.hull", "keel"),
     ("shape = { propeller = { diameter = 2.0, hub_diameter = 0.5, pitch_ratio = 0.8, blades = 2.5, "
      "translate = [-3, 0, 0] } }", "structures.s.shape.propeller.blades", "whole number"),
     ("shape = { propeller = { diameter = 2.0, hub_diameter = 0.5, pitch = 0.8 } }",
@@ -90,6 +92,15 @@ def test_generated_shapes_give_one_line_errors(tmp_path, shape, key, reason):
     rc, out, err = run_cli("check", p)
     assert rc == 2 and err.count("\n") == 1
     assert f"c.toml: {key}:" in err and reason in err
+
+
+def test_propeller_pivot_defaults_to_its_axis_for_odd_blade_counts(tmp_path):
+    from icepd.case import load
+
+    p = tmp_path / "c.toml"
+    p.write_text(GEN_CASE.replace("SHAPE", "shape = { propeller = { diameter = 2.0, hub_diameter = 0.6, "
+                                              "pitch_ratio = 0.8, blades = 3, translate = [-2.0, 0.5, 0.25] } }"))
+    assert load(p).structures["s"].pivot == [-2.0, 0.5, 0.25]
 
 
 def test_overlapping_blades_are_refused():
@@ -245,6 +256,7 @@ def test_sweep_runs_each_value_tabulates_and_reuses_finished_variants(tmp_path):
     (("--set", "loads[3].force[0]=1.0"), "has no item [3]"),
     (("--set", "time.end=1e-5,2e-5", "--set", "time.dt=1e-7", "--zip"), "--zip needs the same number"),
     (("--set", "time.end"), "expected KEY=V1,V2"),
+    (("--set", "boundaries.name=\"a\""), "looked up in a list"),
 ])
 def test_sweep_errors_are_one_line(tmp_path, extra, needle):
     p = tmp_path / "bar.toml"

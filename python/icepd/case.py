@@ -209,7 +209,7 @@ class _V:
 
     def integer(self, v, key, minimum=None):
         if isinstance(v, bool) or not isinstance(v, int):
-            self.err(key, f"must be a whole number, got {_kind(v)}")
+            self.err(key, f"must be a whole number, got {v!r}")
         if minimum is not None and v < minimum:
             self.err(key, f"must be at least {minimum}, got {v}")
         return v
@@ -673,7 +673,12 @@ def _structure(v, name, s, k):
     stiff = s.get("contact_stiffness", "auto")
     stiffness = None if stiff == "auto" else v.number(stiff, f"{k}.contact_stiffness", positive=True)
     friction = v.number(s.get("friction", 0.0), f"{k}.friction", nonneg=True)
-    pivot = v.vec3(s["pivot"], f"{k}.pivot") if "pivot" in s else _shape_centre(shape)
+    if "pivot" in s:
+        pivot = v.vec3(s["pivot"], f"{k}.pivot")
+    elif isinstance(s["shape"], dict) and "propeller" in s["shape"]:  # its axis centre, not the box centre
+        pivot = v.vec3(s["shape"]["propeller"].get("translate", [0.0, 0.0, 0.0]), f"{k}.shape.propeller.translate")
+    else:
+        pivot = _shape_centre(shape)
     return Structure(name, shape, v.vec3(s.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
                      v.vec3(s.get("angular_velocity", [0.0, 0.0, 0.0]), f"{k}.angular_velocity"), pivot, friction,
                      v.time_fn(s["time"], f"{k}.time") if "time" in s else TimeFunction("constant"), stiffness, k)

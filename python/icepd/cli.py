@@ -43,13 +43,14 @@ def cmd_sweep(a):
     qs = [parse_quantity(t, a.case) for t in a.quantity] or None
     window = None
     if a.window:
+        from .errors import CaseError
+
         try:
             window = [float(x) for x in a.window.split(",")]
-            assert len(window) == 2 and window[0] < window[1]
-        except (ValueError, AssertionError):
-            from .errors import CaseError
-
-            raise CaseError(a.case, None, f"--window {a.window!r}: expected T0,T1 with T0 < T1") from None
+        except ValueError:
+            window = []
+        if len(window) != 2 or not window[0] < window[1]:
+            raise CaseError(a.case, None, f"--window {a.window!r}: expected T0,T1 with T0 < T1")
     rows = sweep(a.case, params, a.out, qs, window, a.zip, _threads(a.threads), not a.quiet)
     print(f"{len(rows)} variants -> {a.out}/sweep.csv, {a.out}/sweep.png")
     return 0
@@ -157,7 +158,7 @@ def main(argv=None):
             q.add_argument(f"--{k}", type=typ, required=req, default=None,
                            help="required" if req else f"default {d}" if d is not None else "derived")
         q.add_argument("--out", required=True, help="STL file to write")
-        q.add_argument("--picture", help="PNG with three views")
+        q.add_argument("--picture", help="PNG with four views")
     c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
     c.add_argument("case")
     c.add_argument("--json", action="store_true")

@@ -69,6 +69,8 @@ def hull(length, beam, draught, depth=None, stem_angle=25.0, entrance_angle=30.0
             raise ValueError(f"hull {name} must lie strictly between 0 and 90 degrees")
     if not 0 <= flare_angle < 80:
         raise ValueError("hull flare_angle must lie in [0, 80) degrees")
+    if not 0 < beam < length:
+        raise ValueError("hull needs 0 < beam < length")
     half = beam / 2
     tan_entrance = math.tan(math.radians(entrance_angle))
     lb = min(beam / tan_entrance, 0.45 * length)
@@ -76,6 +78,10 @@ def hull(length, beam, draught, depth=None, stem_angle=25.0, entrance_angle=30.0
     if power < 1.0:
         raise ValueError("hull entrance_angle is too fine for this length and beam (the bow would exceed 0.45 L)")
     ls = 0.2 * length
+    keel_length = length - draught / math.tan(math.radians(stem_angle))
+    if keel_length < lb + ls:
+        raise ValueError(f"hull keel ({keel_length:.3g} m from the raked stem to the transom) is shorter than its bow "
+                         f"and stern ({lb + ls:.3g} m): raise stem_angle or length, or lower draught")
     tan_stem, tan_flare = math.tan(math.radians(stem_angle)), math.tan(math.radians(flare_angle))
     eps = 1e-3 * beam
 
@@ -142,14 +148,14 @@ def propeller(diameter, hub_diameter, pitch_ratio, blades=4, area_ratio=0.6, ske
     R, rh = diameter / 2, hub_diameter / 2
     if not 0 < rh < R:
         raise ValueError("propeller needs 0 < hub_diameter < diameter")
-    if pitch_ratio <= 0 or blades < 1 or not 0 < area_ratio < 1.5:
-        raise ValueError("propeller needs pitch_ratio > 0, blades ≥ 1 and 0 < area_ratio < 1.5")
+    if pitch_ratio <= 0 or not 1 <= blades <= 20 or not 0 < area_ratio < 1.5:
+        raise ValueError("propeller needs pitch_ratio > 0, 1 ≤ blades ≤ 20 and 0 < area_ratio < 1.5")
     pitch = pitch_ratio * diameter
     hub_length = 0.35 * diameter if hub_length is None else hub_length
     r = np.linspace(0.9 * rh, R, radial)
     q = np.clip((r - rh) / (R - rh), 0.0, 1.0)
     shape = 0.6 + 1.2 * q - 1.1 * q ** 2  # widest near 0.6 R, blunt tip (ice class)
-    c0 = area_ratio * math.pi * R ** 2 / (blades * np.trapezoid(shape[r >= rh], r[r >= rh])) if np.any(r >= rh) else 0
+    c0 = area_ratio * math.pi * R ** 2 / (blades * (R - rh) * (0.6 + 0.6 - 1.1 / 3))  # ∫ c dr over r_h … R exactly
     chord = c0 * shape
     helix = np.arctan2(pitch, 2 * np.pi * r)
     if np.any(chord * np.cos(helix) / r >= 2 * np.pi / blades):
@@ -201,7 +207,7 @@ def propeller(diameter, hub_diameter, pitch_ratio, blades=4, area_ratio=0.6, ske
 
 
 def picture(vertices, triangles, path, title=""):
-    """Three views of a mesh (perspective, side, front or top) as a PNG."""
+    """Four views of a mesh (perspective, side, front, top) as a PNG."""
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 

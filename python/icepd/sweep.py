@@ -4,6 +4,8 @@ and tabulate chosen history quantities against the parameter (sweep.csv, sweep.p
 from __future__ import annotations
 
 import copy
+import csv
+import io
 import itertools
 import re
 import tomllib
@@ -68,11 +70,15 @@ def set_key(raw: dict, key: str, value, file: str):
         name, idx = _INDEX.match(part).groups()
         idx = [int(i) for i in re.findall(r"\d+", idx)]
         last = n == len(parts) - 1
+        if not isinstance(node, dict):
+            raise CaseError(file, key, f"{part!r} is looked up in a list; name the item, e.g. {parts[n - 1]}[0].{part}")
         if not idx:
             if last:
                 node[name] = value
                 return
             node = node.setdefault(name, {})
+            if not isinstance(node, (dict, list)):
+                raise CaseError(file, key, f"{part!r} is a value, not a table")
         else:
             if name not in node:
                 raise CaseError(file, key, f"{name!r} is not in the case, so it has no item {idx}")
@@ -88,12 +94,12 @@ def set_key(raw: dict, key: str, value, file: str):
             raise CaseError(file, key, f"{part!r} is a value, not a table")
 
 
-def variants(params: list, zipped: bool):
+def variants(params: list, zipped: bool, file: str = "sweep"):
     """Value combinations: the grid of all lists, or (zipped) the lists taken side by side."""
     if zipped:
         n = {len(p.values) for p in params}
         if len(n) != 1:
-            raise CaseError(None, None, "--zip needs the same number of values for every --set")
+            raise CaseError(file, None, "--zip needs the same number of values for every --set")
         return [tuple(p.values[i] for p in params) for i in range(n.pop())]
     return list(itertools.product(*[p.values for p in params]))
 
@@ -116,11 +122,15 @@ def statistic(t, y, stat, window):
 
 
 def default_quantities(columns) -> list:
-    """Without --quantity: mean and peak of every structure and boundary force component."""
+    """Without --quantity: for each structure the mean of its row-averaged force (`mean_f*`) and the
+    peak of its sampled one; for each boundary the mean and peak of its reaction."""
+    cols = set(columns)
     out = []
     for c in columns:
-        if c.endswith((".fx", ".fy", ".fz")):
-            out += [Quantity(c, "mean"), Quantity(c, "peak")]
+        if c.endswith((".fx", ".fy", ".fz")) and not c.split(".")[-1].startswith("contact"):
+            name, comp = c.rsplit(".", 1)
+            mean = f"{name}.mean_{comp}"
+            out += [Quantity(mean if mean in cols else c, "mean"), Quantity(c, "peak")]
     return out
 
 
@@ -137,7 +147,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         base = load(case_path)  # the unchanged case must be valid too
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    combos = variants(params, zipped)
+    combos = variants(params, zipped, case_path.name)
     cases = []
     for combo in combos:
         raw = copy.deepcopy(base.raw)
@@ -162,10 +172,12 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         row["wall_seconds"] = s.get("wall_seconds")
         rows.append(row)
     labels = [k for k in rows[0] if k not in {p.key for p in params} | {"folder"}]
-    lines = [",".join([p.key for p in params] + ["folder"] + labels)]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([p.key for p in params] + ["folder"] + labels)
     for r in rows:
-        lines.append(",".join([str(r[p.key]) for p in params] + [r["folder"]] + [f"{r[k]:.9g}" for k in labels]))
-    write_text(out / "sweep.csv", "\n".join(lines) + "\n")
+        w.writerow([r[p.key] for p in params] + [r["folder"]] + [f"{r[k]:.9g}" for k in labels])
+    write_text(out / "sweep.csv", buf.getvalue())
     write_json(out / "sweep.json", {"case": str(case_path), "window": window, "rows": rows})
     plot(rows, params, labels, out / "sweep.png", base.title, window)
     return rows
@@ -178,7 +190,10 @@ def plot(rows, params, labels, path, title, window):
 
     qs = [k for k in labels if k != "wall_seconds"]
     x = [r[params[0].key] for r in rows]
-    numeric = all(isinstance(v, (int, float)) for v in x)
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in x)
+    if numeric:  # points joined in order of the parameter, not of the runs
+        order = sorted(range(len(rows)), key=lambda i: x[i])
+        rows, x = [rows[i] for i in order], [x[i] for i in order]
     n = max(1, len(qs))
     fig, axes = plt.subplots(1, n, figsize=(4 * n, 3.4), squeeze=False)
     for ax, q in zip(axes[0], qs):

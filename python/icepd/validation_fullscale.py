@@ -207,7 +207,7 @@ def propeller_milling(quick=False, threads=0):
         s = json.loads((folder / "summary.json").read_text())
         t = h["time"]
         if contact_from is None:
-            f = np.sqrt(h["propeller.fx"] ** 2 + h["propeller.fy"] ** 2 + h["propeller.fz"] ** 2)
+            f = np.sqrt(h["propeller.mean_fx"] ** 2 + h["propeller.mean_fy"] ** 2 + h["propeller.mean_fz"] ** 2)
             contact_from = float(t[np.flatnonzero(f > 0)[0]]) if (f > 0).any() else 0.0
         w = t >= contact_from
         # peaks of the sampled loads, means from the impulses (mean_* columns: exact time averages)
@@ -219,13 +219,21 @@ def propeller_milling(quick=False, threads=0):
                    "bond_updates_per_second": s["bond_updates_per_second"],
                    "resultant_mean": float(np.sqrt(h["propeller.mean_fx"] ** 2 + h["propeller.mean_fy"] ** 2
                                                    + h["propeller.mean_fz"] ** 2)[w].mean())}
-    lo, hi = res[0.25], res[0.4]
+    # the ν effect within one model (LPS 0.33 → 0.4); the seed's own comparison also sets PMB at 0.25 beside them
+    lo, hi = res[0.33], res[0.4]
+    for r in res.values():
+        if "broken_off_mass_share" not in r["fragments"]:
+            raise RuntimeError(f"{r['folder']}: no fragment statistics in summary.json (output.fragments off?)")
     checks = [
-        Check("mean resultant ice force on the propeller, ν = 0.4 / ν = 0.25", hi["resultant_mean"] / lo["resultant_mean"],
-              1.0, 0.0, "seed 003 §5: higher ν, slightly lower loads", bound="at most"),
-        Check("broken-off mass share, ν = 0.25 / ν = 0.4 (more crushed ice at higher ν ⇔ < 1)",
+        Check("mean resultant ice force on the propeller, ν = 0.4 / ν = 0.33 (both LPS)",
+              hi["resultant_mean"] / lo["resultant_mean"], 1.0, 0.0, "seed 003 §5: higher ν, slightly lower loads",
+              bound="at most"),
+        Check("broken-off mass share, ν = 0.33 / ν = 0.4, both LPS (more crushed ice at higher ν ⇔ < 1)",
               lo["fragments"]["broken_off_mass_share"] / hi["fragments"]["broken_off_mass_share"], 1.0, 0.0,
               "seed 003 §5, Fig. 14: higher ν, finer, more dispersed pieces", bound="at most"),
+        Check("mean resultant ice force, ν = 0.4 (LPS) / ν = 0.25 (PMB), the seed's own pairing",
+              hi["resultant_mean"] / res[0.25]["resultant_mean"], 1.0, 0.0,
+              "seed 003 §5: BB-PD at 0.25 gives slightly higher loads than SB-PD at 0.4", bound="at most"),
     ]
     lines = []
     for nu in sorted(res):
@@ -247,7 +255,8 @@ def propeller_milling(quick=False, threads=0):
              f"Δx = {sp:g} m, {res[0.25]['particles']:,} particles) for {case.end:g} s; loads from first contact at "
              f"{contact_from:.3f} s, moments about the propeller centre. The seed's block width, thickness and "
              f"fracture parameters are lost from its text; these are icepd's choices (the example says why "
-             f"s0 = 5e-4 rather than the impact case's G0).")
+             f"s0 = 5e-4 rather than the impact case's G0). With s0 given directly the three materials have the "
+             f"same strength but not the same fracture energy (PMB's and LPS's G0(s0) differ).")
     fig = "figures/propeller_milling" + ("_quick" if quick else "") + ".png"
     _propeller_figure(res, "docs/" + fig, case)
     return setup, checks, " ".join(lines), {"figure": fig, "results": {str(k): v for k, v in res.items()}}
