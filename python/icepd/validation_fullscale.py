@@ -19,13 +19,15 @@ from .validation_structures import EXAMPLES
 
 SEED002_RATIO = {1.0: 0.7224, 1.5: 0.9926, 2.0: 1.0996}  # seed 002 Table 4, vertical / horizontal
 WINDOW = (5.0, 30.0)  # s, seed 002's averaging window
+SWEEP_END = 15.0  # s: the thicker sheets are sailed this far (statistics over 5–15 s for all thicknesses)
 
 
-def thickness_parameters(hs):
+def thickness_parameters(hs, end=None):
     """Sheet thickness h with two particle layers (Δx = h/2) and the waterline at 9/10 of h."""
-    return [Parameter("bodies.sheet.spacing", [h / 2 for h in hs]),
-            Parameter("bodies.sheet.shape.box.min[2]", [round(-0.9 * h, 9) for h in hs]),
-            Parameter("bodies.sheet.shape.box.max[2]", [round(0.1 * h, 9) for h in hs])]
+    ps = [Parameter("bodies.sheet.spacing", [h / 2 for h in hs]),
+          Parameter("bodies.sheet.shape.box.min[2]", [round(-0.9 * h, 9) for h in hs]),
+          Parameter("bodies.sheet.shape.box.max[2]", [round(0.1 * h, 9) for h in hs])]
+    return ps + ([Parameter("time.end", [end] * len(hs))] if end else [])
 
 
 def _icebreaker_case(quick):
@@ -48,6 +50,18 @@ def _icebreaker_case(quick):
     return from_dict(raw, case.path)
 
 
+def stem_ratio(stem_deg, mu):
+    """Vertical / horizontal force of ice sliding up a plane raked `stem_deg` from the horizontal with
+    Coulomb friction `mu` (normal force N: F_z = N (cos φ − μ sin φ), F_x = N (sin φ + μ cos φ))."""
+    p = math.radians(stem_deg)
+    return (math.cos(p) - mu * math.sin(p)) / (math.sin(p) + mu * math.cos(p))
+
+
+def stem_angle_for(ratio, mu):
+    """The rake whose `stem_ratio` is `ratio`: tan φ = (1 − μ r)/(r + μ)."""
+    return math.degrees(math.atan((1 - mu * ratio) / (ratio + mu)))
+
+
 def stages(t, fx, shoulder_time):
     """Resistance R = −fx: the first peak (bow impact), mean and spread while only the bow breaks ice,
     and mean once the shoulders are in the ice."""
@@ -63,33 +77,65 @@ def stages(t, fx, shoulder_time):
     return out
 
 
+FLOATING = Path("runs/validation/icebreaker_floating")  # h = 2 m on water, run by hand beside the sweep
+
+
+def _floating_note(res, window):
+    """What water changes, where a floating h = 2 m run was kept beside the dry one."""
+    runs = sorted(FLOATING.glob("*/history.csv"))
+    if not runs or 2.0 not in res:
+        return ""
+    h = read(runs[0])
+    t = h["time"]
+    w = (t >= window[0]) & (t <= window[1])
+    r, z = -h["hull.mean_fx"][w].mean(), h["hull.mean_fz"][w].mean()
+    dry = res[2.0]
+    return (f" The same h = 2 m case floating on water (`floating = true`: weight and buoyancy, {runs[0].parent}): "
+            f"mean resistance {r / 1e6:.3f} MN against {dry['mean_resistance'] / 1e6:.3f} MN dry, vertical "
+            f"{z / 1e6:.3f} against {dry['mean_vertical'] / 1e6:.3f} MN, ratio {z / r:.3f} against {dry['ratio']:.3f} "
+            f"({window[0]:g}–{window[1]:g} s). Dry, the broken ice is pushed down freely (at 20 s in the h = 1 m run "
+            f"a tenth of the particles near the bow are more than 16 m below their place).")
+
+
 @register("icebreaker", "Icebreaker sailing into level ice: load stages, resistance and vertical/horizontal "
                         "ratio against thickness (seed 002)")
 def icebreaker(quick=False, threads=0):
+    from .run import ensure_run
+
     case = _icebreaker_case(quick)
-    hs = (1.0, 2.0) if quick else (1.5, 2.0, 3.0, 1.0)  # h = 1 last: the unchanged example, longest
-    params = thickness_parameters(hs)
+    # h = 1 m is the example as it is, for its whole 30 s; the thicker sheets go SWEEP_END s (time)
+    hs = (2.0,) if quick else (1.5, 2.0, 3.0)
+    end = None if quick else SWEEP_END
+    params = thickness_parameters(hs, end)
     out = Path("runs/validation") / ("icebreaker_quick" if quick else "icebreaker_thickness")
-    window = (1.0, case.end) if quick else WINDOW
-    rows = sweep(case, params, out, None, window, zipped=True, threads=threads, progress=True)
+    window = (1.0, case.end) if quick else (WINDOW[0], SWEEP_END)
+    sweep(case, params, out, None, window, zipped=True, threads=threads, progress=True)
+    base = out.parent / ("icebreaker_quick_h1" if quick else "icebreaker_h1")
+    ensure_run(case, base, threads)
+    folders = {1.0: base} | {h: out / folder_name(params, c) for h, c in zip(hs, variants(params, True))}
     hull = case.structures["hull"]
     # the bow region (l_b = B/tan(entrance), geometry.hull) is in the ice once the ship has sailed that far
     spec = case.raw["structures"]["hull"]["shape"]["hull"]
     lb = min(spec["beam"] / math.tan(math.radians(spec.get("entrance_angle", 30.0))), 0.45 * spec["length"])
     shoulder = (lb + 1.0) / hull.velocity[0]
     res = {}
-    for h, combo in zip(hs, variants(params, True)):
-        folder = out / folder_name(params, combo)
+    for h, folder in folders.items():
         hh = read(folder / "history.csv")
         t = hh["time"]
         w = (t >= window[0]) & (t <= window[1])
         fx, fz = hh["hull.mean_fx"], hh["hull.mean_fz"]  # means over each row's interval (no aliasing)
         s = json.loads((folder / "summary.json").read_text())
+        if h == 1.0 and not quick:  # the seed's own window, over the whole run
+            full = (t >= WINDOW[0]) & (t <= WINDOW[1])
+            whole = {"mean_resistance_5_30": float(-fx[full].mean()), "mean_vertical_5_30": float(fz[full].mean()),
+                     "ratio_5_30": float(fz[full].mean() / -fx[full].mean())}
         res[h] = {"mean_resistance": float(-fx[w].mean()), "mean_vertical": float(fz[w].mean()),
                   "ratio": float(fz[w].mean() / -fx[w].mean()), "peak_resistance": float((-fx).max()),
                   "stages": stages(t, fx, shoulder), "folder": str(folder), "wall_seconds": s["wall_seconds"],
                   "particles": s["particles"], "steps": s["steps"], "dt": s["dt"],
                   "broken": float(hh["broken_bond_fraction"][-1])}
+    if not quick:
+        res[1.0].update(whole)
     order = sorted(res)
     means = [res[h]["mean_resistance"] for h in order]
     checks = [Check("largest mean-resistance ratio thinner / thicker ice (rises with h ⇔ < 1)",
@@ -97,8 +143,11 @@ def icebreaker(quick=False, threads=0):
                     "seed 002 §5.1: ice resistance increases with thickness", bound="at most")]
     for h in order:
         if h in SEED002_RATIO:
-            checks.append(Check(f"mean vertical / horizontal ice load, h = {h:g} m", res[h]["ratio"],
-                                SEED002_RATIO[h], 0.30, "seed 002 Table 4 (its PD, Δx = 0.5 m); 30% set here"))
+            seed_window = h == 1.0 and not quick
+            ratio = res[h]["ratio_5_30"] if seed_window else res[h]["ratio"]
+            span = "5–30 s" if seed_window else f"{window[0]:g}–{window[1]:g} s"
+            checks.append(Check(f"mean vertical / horizontal ice load, h = {h:g} m ({span})", ratio,
+                                SEED002_RATIO[h], 0.30, "seed 002 Table 4 (its PD, Δx = 0.5 m, 5–30 s); 30% set here"))
     if not quick:
         st = res[1.0]["stages"]
         checks.append(Check("mean resistance while the bow breaks ice / first peak (bow impact), h = 1 m",
@@ -117,19 +166,32 @@ def icebreaker(quick=False, threads=0):
                         if "bow_mean" in s else "")
                      + (f", after {shoulder:.0f} s (shoulders in the ice) {s['shoulder_mean'] / 1e6:.3f} MN"
                         if "shoulder_mean" in s else "")
-                     + f"; {100 * r['broken']:.1f}% of bonds broken.")
+                     + f"; {100 * r['broken']:.1f}% of bonds broken"
+                     + (f"; over the seed's 5–30 s window: resistance {r['mean_resistance_5_30'] / 1e6:.3f} MN, "
+                        f"vertical {r['mean_vertical_5_30'] / 1e6:.3f} MN, ratio {r['ratio_5_30']:.3f}"
+                        if "ratio_5_30" in r else "") + ".")
     m = case.materials["ice"]
-    setup = (f"`icepd sweep examples/icebreaker.toml --zip --set bodies.sheet.spacing=... --set "
-             f"bodies.sheet.shape.box.min[2]=... --set bodies.sheet.shape.box.max[2]=... --window "
-             f"{window[0]:g},{window[1]:g}` (run folders in {out}): the generated Arktika-like hull "
+    setup = (f"`icepd run examples/icebreaker.toml` (h = 1 m, {case.end:g} s, run folder {base}) and `icepd sweep "
+             f"examples/icebreaker.toml --zip --set bodies.sheet.spacing={','.join(f'{h / 2:g}' for h in hs)} --set "
+             f"bodies.sheet.shape.box.min[2]=... --set bodies.sheet.shape.box.max[2]=..."
+             + (f" --set time.end={end:g},..." if end else "") + f" --window {window[0]:g},{window[1]:g}` "
+             f"(h = {', '.join(f'{h:g}' for h in hs)} m; run folders in {out}): the generated Arktika-like hull "
              f"(173.3 x 34 m, draught 11 m, stem 22°, entrance 30°, flare 45°; docs/geometry.md) at "
              f"{hull.velocity[0]:g} m/s into a "
              + ("30 x 60 m" if quick else "200 x 130 m")
              + f" sheet (E = {m.youngs_modulus / 1e9:g} GPa, ρ = {m.density:g}, G0 = {m.fracture_energy:g} J/m²) "
-             f"with its far and side edges fixed, friction 0.1, for {case.end:g} s. Each thickness has two "
-             f"particle layers (Δx = h/2), so the seed's Δx = 0.5 m holds for h = 1 m only; "
-             f"statistics over {window[0]:g}–{window[1]:g} s. Water is ignored, as in the seed.")
-    notes = " ".join(lines)
+             f"with its far and side edges fixed, friction 0.1. Each thickness has two particle layers (Δx = h/2), "
+             f"so the seed's Δx = 0.5 m holds for h = 1 m only; the thicker sheets are sailed "
+             f"{end or case.end:g} s (the seed: 30 s; time on this machine) and all thicknesses are compared over "
+             f"{window[0]:g}–{window[1]:g} s; h = 1 m also over the seed's 5–30 s. Water is ignored, as in the seed.")
+    mu, stem = hull.friction, spec.get("stem_angle", 25.0)
+    notes = " ".join(lines) + (
+        f" Why the ratio differs from the seed's: ice sliding up a plane raked φ from the horizontal with "
+        f"friction μ pushes it with F_z/F_x = (cos φ − μ sin φ)/(sin φ + μ cos φ), {stem_ratio(stem, mu):.2f} for "
+        f"this hull's {stem:g}° stem and μ = {mu:g}; the seed's {SEED002_RATIO[1.0]:g} at h = 1 m corresponds to a "
+        f"plane raked {stem_angle_for(SEED002_RATIO[1.0], mu):.0f}° (or more friction). Seed 002 publishes neither its "
+        f"hull's bow angles nor its friction, so the ratio measures the two hulls' bow shapes as much as the ice."
+        + ("" if quick else _floating_note(res, window)))
     fig = "figures/icebreaker" + ("_quick" if quick else "") + ".png"
     _icebreaker_figure(res, order, shoulder, window, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "results": {str(h): res[h] for h in order}}
