@@ -135,15 +135,17 @@ def full_cases_section(path):
         return []
     L = ["## Full cases", "",
          "`python benchmarks/full_cases.py CASE [--end T]`: the example run as a user runs it (`icepd run`, in a",
-         "child process whose peak RSS is read from `getrusage`); `--end` cuts the simulated time short, and",
+         "child process whose peak RSS is read from `getrusage`), or `--from-run DIR --peak-rss-kib N` for a run",
+         "made by hand (its peak RSS read from /proc while it ran); `--end` cuts the simulated time short, and",
          "the table says how much of the case's own end was run. One run each (these take long).", "",
          "| case | particles | bonds | threads | steps (simulated / case end) | wall (s) | bond-updates/s | "
          "peak RSS (MiB) | `icepd check` estimate (MiB) | machine |",
          "|---|---:|---:|---:|---|---:|---:|---:|---:|---|"]
     for name, r in json.loads(Path(path).read_text()).items():
         est = f"{r['estimated_bytes'] / 2**20:,.0f}" if r.get("estimated_bytes") else "—"
+        k, unit = (1.0, "s") if r["case_end"] >= 1.0 else (1e3, "ms")
         L.append(f"| `{r['case']}` | {r['particles']:,} | {r['bonds']:,} | {r['threads']} | {r['steps']:,} "
-                 f"({1e3 * r['simulated']:.3g} / {1e3 * r['case_end']:.3g} ms) | {r['wall_seconds']:.0f} | "
+                 f"({k * r['simulated']:.3g} / {k * r['case_end']:.3g} {unit}) | {r['wall_seconds']:.0f} | "
                  f"{r['bond_updates_per_second']:.3e} | {r['peak_rss_bytes'] / 2**20:,.0f} | {est} | "
                  f"{r['machine'].get('cpu', '')}, {r['when']} |")
     L += [""] + [f"- `{r['case']}`: {r['note']}" for r in json.loads(Path(path).read_text()).values() if r.get("note")]

@@ -91,8 +91,8 @@ def _floating_note(res, window):
     r, z = -h["hull.mean_fx"][w].mean(), h["hull.mean_fz"][w].mean()
     dry = res[2.0]
     return (f" The same h = 2 m case floating on water (`floating = true`: weight and buoyancy, {runs[0].parent}): "
-            f"mean resistance {r / 1e6:.3f} MN against {dry['mean_resistance'] / 1e6:.3f} MN dry, vertical "
-            f"{z / 1e6:.3f} against {dry['mean_vertical'] / 1e6:.3f} MN, ratio {z / r:.3f} against {dry['ratio']:.3f} "
+            f"mean resistance {r / 1e3:.1f} kN against {dry['mean_resistance'] / 1e3:.1f} kN dry, vertical "
+            f"{z / 1e3:.1f} against {dry['mean_vertical'] / 1e3:.1f} kN, ratio {z / r:.3f} against {dry['ratio']:.3f} "
             f"({window[0]:g}–{window[1]:g} s). Dry, the broken ice is pushed down freely (at 20 s in the h = 1 m run "
             f"a tenth of the particles near the bow are more than 16 m below their place).")
 
@@ -158,17 +158,17 @@ def icebreaker(quick=False, threads=0):
         r, s = res[h], res[h]["stages"]
         lines.append(f"h = {h:g} m (Δx = {h / 2:g} m, {r['particles']:,} particles, {r['steps']:,} steps of "
                      f"{r['dt']:.3e} s, {r['wall_seconds'] / 60:.0f} min): mean resistance "
-                     f"{r['mean_resistance'] / 1e6:.3f} MN, mean vertical {r['mean_vertical'] / 1e6:.3f} MN, "
+                     f"{r['mean_resistance'] / 1e3:.1f} kN, mean vertical {r['mean_vertical'] / 1e3:.1f} kN, "
                      f"ratio {r['ratio']:.3f}"
                      + (f" (seed {SEED002_RATIO[h]:g})" if h in SEED002_RATIO else "")
-                     + f"; first peak {s['first_peak'] / 1e6:.3f} MN at {s['first_peak_time']:.2f} s"
-                     + (f", bow stage mean {s['bow_mean'] / 1e6:.3f} MN (spread {100 * s['bow_cv']:.0f}%)"
+                     + f"; first peak {s['first_peak'] / 1e3:.1f} kN at {s['first_peak_time']:.2f} s"
+                     + (f", bow stage mean {s['bow_mean'] / 1e3:.1f} kN (spread {100 * s['bow_cv']:.0f}%)"
                         if "bow_mean" in s else "")
-                     + (f", after {shoulder:.0f} s (shoulders in the ice) {s['shoulder_mean'] / 1e6:.3f} MN"
+                     + (f", after {shoulder:.0f} s (shoulders in the ice) {s['shoulder_mean'] / 1e3:.1f} kN"
                         if "shoulder_mean" in s else "")
                      + f"; {100 * r['broken']:.1f}% of bonds broken"
-                     + (f"; over the seed's 5–30 s window: resistance {r['mean_resistance_5_30'] / 1e6:.3f} MN, "
-                        f"vertical {r['mean_vertical_5_30'] / 1e6:.3f} MN, ratio {r['ratio_5_30']:.3f}"
+                     + (f"; over the seed's 5–30 s window: resistance {r['mean_resistance_5_30'] / 1e3:.1f} kN, "
+                        f"vertical {r['mean_vertical_5_30'] / 1e3:.1f} kN, ratio {r['ratio_5_30']:.3f}"
                         if "ratio_5_30" in r else "") + ".")
     m = case.materials["ice"]
     setup = (f"`icepd run examples/icebreaker.toml` (h = 1 m, {case.end:g} s, run folder {base}) and `icepd sweep "
@@ -206,24 +206,24 @@ def _icebreaker_figure(res, order, shoulder, window, path, case):
     for k, h in enumerate(order):
         hh = read(Path(res[h]["folder"]) / "history.csv")
         t = hh["time"]
-        ax[0].plot(t, -hh["hull.mean_fx"] / 1e6, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
-        ax[1].plot(t, hh["hull.mean_fz"] / 1e6, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
+        ax[0].plot(t, -hh["hull.mean_fx"] / 1e3, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
+        ax[1].plot(t, hh["hull.mean_fz"] / 1e3, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
     for a in ax[:2]:
         a.axvline(shoulder, color="0.5", ls=":")
         a.axvspan(*window, color="0.93", zorder=-1)
         a.set_xlabel("time (s)")
         a.legend(fontsize=7)
         a.grid(alpha=0.3)
-    ax[0].set_ylabel("ice resistance −F_x, mean per history row (MN)")
-    ax[1].set_ylabel("vertical ice load F_z, mean per history row (MN)")
+    ax[0].set_ylabel("ice resistance −F_x, mean per history row (kN)")
+    ax[1].set_ylabel("vertical ice load F_z, mean per history row (kN)")
     ax[0].set_title("shaded: averaging window; dotted: shoulders reach the ice", fontsize=9)
     hs = np.array(order)
     ax[2].plot(hs, [res[h]["ratio"] for h in order], "o-", label="icepd")
     sh = sorted(SEED002_RATIO)
     ax[2].plot(sh, [SEED002_RATIO[h] for h in sh], "s--", label="seed 002 Table 4")
     ax2 = ax[2].twinx()
-    ax2.plot(hs, [res[h]["mean_resistance"] / 1e6 for h in order], "^:", color="C3", label="mean resistance")
-    ax2.set_ylabel("mean resistance (MN)", color="C3")
+    ax2.plot(hs, [res[h]["mean_resistance"] / 1e3 for h in order], "^:", color="C3", label="mean resistance")
+    ax2.set_ylabel("mean resistance (kN)", color="C3")
     ax[2].set_xlabel("ice thickness h (m)")
     ax[2].set_ylabel("mean F_z / mean (−F_x)")
     ax[2].legend(fontsize=7, loc="upper left")
@@ -349,9 +349,14 @@ def _propeller_figure(res, path, case):
         tf, x0, body, u, dmg = _frame(res[nu]["folder"], 1e9)
         x = x0 + u
         keep = np.abs(x[:, 2]) < 0.6
-        a.scatter(x[keep, 0], x[keep, 1], c=dmg[keep], s=1, cmap="inferno", vmin=0, vmax=1)
+        a.scatter(x[keep, 0], x[keep, 1], c=dmg[keep], s=2, cmap="inferno", vmin=0, vmax=1)
+        a.axhline(2.06, color="0.5", ls="--", lw=0.6)  # blade tip radius
+        lo, hi = x0.min(axis=0), x0.max(axis=0)
+        a.set_xlim(-1.0, hi[0] + 0.5)
+        a.set_ylim(0.0, hi[1] + 0.5)
         a.set_aspect("equal")
-        a.set_title(f"ν = {nu:g}, t = {tf:.2f} s: damage, side view", fontsize=8)
+        a.set_title(f"ν = {nu:g}, t = {tf:.2f} s: damage, side view |z| < 0.6 m (x, y; dashed: blade tips)",
+                    fontsize=7)
         a.tick_params(labelsize=7)
         b = fig.add_subplot(3, 4, 4 * j + 4)
         fr = Path(res[nu]["folder"]) / "fragments.csv"
