@@ -301,3 +301,20 @@ def test_mean_structure_forces_integrate_to_the_impulse_the_ice_lost(tmp_path):
     impulse = float((h["plate.mean_fz"][1:] * np.diff(h["time"])).sum())
     assert lost > 0
     assert -impulse == pytest.approx(lost, rel=1e-3)  # the ice pushes the plate down
+
+
+def test_resume_from_a_checkpoint_between_rows_keeps_the_mean_loads_exact(tmp_path):
+    """A checkpoint that falls between history rows carries the partial impulse: the resumed history,
+    mean_ columns included, is bit-identical to the straight run's."""
+    import icepd
+
+    text = IMPULSE.replace("history_every = 3.0e-6", "history_every = 3.0e-6\ncheckpoint_every = 2.0e-5")  # step 59, rows every 9
+    straight, cut = tmp_path / "a.toml", tmp_path / "b.toml"
+    straight.write_text(text)
+    cut.write_text(text.replace("end = 6.0e-5", "end = 2.5e-5"))
+    icepd.run(icepd.load_case(straight), out=tmp_path / "a", threads=1, progress=False)
+    icepd.run(icepd.load_case(cut), out=tmp_path / "b", threads=1, progress=False)
+    icepd.run(icepd.load_case(straight), out=tmp_path / "b", threads=2, progress=False, resume=True)
+    a, b = (tmp_path / "a" / "history.csv").read_text(), (tmp_path / "b" / "history.csv").read_text()
+    assert "plate.mean_fz" in a.splitlines()[0]
+    assert a == b
