@@ -178,7 +178,8 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
     for r in rows:
         w.writerow([r[p.key] for p in params] + [r["folder"]] + [f"{r[k]:.9g}" for k in labels])
     write_text(out / "sweep.csv", buf.getvalue())
-    write_json(out / "sweep.json", {"case": str(case_path), "window": window, "rows": rows})
+    plain = [{k: (None if isinstance(v, float) and v != v else v) for k, v in r.items()} for r in rows]  # NaN → null
+    write_json(out / "sweep.json", {"case": str(case_path), "window": window, "rows": plain})
     plot(rows, params, labels, out / "sweep.png", base.title, window)
     return rows
 
