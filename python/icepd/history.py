@@ -7,20 +7,23 @@ import numpy as np
 BASE = ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
 
 
-def columns(model):
+def columns(model_or_case):
+    """The header of history.csv, from the case alone (a built model's case is used as is)."""
+    case = getattr(model_or_case, "case", model_or_case)
     cols = list(BASE)
-    for name, _ in model.boundary_names:
-        cols += [f"{name}.fx", f"{name}.fy", f"{name}.fz"]
-    for name in model.structure_names:
+    for b in case.boundaries:  # named boundaries, in case order (model.boundary_names)
+        if b.name:
+            cols += [f"{b.name}.fx", f"{b.name}.fy", f"{b.name}.fz"]
+    for name in case.structures:
         cols += [f"{name}.{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
-    for name in model.structure_names:  # means over the interval since the previous row (impulse / time)
+    for name in case.structures:  # means over the interval since the previous row (impulse / time)
         cols += [f"{name}.mean_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
-    for name in model.interfaces:
-        cols.append(f"{name}.stripping_rate")
-    if model.case.contact.short_range and len(model.bodies) > 1:
-        for b in model.bodies:  # the short-range force on each body from the others
-            cols += [f"{b.name}.contact_fx", f"{b.name}.contact_fy", f"{b.name}.contact_fz"]
-    cols += [f"{w.name}.max_displacement" for w in model.case.max_displacement]
+    for itf in case.interfaces:
+        cols.append(f"{itf.name}.stripping_rate")
+    if case.contact.short_range and len(case.bodies) > 1:
+        for name in case.bodies:  # the short-range force on each body from the others
+            cols += [f"{name}.contact_fx", f"{name}.contact_fy", f"{name}.contact_fz"]
+    cols += [f"{w.name}.max_displacement" for w in case.max_displacement]
     return cols
 
 

@@ -289,8 +289,12 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
     if path.exists():
         s = json.loads(path.read_text())
         # a run ends at the first whole step at or past time.end
+        hist = out / "history.csv"
+        header = hist.open().readline().strip().split(",") if hist.exists() else []
+        # the same case, to the same end, written with the columns this icepd writes for it
         if (s.get("status") == "completed" and s.get("fingerprint") == checkpoint.fingerprint(case)
-                and case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)):
+                and case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
+                and header == columns(case)):
             return s
     ck = out / "checkpoints"
     resume = ck.is_dir() and any(ck.glob("*.json"))
