@@ -635,7 +635,7 @@ def _generated_shape(v, kind, spec, k):
     """A hull or propeller from geometry.py's parameters, moved by `translate`."""
     from . import geometry, meshes
 
-    defaults = geometry.HULL_KEYS if kind == "hull" else geometry.PROPELLER_KEYS
+    make, defaults = geometry.GENERATORS[kind]
     required = tuple(n for n, d in defaults.items() if d is None and n not in ("depth", "hub_length"))
     v.table(spec, k, set(defaults) | {"translate"}, required)
     args = {}
@@ -646,7 +646,7 @@ def _generated_shape(v, kind, spec, k):
                                      positive=n not in ("skew", "flare_angle")))
     shift = v.vec3(spec.get("translate", [0.0, 0.0, 0.0]), f"{k}.translate")
     try:
-        verts, tris = (geometry.hull if kind == "hull" else geometry.propeller)(**args)
+        verts, tris = make(**args)
         verts, tris = meshes.check(verts, tris, kind, 1.0, shift)
     except (ValueError, meshes.MeshError) as e:
         v.err(k, str(e))

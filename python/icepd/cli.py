@@ -62,10 +62,10 @@ def cmd_geometry(a):
     from . import geometry, meshes
     from .errors import CaseError
 
-    keys = geometry.HULL_KEYS if a.kind == "hull" else geometry.PROPELLER_KEYS
+    make, keys = geometry.GENERATORS[a.kind]
     args = {k: getattr(a, k) for k in keys if getattr(a, k) is not None}
     try:
-        v, t = (geometry.hull if a.kind == "hull" else geometry.propeller)(**args)
+        v, t = make(**args)
         v, t = meshes.check(v, t, a.kind)
     except (TypeError, ValueError, meshes.MeshError) as e:
         raise CaseError(a.kind, None, str(e)) from None
@@ -148,9 +148,9 @@ def main(argv=None):
     w.add_argument("--quiet", action="store_true")
     g = sub.add_parser("geometry", help="write a generated hull or propeller as STL (docs/geometry.md)")
     gs = g.add_subparsers(dest="kind", required=True)
-    from .geometry import HULL_KEYS, PROPELLER_KEYS
+    from .geometry import GENERATORS
 
-    for kind, keys in (("hull", HULL_KEYS), ("propeller", PROPELLER_KEYS)):
+    for kind, (_, keys) in GENERATORS.items():
         q = gs.add_parser(kind)
         for k, d in keys.items():
             typ = int if k == "blades" else float

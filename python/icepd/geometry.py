@@ -233,3 +233,6 @@ def picture(vertices, triangles, path, title=""):
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     _save(fig, path)
+
+
+GENERATORS = {"hull": (hull, HULL_KEYS), "propeller": (propeller, PROPELLER_KEYS)}

@@ -12,9 +12,10 @@ import numpy as np  # noqa: E402
 from .atomic import atomic_path  # noqa: E402
 
 
-def _save(fig, path):
+def _save(fig, path, dpi=110):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+        fig.savefig(tmp, dpi=dpi, format="png")
     plt.close(fig)
 
 

@@ -118,9 +118,9 @@ def icebreaker(quick=False, threads=0):
     spec = case.raw["structures"]["hull"]["shape"]["hull"]
     lb = min(spec["beam"] / math.tan(math.radians(spec.get("entrance_angle", 30.0))), 0.45 * spec["length"])
     shoulder = (lb + 1.0) / hull.velocity[0]
-    res = {}
+    res, hists = {}, {}
     for h, folder in folders.items():
-        hh = read(folder / "history.csv")
+        hh = hists[h] = read(folder / "history.csv")
         t = hh["time"]
         w = (t >= window[0]) & (t <= window[1])
         fx, fz = hh["hull.mean_fx"], hh["hull.mean_fz"]  # means over each row's interval (no aliasing)
@@ -193,18 +193,18 @@ def icebreaker(quick=False, threads=0):
         f"hull's bow angles nor its friction, so the ratio measures the two hulls' bow shapes as much as the ice."
         + ("" if quick else _floating_note(res, window)))
     fig = "figures/icebreaker" + ("_quick" if quick else "") + ".png"
-    _icebreaker_figure(res, order, shoulder, window, "docs/" + fig, case)
+    _icebreaker_figure(res, hists, order, shoulder, window, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "results": {str(h): res[h] for h in order}}
 
 
-def _icebreaker_figure(res, order, shoulder, window, path, case):
+def _icebreaker_figure(res, hists, order, shoulder, window, path, case):
     import matplotlib.pyplot as plt
 
-    from .atomic import atomic_path
+    from .plots import _save
 
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
     for k, h in enumerate(order):
-        hh = read(Path(res[h]["folder"]) / "history.csv")
+        hh = hists[h]
         t = hh["time"]
         ax[0].plot(t, -hh["hull.mean_fx"] / 1e3, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
         ax[1].plot(t, hh["hull.mean_fz"] / 1e3, lw=0.7, color=f"C{k}", label=f"h = {h:g} m")
@@ -230,10 +230,7 @@ def _icebreaker_figure(res, order, shoulder, window, path, case):
     ax[2].grid(alpha=0.3)
     fig.suptitle(case.title, fontsize=10)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=90, format="png")
-    plt.close(fig)
+    _save(fig, path, dpi=90)
 
 
 NU = [("pmb", 0.25), ("lps", 0.33), ("lps", 0.4)]
@@ -261,11 +258,11 @@ def propeller_milling(quick=False, threads=0):
     qs = [Quantity(f"propeller.{c}", "peak") for c in ("fx", "mx")] + [
         Quantity(f"propeller.mean_{c}", "mean") for c in ("fx", "mx")]
     rows = sweep(case, params, out, qs, None, zipped=True, threads=threads, progress=True)
-    res = {}
+    res, hists = {}, {}
     contact_from = None
     for (model, nu), row in zip(NU, rows):
         folder = out / row["folder"]
-        h = read(folder / "history.csv")
+        h = hists[nu] = read(folder / "history.csv")
         s = json.loads((folder / "summary.json").read_text())
         t = h["time"]
         if contact_from is None:
@@ -320,21 +317,21 @@ def propeller_milling(quick=False, threads=0):
              f"s0 = 5e-4 rather than the impact case's G0). With s0 given directly the three materials have the "
              f"same strength but not the same fracture energy (PMB's and LPS's G0(s0) differ).")
     fig = "figures/propeller_milling" + ("_quick" if quick else "") + ".png"
-    _propeller_figure(res, "docs/" + fig, case)
+    _propeller_figure(res, hists, "docs/" + fig, case)
     return setup, checks, " ".join(lines), {"figure": fig, "results": {str(k): v for k, v in res.items()}}
 
 
-def _propeller_figure(res, path, case):
+def _propeller_figure(res, hists, path, case):
     import matplotlib.pyplot as plt
 
-    from .atomic import atomic_path
+    from .plots import _save
     from .validation_plate import _frame
 
     fig = plt.figure(figsize=(16, 8))
     for k, q in enumerate(PROP_Q):
         a = fig.add_subplot(3, 4, (k // 2) * 4 + k % 2 + 1)
         for j, nu in enumerate(sorted(res)):
-            h = read(Path(res[nu]["folder"]) / "history.csv")
+            h = hists[nu]
             scale = 1e3
             a.plot(h["time"], h[f"propeller.{q}"] / scale, lw=0.6, color=f"C{j}", label=f"ν = {nu:g}")
         a.set_ylabel(f"{q.upper()} ({'kN' if q[0] == 'f' else 'kN·m'})", fontsize=8)
@@ -373,7 +370,4 @@ def _propeller_figure(res, path, case):
         b.grid(alpha=0.3)
     fig.suptitle(case.title, fontsize=10)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=80, format="png")
-    plt.close(fig)
+    _save(fig, path, dpi=80)
