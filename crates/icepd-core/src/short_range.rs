@@ -6,8 +6,8 @@
 //! `k = c_S/δ` with `c_S = factor · c` per body, and the series value `2 k_i k_j/(k_i + k_j)` across
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
-//! Candidate pairs come from a cell grid of current positions, kept with a Verlet skin (skin.rs).
-//! A list holds only pairs without an intact bond at its build; bonds that break later add their
+//! Candidate pairs come from a cell grid of current positions, kept with a Verlet skin (skin.rs
+//! `fits_about_centre`). A list holds only pairs without an intact bond at its build; bonds that break later add their
 //! pair to a side list at once (found by comparing the alive bits with a snapshot), so intact ice
 //! carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
 //! so the result never depends on when the lists were built.
@@ -26,6 +26,28 @@ struct Pair {
     j: u32,
 }
 
+/// A pair as the search finds it, once: both particles, the contact distance and the stiffness.
+struct Half {
+    i: u32,
+    j: u32,
+    d: f64,
+    k: f64,
+}
+
+/// Work arrays of the list build, kept between builds so that rebuilding allocates nothing.
+#[derive(Default)]
+struct Scratch {
+    cells: Vec<u32>,
+    cell_start: Vec<u32>,
+    fill: Vec<u32>,
+    id: Vec<u32>,
+    slot: Vec<u32>,
+    /// Positions and `b + w/2` in cell order.
+    pos: Vec<[f64; 4]>,
+    bonds: Vec<(u32, u32)>,
+    halves: Vec<Vec<Half>>,
+}
+
 pub struct ShortRange {
     /// `k = c_S/δ` per body.
     pub stiffness: Vec<f64>,
@@ -33,7 +55,10 @@ pub struct ShortRange {
     pub radius: Vec<f64>,
     /// `a` in `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))` for pairs of different bodies.
     pub reference_factor: f64,
-    pub width: f64,
+    /// The Verlet skin `w` (m).
+    pub skin_width: f64,
+    /// Squared horizon per body: pairs closer in the reference configuration are family members.
+    pub horizon2: Vec<f64>,
     skin: Skin,
     start: Vec<u32>,
     pairs: Vec<Pair>,
@@ -44,18 +69,26 @@ pub struct ShortRange {
     extra_start: Vec<u32>,
     /// With several bodies: each particle's force density from the other bodies, last step.
     cross: Vec<[f64; 3]>,
+    scratch: Scratch,
     pub rebuilds: u64,
     /// Wall-clock seconds spent rebuilding the pair lists.
     pub rebuild_seconds: f64,
 }
 
 impl ShortRange {
-    pub fn new(stiffness: Vec<f64>, radius: Vec<f64>, reference_factor: f64, width: f64) -> ShortRange {
+    pub fn new(
+        stiffness: Vec<f64>,
+        radius: Vec<f64>,
+        horizon: &[f64],
+        reference_factor: f64,
+        skin_width: f64,
+    ) -> ShortRange {
         ShortRange {
+            horizon2: horizon.iter().map(|h| h * h).collect(),
             stiffness,
             radius,
             reference_factor,
-            width,
+            skin_width,
             skin: Skin::new(),
             start: Vec::new(),
             pairs: Vec::new(),
@@ -63,6 +96,7 @@ impl ShortRange {
             extra: Vec::new(),
             extra_start: Vec::new(),
             cross: Vec::new(),
+            scratch: Scratch::default(),
             rebuilds: 0,
             rebuild_seconds: 0.0,
         }
@@ -75,6 +109,13 @@ impl ShortRange {
     /// The pair (i, j) with its contact distance and `k V_j` (series stiffness across bodies).
     #[inline(always)]
     fn pair(&self, i: usize, j: usize, x0: &[[f64; 3]], vol: &[f64], body: &[u16]) -> Pair {
+        let (d, k) = self.contact(i, j, x0, body);
+        Pair { d, kv: k * vol[j], j: j as u32 }
+    }
+
+    /// The contact distance `d` and stiffness `k` of the pair (i, j), both symmetric in i and j.
+    #[inline(always)]
+    fn contact(&self, i: usize, j: usize, x0: &[[f64; 3]], body: &[u16]) -> (f64, f64) {
         let (a, b) = (body[i] as usize, body[j] as usize);
         let k = if a == b {
             self.stiffness[a]
@@ -86,102 +127,161 @@ impl ShortRange {
         let r0 = ((xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2)).sqrt();
         // across bodies the reference cap is `a` (1 for bodies placed touching); fragments keep 0.9
         let cap = if a == b { 0.9 } else { self.reference_factor };
-        let d = (cap * r0).min(1.35 * (self.radius[a] + self.radius[b]));
-        Pair { d, kv: k * vol[j], j: j as u32 }
+        ((cap * r0).min(1.35 * (self.radius[a] + self.radius[b])), k)
     }
 
+    /// Build the pair lists: pair (i, j) is listed when `|y_j − y_i| < b_i + b_j + w` (`b = 1.35 r`,
+    /// `w` the skin) and no intact bond joins it. Particles are sorted by cell and each pair is
+    /// tested once, against the rest of the particle's own cell and the 13 cells of a half shell,
+    /// then written into both rows.
     fn rebuild(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
         let n = cur.len();
-        let rmax = self.radius.iter().cloned().fold(0.0, f64::max);
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for c in cur {
-            for k in 0..3 {
-                lo[k] = lo[k].min(c[k]);
-                hi[k] = hi[k].max(c[k]);
-            }
-        }
-        // cells at least the largest contact distance plus the skin, coarser if fragments spread far
-        let mut h = 2.7 * rmax + self.width;
+        let w = self.skin_width;
+        let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
+        let mut sc = std::mem::take(&mut self.scratch);
+        let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (lo, hi) = cur
+            .par_iter()
+            .with_min_len(4096)
+            .fold(id, |(mut lo, mut hi), c| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k]);
+                    hi[k] = hi[k].max(c[k]);
+                }
+                (lo, hi)
+            })
+            .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))));
+        // cells one reach wide, coarser if fragments spread far
+        let mut h = 2.0 * bmax + w;
         let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
         h = h.max((vol_box / (8.0 * n as f64)).cbrt());
         let dims: [usize; 3] = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / h).floor() as usize + 1);
-        let cell_of = |c: &Rec| -> [usize; 3] { [0, 1, 2].map(|k| (((c[k] - lo[k]) / h) as usize).min(dims[k] - 1)) };
+        let cell_of = |c: &[f64]| -> [usize; 3] { [0, 1, 2].map(|k| (((c[k] - lo[k]) / h) as usize).min(dims[k] - 1)) };
         let index = |q: [usize; 3]| (q[0] * dims[1] + q[1]) * dims[2] + q[2];
-        let mut cell_start = vec![0u32; dims[0] * dims[1] * dims[2] + 1];
-        let cells: Vec<u32> = cur.par_iter().map(|c| index(cell_of(c)) as u32).collect();
-        for &c in &cells {
-            cell_start[c as usize + 1] += 1;
+        cur.par_iter().with_min_len(4096).map(|c| index(cell_of(&c[..])) as u32).collect_into_vec(&mut sc.cells);
+        sc.cell_start.clear();
+        sc.cell_start.resize(dims[0] * dims[1] * dims[2] + 1, 0);
+        for &c in &sc.cells {
+            sc.cell_start[c as usize + 1] += 1;
         }
-        for c in 0..cell_start.len() - 1 {
-            cell_start[c + 1] += cell_start[c];
+        for c in 0..sc.cell_start.len() - 1 {
+            sc.cell_start[c + 1] += sc.cell_start[c];
         }
-        // particles in cell order, positions and `1.35 r` side by side so the search streams
-        let mut fill = cell_start.clone();
-        let mut sorted = vec![(0u32, [0.0f64; 4]); n];
-        for (i, &c) in cells.iter().enumerate() {
-            let p = &cur[i];
-            sorted[fill[c as usize] as usize] = (i as u32, [p[0], p[1], p[2], 1.35 * self.radius[body[i] as usize]]);
-            fill[c as usize] += 1;
-        }
-        drop(fill);
-        let w = self.width;
-        let this = &*self;
-        let lists: Vec<(Vec<u32>, Vec<Pair>)> = (0..n.div_ceil(BLOCK))
+        // particles in cell order: position and `b + w/2` side by side so the search streams
+        sc.fill.clone_from(&sc.cell_start);
+        sc.id.resize(n, 0);
+        sc.slot.resize(n, 0);
+        // each particle's number of real bonds and of intact ones: with all intact any family
+        // partner of its is bonded, with none any family partner is free
+        (0..n)
             .into_par_iter()
-            .map(|blk| {
-                let (mut counts, mut out) = (Vec::with_capacity(BLOCK), Vec::new());
-                let mut row: Vec<u32> = Vec::new();
-                for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                    let yi = &cur[i];
-                    let ri = 1.35 * this.radius[body[i] as usize] + w;
-                    let q = cell_of(yi);
-                    row.clear();
-                    for a in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
-                        for b in q[1].saturating_sub(1)..(q[1] + 2).min(dims[1]) {
-                            // cells along z are adjacent in the sorted order: one run per (a, b)
-                            let c0 = index([a, b, q[2].saturating_sub(1)]);
-                            let c1 = index([a, b, (q[2] + 1).min(dims[2] - 1)]);
-                            for &(j, p) in &sorted[cell_start[c0] as usize..cell_start[c1 + 1] as usize] {
-                                let reach = ri + p[3];
-                                let r2 = (p[0] - yi[0]).powi(2) + (p[1] - yi[1]).powi(2) + (p[2] - yi[2]).powi(2);
-                                if r2 <= reach * reach && j as usize != i {
-                                    row.push(j);
-                                }
+            .with_min_len(BLOCK)
+            .map(|i| {
+                let g = fam.groups(i);
+                let row = &fam.nbr[g.start * GROUP..g.end * GROUP];
+                let real = row.len() - row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count();
+                (real as u32, fam.alive[g].iter().map(|m| m.count_ones()).sum::<u32>())
+            })
+            .collect_into_vec(&mut sc.bonds);
+        sc.pos.resize(n, [0.0; 4]);
+        for (i, &c) in sc.cells.iter().enumerate() {
+            let (p, s) = (&cur[i], sc.fill[c as usize] as usize);
+            sc.id[s] = i as u32;
+            sc.slot[i] = s as u32;
+            sc.pos[s] = [p[0], p[1], p[2], 1.35 * self.radius[body[i] as usize] + 0.5 * w];
+            sc.fill[c as usize] += 1;
+        }
+        let this = &*self;
+        let bonds = &sc.bonds;
+        // no intact bond joins the pair: other bodies, beyond the horizon in the reference
+        // configuration (the family test, neighbors.rs), or a broken bond
+        let unbonded = |i: usize, j: usize| -> bool {
+            if body[i] != body[j] {
+                return true;
+            }
+            let (p, q) = (x0[i], x0[j]);
+            let r2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+            let h2 = this.horizon2[body[i] as usize];
+            if r2 > h2 * (1.0 + 1e-9) {
+                return true;
+            }
+            if r2 < h2 * (1.0 - 1e-9) {
+                let ((ri, ai), (rj, aj)) = (bonds[i], bonds[j]);
+                if ai == ri || aj == rj {
+                    return false;
+                }
+                if ai == 0 || aj == 0 {
+                    return true;
+                }
+            }
+            let g0 = fam.group_start[i] as usize * GROUP;
+            fam.nbr[g0..g0 + bonds[i].0 as usize].binary_search(&(j as u32)).map_or(true, |k| !fam.is_alive(g0 + k))
+        };
+        sc.halves.resize_with(n.div_ceil(BLOCK), Vec::new);
+        let (pos, ids, slot, cell_start) = (&sc.pos, &sc.id, &sc.slot, &sc.cell_start);
+        sc.halves.par_iter_mut().enumerate().for_each(|(blk, out)| {
+            out.clear();
+            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
+                let s = slot[i] as usize;
+                let p = pos[s];
+                let q = cell_of(&p[..]);
+                let z1 = (q[2] + 1).min(dims[2] - 1);
+                // the rest of the own cell and the next cell along z are one run
+                let mut runs = [(s + 1, cell_start[index([q[0], q[1], z1]) + 1] as usize); 5];
+                let mut m = 1;
+                for (a, b) in
+                    [(q[0], q[1] + 1), (q[0] + 1, q[1].wrapping_sub(1)), (q[0] + 1, q[1]), (q[0] + 1, q[1] + 1)]
+                {
+                    if a < dims[0] && b < dims[1] {
+                        let (c0, c1) = (index([a, b, q[2].saturating_sub(1)]), index([a, b, z1]));
+                        runs[m] = (cell_start[c0] as usize, cell_start[c1 + 1] as usize);
+                        m += 1;
+                    }
+                }
+                for &(t0, t1) in &runs[..m] {
+                    for (t, o) in pos[t0..t1].iter().enumerate() {
+                        let r = p[3] + o[3];
+                        let d2 = (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2);
+                        if d2 < r * r {
+                            let j = ids[t0 + t] as usize;
+                            if unbonded(i, j) {
+                                let (d, k) = this.contact(i, j, x0, body);
+                                out.push(Half { i: i as u32, j: j as u32, d, k });
                             }
                         }
                     }
-                    row.sort_unstable();
-                    // drop the pairs an intact bond joins: merge with i's (sorted) family row
-                    let g = fam.groups(i);
-                    let (fam_nbr, mut k) = (&fam.nbr[g.start * GROUP..g.end * GROUP], 0);
-                    let real =
-                        fam_nbr.len() - fam_nbr.iter().rev().take(GROUP).take_while(|&&x| x as usize == i).count();
-                    let before = out.len();
-                    for &j in &row {
-                        while k < real && fam_nbr[k] < j {
-                            k += 1;
-                        }
-                        if k < real && fam_nbr[k] == j && fam.is_alive(g.start * GROUP + k) {
-                            continue;
-                        }
-                        out.push(this.pair(i, j as usize, x0, vol, body));
-                    }
-                    counts.push((out.len() - before) as u32);
                 }
-                (counts, out)
-            })
-            .collect();
-        self.start.clear();
-        self.pairs.clear();
-        self.start.push(0);
-        let mut total = 0u32;
-        for (counts, out) in &lists {
-            for &c in counts {
-                total += c;
-                self.start.push(total);
             }
-            self.pairs.extend_from_slice(out);
+        });
+        // both rows of every pair, then each row ascending in j
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for e in sc.halves.iter().flatten() {
+            self.start[e.i as usize + 1] += 1;
+            self.start[e.j as usize + 1] += 1;
         }
+        for i in 0..n {
+            self.start[i + 1] += self.start[i];
+        }
+        self.pairs.clear();
+        self.pairs.resize(self.start[n] as usize, Pair { d: 0.0, kv: 0.0, j: 0 });
+        sc.fill.clone_from(&self.start);
+        for e in sc.halves.iter().flatten() {
+            let (i, j) = (e.i as usize, e.j as usize);
+            self.pairs[sc.fill[i] as usize] = Pair { d: e.d, kv: e.k * vol[j], j: e.j };
+            sc.fill[i] += 1;
+            self.pairs[sc.fill[j] as usize] = Pair { d: e.d, kv: e.k * vol[i], j: e.i };
+            sc.fill[j] += 1;
+        }
+        let mut rows = Vec::with_capacity(n);
+        let mut rest = self.pairs.as_mut_slice();
+        for i in 0..n {
+            let (row, tail) = rest.split_at_mut((self.start[i + 1] - self.start[i]) as usize);
+            rows.push(row);
+            rest = tail;
+        }
+        rows.into_par_iter().with_min_len(BLOCK).for_each(|row| row.sort_unstable_by_key(|p| p.j));
+        self.scratch = sc;
         self.snapshot.clear();
         self.snapshot.extend_from_slice(&fam.alive);
         self.extra.clear();
@@ -191,9 +291,18 @@ impl ShortRange {
     }
 
     /// Add the pairs of bonds broken since the last look to the side list.
+    /// Only pairs within the list's reach at the build can come into contact before the next one
+    /// (the skin argument), so bonds broken between particles farther apart then are left out.
     fn collect_broken(&mut self, x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
         let n = self.start.len() - 1;
         let (snap, this) = (&self.snapshot, &*self);
+        let at_build = self.skin.reference();
+        let half_w = 0.5 * self.skin_width;
+        let reach = |i: usize, j: usize| {
+            let (p, o) = (at_build[i], at_build[j]);
+            let r = (1.35 * this.radius[body[i] as usize] + half_w) + (1.35 * this.radius[body[j] as usize] + half_w);
+            (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2) < r * r
+        };
         let found: Vec<(u32, Pair)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .flat_map_iter(|blk| {
@@ -209,7 +318,9 @@ impl ShortRange {
                             for lane in 0..GROUP {
                                 if gone >> lane & 1 == 1 {
                                     let j = fam.nbr[g * GROUP + lane] as usize;
-                                    v.push((i as u32, this.pair(i, j, x0, vol, body)));
+                                    if reach(i, j) {
+                                        v.push((i as u32, this.pair(i, j, x0, vol, body)));
+                                    }
                                 }
                             }
                         }
@@ -255,8 +366,7 @@ impl ShortRange {
         fam: &Families,
         force: &mut [[f64; 3]],
     ) {
-        self.skin.measure(cur);
-        if self.skin.stale() || self.skin.relative_bound() > self.width {
+        if !self.skin.fits_about_centre(cur, 0.5 * self.skin_width) {
             let t0 = std::time::Instant::now();
             self.rebuild(cur, x0, vol, body, fam);
             self.rebuild_seconds += t0.elapsed().as_secs_f64();
@@ -366,6 +476,17 @@ impl ShortRange {
             .collect()
     }
 
+    /// The partners listed for particle i, ascending (both lists merged).
+    pub fn partners(&self, i: usize) -> Vec<u32> {
+        let mut v: Vec<u32> = self.pairs[self.start[i] as usize..self.start[i + 1] as usize].iter().map(|p| p.j).collect();
+        if !self.extra_start.is_empty() {
+            let e = &self.extra[self.extra_start[i] as usize..self.extra_start[i + 1] as usize];
+            v.extend(e.iter().map(|p| p.1.j));
+        }
+        v.sort_unstable();
+        v
+    }
+
     pub fn pairs(&self) -> usize {
         self.pairs.len() + self.extra.len()
     }
@@ -389,7 +510,7 @@ mod tests {
     /// body keep physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
     #[test]
     fn reference_factor_applies_across_bodies_only() {
-        let sr = ShortRange::new(vec![2.0, 2.0], vec![0.5e-3, 0.5e-3], 1.0, 0.1e-3);
+        let sr = ShortRange::new(vec![2.0, 2.0], vec![0.5e-3, 0.5e-3], &[3e-3, 3e-3], 1.0, 0.1e-3);
         let x0 = [[0.0; 3], [1.0e-3, 0.0, 0.0]];
         let vol = [1e-9, 1e-9];
         let same = sr.pair(0, 1, &x0, &vol, &[0, 0]);

@@ -82,7 +82,7 @@ pub struct Simulation {
 
 /// Verlet skin of the structure candidate lists, in lattice spacings of the finest body.
 const SKIN_SPACINGS: f64 = 0.3;
-/// Verlet skin of the short-range pair lists: wide, since intact bonds keep the lists short anyway.
+/// Verlet skin of the short-range pair lists, in lattice spacings of the finest body.
 const SHORT_RANGE_SKIN_SPACINGS: f64 = 0.5;
 
 /// Particles sorted by (body, Morton code), with each body's contiguous range.
@@ -409,7 +409,9 @@ impl Simulation {
         let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
         let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
         let h = self.params.iter().map(|p| p.spacing).fold(f64::INFINITY, f64::min);
-        self.short_range = Some(ShortRange::new(stiffness, radius, reference_factor, SHORT_RANGE_SKIN_SPACINGS * h));
+        let horizon: Vec<f64> = self.params.iter().map(|p| p.horizon).collect();
+        self.short_range =
+            Some(ShortRange::new(stiffness, radius, &horizon, reference_factor, SHORT_RANGE_SKIN_SPACINGS * h));
         self.initialised = false;
     }
 

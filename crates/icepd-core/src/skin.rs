@@ -11,14 +11,11 @@ pub struct Skin {
     reference: Vec<[f64; 3]>,
     /// Largest particle displacement since then, updated each step.
     pub max_displacement: f64,
-    /// Norm of the per-component range of the displacements since then: no pair's distance has
-    /// changed by more (a body translating as a whole changes no pair distance).
-    pub relative_displacement: f64,
 }
 
 impl Skin {
     pub fn new() -> Skin {
-        Skin { reference: Vec::new(), max_displacement: f64::INFINITY, relative_displacement: f64::INFINITY }
+        Skin { reference: Vec::new(), max_displacement: f64::INFINITY }
     }
 
     /// Whether the lists must be rebuilt before use.
@@ -29,41 +26,32 @@ impl Skin {
     pub fn invalidate(&mut self) {
         self.reference.clear();
         self.max_displacement = f64::INFINITY;
-        self.relative_displacement = f64::INFINITY;
+    }
+
+    /// Positions at the last build.
+    pub fn reference(&self) -> &[[f64; 3]] {
+        &self.reference
     }
 
     pub fn reset(&mut self, cur: &[Rec]) {
         self.reference.clear();
         self.reference.extend(cur.iter().map(|c| [c[0], c[1], c[2]]));
         self.max_displacement = 0.0;
-        self.relative_displacement = 0.0;
     }
 
-    /// Update both displacement measures from the current positions (exact min/max reductions, so
+    /// Update the largest displacement from the current positions (an exact max reduction, so
     /// thread-independent).
     pub fn measure(&mut self, cur: &[Rec]) {
         if self.reference.is_empty() {
             return;
         }
-        let id = || (0.0f64, [f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (m2, lo, hi) = cur
+        let m2 = cur
             .par_iter()
             .zip(&self.reference)
             .with_min_len(4096)
-            .fold(id, |(m, mut lo, mut hi), (c, r)| {
-                let d = [c[0] - r[0], c[1] - r[1], c[2] - r[2]];
-                for k in 0..3 {
-                    lo[k] = lo[k].min(d[k]);
-                    hi[k] = hi[k].max(d[k]);
-                }
-                (m.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), lo, hi)
-            })
-            .reduce(id, |a, b| {
-                (a.0.max(b.0), [0, 1, 2].map(|k| a.1[k].min(b.1[k])), [0, 1, 2].map(|k| a.2[k].max(b.2[k])))
-            });
+            .map(|(c, r)| (c[0] - r[0]).powi(2) + (c[1] - r[1]).powi(2) + (c[2] - r[2]).powi(2))
+            .reduce(|| 0.0, f64::max);
         self.max_displacement = m2.sqrt();
-        self.relative_displacement =
-            ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
     }
 
     /// Whether every particle's displacement plus `travel` is still below its margin.
@@ -75,11 +63,32 @@ impl Skin {
         })
     }
 
-    /// A bound on how much any pair's distance has changed since the build: the smaller of the
-    /// displacement range (exact for bodies translating together) and twice the largest
-    /// displacement (tighter for fragments flying apart in all directions).
-    pub fn relative_bound(&self) -> f64 {
-        self.relative_displacement.min(2.0 * self.max_displacement)
+    /// Whether every particle's displacement since the build, taken about the midpoint of the
+    /// displacements' per-component range, is still below `margin`: about any common centre, a
+    /// pair's distance has changed by at most the sum of the two displacements about it, so lists
+    /// built with a skin of twice `margin` still hold every pair in range.
+    pub fn fits_about_centre(&self, cur: &[Rec], margin: f64) -> bool {
+        if self.reference.is_empty() {
+            return false;
+        }
+        let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (lo, hi) = cur
+            .par_iter()
+            .zip(&self.reference)
+            .with_min_len(4096)
+            .fold(id, |(mut lo, mut hi), (c, r)| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k] - r[k]);
+                    hi[k] = hi[k].max(c[k] - r[k]);
+                }
+                (lo, hi)
+            })
+            .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))));
+        let mid = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        cur.par_iter().zip(&self.reference).with_min_len(4096).all(|(c, r)| {
+            let d = [0, 1, 2].map(|k| c[k] - r[k] - mid[k]);
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < margin * margin
+        })
     }
 
     pub fn bytes(&self) -> usize {

@@ -32,7 +32,7 @@ fn two_bodies(a: Shape, b: Shape, va: [f64; 3], vb: [f64; 3]) -> Simulation {
     let (a, b) = (lattice(&a, DX), lattice(&b, DX));
     let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
     let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
-    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(1.0), ice(1.0)]).unwrap();
+    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(2e-3), ice(1.0)]).unwrap();
     for (i, v) in sim.vel.iter_mut().enumerate() {
         *v = if sim.body[i] == 0 { va } else { vb };
     }
@@ -212,6 +212,69 @@ fn skins_change_nothing() {
     );
     assert!(ra.iter().any(|r| r[0][2] != 0.0) && ra.iter().any(|r| r[1][0] != 0.0), "no contact with both structures");
     assert!(a == b && ra == rb);
+}
+
+/// A freshly built pair list holds exactly the pairs a brute-force search over all pairs finds:
+/// closer than `1.35 (r_i + r_j) + w` and joined by no intact bond, in a fragmenting impact (intact,
+/// partly and fully broken particles) and across two bodies.
+#[test]
+fn pair_lists_match_brute_force() {
+    let a = lattice(&Shape::Sphere { center: [0.0, 0.0, 0.0055], radius: 0.005 }, DX);
+    let b = lattice(&Shape::Box { min: [-0.008, -0.008, -0.004], max: [0.008, 0.008, 0.0] }, DX);
+    let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
+    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
+    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(2e-3), ice(1.0)]).unwrap();
+    for (i, v) in sim.vel.iter_mut().enumerate() {
+        *v = if sim.body[i] == 0 { [0.0, 0.0, -60.0] } else { [0.0; 3] };
+    }
+    sim.enable_short_range(15.0, 0.9);
+    sim.dt = 0.7 * sim.stable_dt;
+    sim.advance(20).unwrap();
+    sim.invalidate_contact();
+    sim.advance(1).unwrap();
+    let sr = sim.short_range.as_ref().unwrap();
+    let n = sim.cur.len();
+    let (mut listed, mut broken, mut whole, mut near_bonded) = (0usize, 0usize, 0usize, 0usize);
+    for i in 0..n {
+        let intact = (0..sim.fam.groups(i).len() * 8)
+            .filter(|&k| sim.fam.nbr[sim.fam.groups(i).start * 8 + k] as usize != i)
+            .all(|k| sim.fam.is_alive(sim.fam.groups(i).start * 8 + k));
+        whole += intact as usize;
+        let mut expect = Vec::new();
+        for j in 0..n {
+            if j == i {
+                continue;
+            }
+            let (a, b) = (sim.cur[i], sim.cur[j]);
+            let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
+            let reach = 1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j] as usize]) + sr.skin_width;
+            let bonded = sim.fam.slot_of(i, j).is_some_and(|k| sim.fam.is_alive(k));
+            near_bonded += (!intact && bonded && d2 < reach * reach) as usize;
+            broken += sim.fam.slot_of(i, j).is_some_and(|k| !sim.fam.is_alive(k)) as usize;
+            // pairs within a rounding error of the reach may go either way
+            if d2 < reach * reach * (1.0 - 1e-12) && !bonded {
+                expect.push(j as u32);
+            }
+            if (d2 - reach * reach).abs() <= 1e-12 * reach * reach {
+                expect.retain(|&x| x as usize != j);
+            }
+        }
+        let mut got = sr.partners(i);
+        got.retain(|&j| {
+            let (a, b) = (sim.cur[i], sim.cur[j as usize]);
+            let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
+            let reach = 1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j as usize] as usize]) + sr.skin_width;
+            (d2 - reach * reach).abs() > 1e-12 * reach * reach
+        });
+        assert_eq!(got, expect, "particle {i}");
+        listed += got.len();
+    }
+    // intact, partly and fully broken sphere particles; bonded pairs in reach that must stay out
+    let whole_sphere = whole - sim.body_ranges[1].len();
+    assert!(
+        listed > 1000 && broken > 1000 && whole_sphere > 100 && near_bonded > 1000,
+        "{listed} {broken} {whole_sphere} {near_bonded}"
+    );
 }
 
 /// The short-range force each body feels from the other is equal and opposite, and its impulse is
