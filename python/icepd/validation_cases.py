@@ -355,13 +355,46 @@ def _plot_poisson(record, dx, quick):
 
 
 @register("energy_failure", "Energy released by the energy failure criterion on separating a notched block")
-def energy_failure(quick=False, threads=0, v=0.05, safety=0.7):
+def energy_failure(quick=False, threads=0):
+    # the check: quasi-static pulling (0.0125 m/s) with a converged step; beside it the default step
+    # and a 4x faster pull, which show where the excess over G0·A comes from
+    safety = 0.2 if quick else 0.1
+    converged = _separate_notched_block(quick, threads, v=0.0125, safety=safety)
+    default = _separate_notched_block(quick, threads, v=0.05, safety=0.7)
+    r, d = converged, default
+    setup = (f"PMB ice block {r['W']*1e3:.0f} x {r['H']*1e3:.0f} x {r['T']*1e3:.0f} mm (Δx = 1 mm, δ = 3.015 Δx, "
+             f"{r['particles']} particles) with a one-spacing notch {r['notch']*1e3:.0f} mm deep at "
+             f"y = {r['H']/2*1e3:.0f} mm; `failure = \"energy\"`, G0 = {r['G0']:g} J/m²; the two end layers on each side "
+             f"are pulled apart (ramped over two transit times) until the block has separated. Released energy = "
+             f"work of the end reactions − kinetic − strain energy at the end. The check is the quasi-static run: "
+             f"±0.0125 m/s with `time.safety = {safety}`; the same block at ±0.05 m/s with the default safety 0.7 "
+             f"is reported beside it.")
+    checks = [Check(f"released energy / (G0 · ligament area), ±0.0125 m/s, safety {safety}", r["released"] / r["G0A"],
+                    1.0, 0.10, "G0 times the crack area (issue 3)"),
+              Check("released energy / (G0 · lattice crossing area), same run", r["released"] / r["G0A_lattice"],
+                    1.0, 0.10, "G0 times the area the ligament's crossing bonds represent")]
+    notes = (f"Quasi-static run: energy balance just before the first bond breaks "
+             f"(work − kinetic − strain)/work = {r['balance0']:+.4f}; ligament area {r['area']*1e4:.3f} cm², its "
+             f"crossing bonds represent {r['a_eff']*1e4:.3f} cm² of bulk (fewer near the free faces); work of the "
+             f"ends {r['work']:.4g} J, released {r['released']:.4g} J, kinetic energy left {r['kinetic']:.3g} J; "
+             f"{r['broken_pairs']:.0f} bond pairs broken, {r['crossing']} cross the plane "
+             f"({r['broken_pairs'] / r['crossing']:.2f}x: bonds beside the plane break in the crack-tip field). "
+             f"**Default step** (±0.05 m/s, safety 0.7): released / (G0 · ligament area) = "
+             f"{d['released'] / d['G0A']:.3f}, {d['broken_pairs'] / d['crossing']:.2f}x the crossing bond pairs "
+             f"broken. The difference is the overshoot of bonds at the running crack tip past w_c within one step "
+             f"(docs/theory.md §9): it shrinks with the step and the loading rate.")
+    return setup, checks, notes, {"released": r["released"], "released_default": d["released"]}
+
+
+def _separate_notched_block(quick, threads, v, safety):
+    """Pull a notched PMB block (energy failure criterion) apart at ±v until it separates; the
+    energy released on the way and what it is compared with."""
     dx = 0.001
     W, H, T = (0.02, 0.03, 0.02) if quick else (0.03, 0.04, 0.03)  # crack plane W x T at y = H/2
     notch = 0.25 * W
     G0, E = 10.0, 7.0e9
     c = math.sqrt(E / ICE["density"])
-    # v: m/s for each end, about 1e-3 strain in 20 axial transit times at 0.05 m/s
+    # v: m/s for each end; the ends move apart by 2.5x the 1e-3 strain that separates the block
     t_ramp = 2 * H / c
     t_end = 2.0e-3 * H / (2 * v) * 2.5
     bcs = [{"name": "low", "body": "b", "region": {"box": {"min": [-1, -1, -1], "max": [1, 2 * dx, 1]}},
@@ -381,34 +414,18 @@ def energy_failure(quick=False, threads=0, v=0.05, safety=0.7):
     t = h["time"]
     power = h["low.fy"] * (-v) * np.minimum(t / t_ramp, 1) + h["high.fy"] * v * np.minimum(t / t_ramp, 1)
     work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
-    w_ext = float(work[-1])
-    released = w_ext - h["kinetic_energy"][-1] - h["strain_energy"][-1]
+    released = float(work[-1] - h["kinetic_energy"][-1] - h["strain_energy"][-1])
     # the energy balance before the first bond breaks (should be ~0: a check of the measurement)
     k0 = int(np.flatnonzero(h["broken_bond_fraction"] == 0)[-1])
     balance0 = (work[k0] - h["kinetic_energy"][k0] - h["strain_energy"][k0]) / max(work[k0], 1e-30)
     area = (W - notch) * T
     # the bonds that cross the crack plane in the ligament, counted on the lattice, as an area
-    x = res.model.sim.reference_positions()
-    a_eff, crossing_pairs = _crossing_area(x, 0.5 * H, notch, dx, 3.015)
-    broken_pairs = h["broken_bond_fraction"][-1] * res.model.sim.bonds / 2
-    setup = (f"PMB ice block {W*1e3:.0f} x {H*1e3:.0f} x {T*1e3:.0f} mm (Δx = 1 mm, δ = 3.015 Δx, "
-             f"{res.model.sim.particles} particles) with a one-spacing notch {notch*1e3:.0f} mm deep at "
-             f"y = {H/2*1e3:.0f} mm; `failure = \"energy\"`, G0 = {G0:g} J/m²; the two end layers on each side are "
-             f"pulled apart at ±{v} m/s (ramped over two transit times) until the block has separated. "
-             "Released energy = work of the end reactions − kinetic − strain energy at the end.")
-    checks = [Check("released energy / (G0 · ligament area)", released / (G0 * area), 1.0, 0.10,
-                    "G0 times the crack area (issue 3)"),
-              Check("released energy / (G0 · lattice crossing area)", released / (G0 * a_eff), 1.0, 0.10,
-                    "G0 times the area the ligament's crossing bonds represent")]
-    notes = (f"Energy balance just before the first bond breaks: (work − kinetic − strain)/work = {balance0:+.4f}. "
-             f"Ligament area {area*1e4:.3f} cm²; its crossing bonds represent {a_eff*1e4:.3f} cm² of bulk "
-             f"(fewer near the free faces). Work of the ends {w_ext:.4g} J, released {released:.4g} J, "
-             f"kinetic energy left {h['kinetic_energy'][-1]:.3g} J, broken bond fraction "
-             f"{h['broken_bond_fraction'][-1]:.4f} ({broken_pairs:.0f} bond pairs broken, {crossing_pairs} cross the "
-             f"plane: {broken_pairs / crossing_pairs:.2f}x), end reaction at the end {h['high.fy'][-1]:.3g} N "
-             f"(peak {np.abs(h['high.fy']).max():.3g} N). The rest of the excess over G0·A shrinks with the time "
-             "step: bonds at the running crack tip overshoot w_c within a step (docs/theory.md §9).")
-    return setup, checks, notes, {"released": released}
+    a_eff, crossing = _crossing_area(res.model.sim.reference_positions(), 0.5 * H, notch, dx, 3.015)
+    return {"W": W, "H": H, "T": T, "notch": notch, "G0": G0, "particles": res.model.sim.particles,
+            "released": released, "balance0": balance0, "area": area, "a_eff": a_eff, "G0A": G0 * area,
+            "G0A_lattice": G0 * a_eff, "crossing": crossing, "work": float(work[-1]),
+            "kinetic": float(h["kinetic_energy"][-1]),
+            "broken_pairs": h["broken_bond_fraction"][-1] * res.model.sim.bonds / 2}
 
 
 def _crossing_area(x, y0, notch, dx, m):

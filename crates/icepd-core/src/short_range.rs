@@ -478,7 +478,8 @@ impl ShortRange {
 
     /// The partners listed for particle i, ascending (both lists merged).
     pub fn partners(&self, i: usize) -> Vec<u32> {
-        let mut v: Vec<u32> = self.pairs[self.start[i] as usize..self.start[i + 1] as usize].iter().map(|p| p.j).collect();
+        let mut v: Vec<u32> =
+            self.pairs[self.start[i] as usize..self.start[i + 1] as usize].iter().map(|p| p.j).collect();
         if !self.extra_start.is_empty() {
             let e = &self.extra[self.extra_start[i] as usize..self.extra_start[i + 1] as usize];
             v.extend(e.iter().map(|p| p.1.j));

@@ -263,7 +263,8 @@ fn pair_lists_match_brute_force() {
         got.retain(|&j| {
             let (a, b) = (sim.cur[i], sim.cur[j as usize]);
             let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
-            let reach = 1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j as usize] as usize]) + sr.skin_width;
+            let reach =
+                1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j as usize] as usize]) + sr.skin_width;
             (d2 - reach * reach).abs() > 1e-12 * reach * reach
         });
         assert_eq!(got, expect, "particle {i}");
