@@ -241,13 +241,31 @@ def test_sweep_runs_each_value_tabulates_and_reuses_finished_variants(tmp_path):
     rc, stdout, err = run_cli(*args)
     assert rc == 0, err
     lines = (out / "sweep.csv").read_text().splitlines()
-    assert lines[0] == "loads[0].force[0],folder,grip.fx:final,grip.fx:peak,wall_seconds"
-    a, b = [float(x.split(",")[3]) for x in lines[1:]]
+    assert lines[0] == "loads[0].force[0],folder,status,grip.fx:final,grip.fx:peak,wall_seconds"
+    assert all(x.split(",")[2] == "completed" for x in lines[1:])
+    a, b = [float(x.split(",")[4]) for x in lines[1:]]
     assert b == pytest.approx(2 * a, rel=5e-3)  # small strain: twice the load, twice the reaction (to 0.1%)
     first = (out / "force[0]=10.0" / "summary.json").stat().st_mtime_ns
     rc, stdout, err = run_cli(*args)
     assert rc == 0
     assert (out / "force[0]=10.0" / "summary.json").stat().st_mtime_ns == first  # reused, not rerun
+    assert (out / "sweep.png").stat().st_size > 1000
+
+
+def test_a_failing_variant_is_tabulated_and_the_others_still_run(tmp_path):
+    """A load that makes one variant unstable: that row says so (no statistics), the other variant
+    runs and is tabulated, and the sweep exits 3 with one line naming the failed variant."""
+    p = tmp_path / "bar.toml"
+    p.write_text(SWEEP)
+    out = tmp_path / "sw"
+    rc, stdout, err = run_cli("sweep", p, "--set", "loads[0].force[0]=10.0,1.0e12", "--quantity", "grip.fx:final",
+                              "--out", out, "--quiet")
+    assert rc == 3, err
+    assert err.count("\n") == 1 and "variant force[0]=1000000000000.0" in err, err
+    rows = {r["folder"]: r for r in __import__("json").loads((out / "sweep.json").read_text())["rows"]}
+    good, bad = rows["force[0]=10.0"], rows["force[0]=1000000000000.0"]
+    assert good["status"] == "completed" and good["grip.fx:final"] < 0
+    assert bad["status"].startswith("unstable") and bad["grip.fx:final"] is None
     assert (out / "sweep.png").stat().st_size > 1000
 
 

@@ -52,8 +52,13 @@ def cmd_sweep(a):
         if len(window) != 2 or not window[0] < window[1]:
             raise CaseError(a.case, None, f"--window {a.window!r}: expected T0,T1 with T0 < T1")
     rows = sweep(a.case, params, a.out, qs, window, a.zip, _threads(a.threads), not a.quiet)
-    print(f"{len(rows)} variants -> {a.out}/sweep.csv, {a.out}/sweep.png")
-    return 0
+    failed = [r for r in rows if r["status"] != "completed"]
+    print(f"{len(rows)} variants ({len(failed)} failed) -> {a.out}/sweep.csv, {a.out}/sweep.png")
+    for r in failed:
+        print(f"{'error' if r['status'].startswith('invalid') else 'failed'}: variant {r['folder']}: "
+              f"{r['status'].split(': ', 1)[1]}", file=sys.stderr)
+    # exit status as for a run (case-format.md): 2 if a variant's case was refused, else 3 if one went unstable
+    return 2 if any(r["status"].startswith("invalid") for r in failed) else 3 if failed else 0
 
 
 def cmd_geometry(a):

@@ -138,6 +138,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
     """Run every variant and write sweep.csv, sweep.json and sweep.png into `out`; return the rows."""
     from . import history
     from .case import Case, from_dict, load
+    from .errors import SimulationFailed
     from .run import ensure_run
 
     if isinstance(case_path, Case):  # a case built in Python (validations)
@@ -154,16 +155,24 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         for p, v in zip(params, combo):
             set_key(raw, p.key, v, case_path.name)
         cases.append((combo, from_dict(raw, case_path)))  # validated before any variant runs
-    rows = []
+    rows, qs = [], quantities
     for n, (combo, case) in enumerate(cases):
         folder = out / folder_name(params, combo)
         if progress:
             print(f"[{n + 1}/{len(cases)}] {folder.name}", flush=True)
-        s = ensure_run(case, folder, threads=threads, progress=progress)
-        h = history.read(folder / "history.csv")
-        qs = quantities or default_quantities(h.keys())
         row = {p.key: v for p, v in zip(params, combo)}
         row["folder"] = folder.name
+        try:
+            s = ensure_run(case, folder, threads=threads, progress=progress)
+        except (SimulationFailed, CaseError) as e:
+            # one variant that fails (unstable, or refused when its model is built) does not stop the
+            # others; its row says why and has no statistics
+            row["status"] = f"{'unstable' if isinstance(e, SimulationFailed) else 'invalid'}: {e}"
+            rows.append(row)
+            continue
+        h = history.read(folder / "history.csv")
+        qs = qs or default_quantities(h.keys())
+        row["status"] = "completed"
         for q in qs:
             if q.column not in h:
                 raise CaseError(case_path.name, None, f"--quantity {q.label}: no history column {q.column!r} "
@@ -171,12 +180,15 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
             row[q.label] = statistic(h["time"], h[q.column], q.stat, window)
         row["wall_seconds"] = s.get("wall_seconds")
         rows.append(row)
-    labels = [k for k in rows[0] if k not in {p.key for p in params} | {"folder"}]
+    labels = [q.label for q in qs or []] + ["wall_seconds"]
+    for r in rows:
+        for k in labels:
+            r.setdefault(k, float("nan"))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow([p.key for p in params] + ["folder"] + labels)
+    w.writerow([p.key for p in params] + ["folder", "status"] + labels)
     for r in rows:
-        w.writerow([r[p.key] for p in params] + [r["folder"]] + [f"{r[k]:.9g}" for k in labels])
+        w.writerow([r[p.key] for p in params] + [r["folder"], r["status"]] + [f"{r[k]:.9g}" for k in labels])
     write_text(out / "sweep.csv", buf.getvalue())
     plain = [{k: (None if isinstance(v, float) and v != v else v) for k, v in r.items()} for r in rows]  # NaN → null
     write_json(out / "sweep.json", {"case": str(case_path), "window": window, "rows": plain})
