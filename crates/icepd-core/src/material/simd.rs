@@ -7,6 +7,9 @@
 use std::arch::x86_64::*;
 
 /// The two lane-index vectors of the transpose in `gather8`, made once per kernel call.
+///
+/// # Safety
+/// AVX-512F.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub unsafe fn transpose_indices() -> (__m512i, __m512i) {
@@ -66,6 +69,9 @@ pub unsafe fn gather8_pairs(pairs: *const f64, idx: *const u32) -> (__m512d, __m
 
 /// The lanes of `m` whose bond extension `e` passes the tensile (`e > s0 l`) or, if `compressive`,
 /// the compressive (`e < −s0c l`, with `neg_s0c` = −s0c) critical stretch.
+///
+/// # Safety
+/// AVX-512F.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub unsafe fn stretch_broken(
@@ -84,6 +90,9 @@ pub unsafe fn stretch_broken(
 }
 
 /// `1/sqrt(x)` from rsqrt14 and two Newton steps (relative error ~1e-16).
+///
+/// # Safety
+/// AVX-512F.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub unsafe fn inv_sqrt(x: __m512d) -> __m512d {
@@ -95,6 +104,9 @@ pub unsafe fn inv_sqrt(x: __m512d) -> __m512d {
 }
 
 /// `1/x` from rcp14 and two Newton steps.
+///
+/// # Safety
+/// AVX-512F.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub unsafe fn recip(x: __m512d) -> __m512d {
