@@ -100,6 +100,10 @@ def main():
         for t, rs in sorted(contact_rows.items()):
             rate = statistics.median(r["bond_updates_per_second"] for r in rs)
             L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " |")
+        ab = Path("benchmarks/contact_share_ab.txt")
+        if ab.exists():  # a change to the contact lists timed side by side with the build before it
+            lines = ab.read_text().splitlines()
+            L += ["", f"Side by side ({lines[0].lstrip('# ')}):", "", "```"] + lines[1:] + ["```"]
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
           "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
     if a.memory and Path(a.memory).exists():
