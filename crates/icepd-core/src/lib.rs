@@ -6,6 +6,7 @@
 
 pub mod boundary;
 pub mod buoyancy;
+pub mod cell_pairs;
 pub mod contact;
 pub mod error;
 pub mod fragments;

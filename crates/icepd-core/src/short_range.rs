@@ -12,6 +12,7 @@
 //! carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
 //! so the result never depends on when the lists were built.
 
+use crate::cell_pairs::CellPairs;
 use crate::neighbors::{Families, BLOCK, GROUP};
 use crate::record::Rec;
 use crate::skin::Skin;
@@ -37,15 +38,11 @@ struct Half {
 /// Work arrays of the list build, kept between builds so that rebuilding allocates nothing.
 #[derive(Default)]
 struct Scratch {
-    cells: Vec<u32>,
-    cell_start: Vec<u32>,
-    fill: Vec<u32>,
-    id: Vec<u32>,
-    slot: Vec<u32>,
-    /// Positions and `b + w/2` in cell order.
-    pos: Vec<[f64; 4]>,
+    search: CellPairs,
+    /// Each particle's number of real bonds and of intact ones.
     bonds: Vec<(u32, u32)>,
     halves: Vec<Vec<Half>>,
+    fill: Vec<u32>,
 }
 
 pub struct ShortRange {
@@ -131,46 +128,13 @@ impl ShortRange {
     }
 
     /// Build the pair lists: pair (i, j) is listed when `|y_j − y_i| < b_i + b_j + w` (`b = 1.35 r`,
-    /// `w` the skin) and no intact bond joins it. Particles are sorted by cell and each pair is
-    /// tested once, against the rest of the particle's own cell and the 13 cells of a half shell,
-    /// then written into both rows.
+    /// `w` the skin) and no intact bond joins it. Each pair is found once (cell_pairs.rs), then
+    /// written into both rows.
     fn rebuild(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
         let n = cur.len();
         let w = self.skin_width;
         let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
         let mut sc = std::mem::take(&mut self.scratch);
-        let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (lo, hi) = cur
-            .par_iter()
-            .with_min_len(4096)
-            .fold(id, |(mut lo, mut hi), c| {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(c[k]);
-                    hi[k] = hi[k].max(c[k]);
-                }
-                (lo, hi)
-            })
-            .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))));
-        // cells one reach wide, coarser if fragments spread far
-        let mut h = 2.0 * bmax + w;
-        let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
-        h = h.max((vol_box / (8.0 * n as f64)).cbrt());
-        let dims: [usize; 3] = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / h).floor() as usize + 1);
-        let cell_of = |c: &[f64]| -> [usize; 3] { [0, 1, 2].map(|k| (((c[k] - lo[k]) / h) as usize).min(dims[k] - 1)) };
-        let index = |q: [usize; 3]| (q[0] * dims[1] + q[1]) * dims[2] + q[2];
-        cur.par_iter().with_min_len(4096).map(|c| index(cell_of(&c[..])) as u32).collect_into_vec(&mut sc.cells);
-        sc.cell_start.clear();
-        sc.cell_start.resize(dims[0] * dims[1] * dims[2] + 1, 0);
-        for &c in &sc.cells {
-            sc.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..sc.cell_start.len() - 1 {
-            sc.cell_start[c + 1] += sc.cell_start[c];
-        }
-        // particles in cell order: position and `b + w/2` side by side so the search streams
-        sc.fill.clone_from(&sc.cell_start);
-        sc.id.resize(n, 0);
-        sc.slot.resize(n, 0);
         // each particle's number of real bonds and of intact ones: with all intact any family
         // partner of its is bonded, with none any family partner is free
         (0..n)
@@ -183,14 +147,6 @@ impl ShortRange {
                 (real as u32, fam.alive[g].iter().map(|m| m.count_ones()).sum::<u32>())
             })
             .collect_into_vec(&mut sc.bonds);
-        sc.pos.resize(n, [0.0; 4]);
-        for (i, &c) in sc.cells.iter().enumerate() {
-            let (p, s) = (&cur[i], sc.fill[c as usize] as usize);
-            sc.id[s] = i as u32;
-            sc.slot[i] = s as u32;
-            sc.pos[s] = [p[0], p[1], p[2], 1.35 * self.radius[body[i] as usize] + 0.5 * w];
-            sc.fill[c as usize] += 1;
-        }
         let this = &*self;
         let bonds = &sc.bonds;
         // no intact bond joins the pair: other bodies, beyond the horizon in the reference
@@ -217,42 +173,14 @@ impl ShortRange {
             let g0 = fam.group_start[i] as usize * GROUP;
             fam.nbr[g0..g0 + bonds[i].0 as usize].binary_search(&(j as u32)).map_or(true, |k| !fam.is_alive(g0 + k))
         };
-        sc.halves.resize_with(n.div_ceil(BLOCK), Vec::new);
-        let (pos, ids, slot, cell_start) = (&sc.pos, &sc.id, &sc.slot, &sc.cell_start);
-        sc.halves.par_iter_mut().enumerate().for_each(|(blk, out)| {
-            out.clear();
-            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                let s = slot[i] as usize;
-                let p = pos[s];
-                let q = cell_of(&p[..]);
-                let z1 = (q[2] + 1).min(dims[2] - 1);
-                // the rest of the own cell and the next cell along z are one run
-                let mut runs = [(s + 1, cell_start[index([q[0], q[1], z1]) + 1] as usize); 5];
-                let mut m = 1;
-                for (a, b) in
-                    [(q[0], q[1] + 1), (q[0] + 1, q[1].wrapping_sub(1)), (q[0] + 1, q[1]), (q[0] + 1, q[1] + 1)]
-                {
-                    if a < dims[0] && b < dims[1] {
-                        let (c0, c1) = (index([a, b, q[2].saturating_sub(1)]), index([a, b, z1]));
-                        runs[m] = (cell_start[c0] as usize, cell_start[c1 + 1] as usize);
-                        m += 1;
-                    }
-                }
-                for &(t0, t1) in &runs[..m] {
-                    for (t, o) in pos[t0..t1].iter().enumerate() {
-                        let r = p[3] + o[3];
-                        let d2 = (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2);
-                        if d2 < r * r {
-                            let j = ids[t0 + t] as usize;
-                            if unbonded(i, j) {
-                                let (d, k) = this.contact(i, j, x0, body);
-                                out.push(Half { i: i as u32, j: j as u32, d, k });
-                            }
-                        }
-                    }
-                }
-            }
-        });
+        let reach = |i: usize| 1.35 * this.radius[body[i] as usize] + 0.5 * w;
+        let keep = |i: usize, j: usize| {
+            unbonded(i, j).then(|| {
+                let (d, k) = this.contact(i, j, x0, body);
+                Half { i: i as u32, j: j as u32, d, k }
+            })
+        };
+        sc.search.find(cur, reach, bmax + 0.5 * w, keep, &mut sc.halves);
         // both rows of every pair, then each row ascending in j
         self.start.clear();
         self.start.resize(n + 1, 0);
