@@ -6,10 +6,10 @@
 //! `k = c_S/δ` with `c_S = factor · c` per body, and the series value `2 k_i k_j/(k_i + k_j)` across
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
-//! Candidate pairs come from a cell grid of current positions, kept with a Verlet skin (skin.rs
-//! `fits_about_centre`). A list holds only pairs without an intact bond at its build; bonds that break later add their
-//! pair to a side list at once (found by comparing the alive bits with a snapshot), so intact ice
-//! carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
+//! Candidate pairs come from a cell grid of current positions (cell_pairs.rs), kept with a Verlet
+//! skin (skin.rs `fits_about_centre`). A list holds only pairs without an intact bond at its build;
+//! bonds that break later add their pair to a side list at once (found by comparing the alive bits
+//! with a snapshot), so intact ice carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
 //! so the result never depends on when the lists were built.
 
 use crate::cell_pairs::CellPairs;
