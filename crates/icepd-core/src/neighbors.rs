@@ -252,13 +252,22 @@ impl Families {
         }
     }
 
-    /// The slot of bond (i, j), if j is in i's family (rows are sorted by j, padding at the end).
-    pub fn slot_of(&self, i: usize, j: usize) -> Option<usize> {
+    /// The number of real (non-padding) bonds of particle i.
+    pub fn real_len(&self, i: usize) -> usize {
         let g = self.groups(i);
         let row = &self.nbr[g.start * GROUP..g.end * GROUP];
-        let pad = row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count();
-        let real = &row[..row.len() - pad];
-        real.binary_search(&(j as u32)).ok().map(|k| g.start * GROUP + k)
+        row.len() - row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count()
+    }
+
+    /// The slot of bond (i, j), if j is in i's family (rows are sorted by j, padding at the end).
+    pub fn slot_of(&self, i: usize, j: usize) -> Option<usize> {
+        self.slot_among(i, self.real_len(i), j)
+    }
+
+    /// `slot_of` for a caller that already knows `real = real_len(i)`.
+    pub fn slot_among(&self, i: usize, real: usize, j: usize) -> Option<usize> {
+        let start = self.group_start[i] as usize * GROUP;
+        self.nbr[start..start + real].binary_search(&(j as u32)).ok().map(|k| start + k)
     }
 
     #[inline(always)]

@@ -103,6 +103,13 @@ impl ShortRange {
         self.skin.invalidate();
     }
 
+    /// A particle's share of a pair's list reach, `1.35 r + w/2`: pairs closer than the sum of the
+    /// two shares are listed.
+    #[inline(always)]
+    fn half_reach(&self, body: u16) -> f64 {
+        1.35 * self.radius[body as usize] + 0.5 * self.skin_width
+    }
+
     /// The pair (i, j) with its contact distance and `k V_j` (series stiffness across bodies).
     #[inline(always)]
     fn pair(&self, i: usize, j: usize, x0: &[[f64; 3]], vol: &[f64], body: &[u16]) -> Pair {
@@ -140,12 +147,7 @@ impl ShortRange {
         (0..n)
             .into_par_iter()
             .with_min_len(BLOCK)
-            .map(|i| {
-                let g = fam.groups(i);
-                let row = &fam.nbr[g.start * GROUP..g.end * GROUP];
-                let real = row.len() - row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count();
-                (real as u32, fam.alive[g].iter().map(|m| m.count_ones()).sum::<u32>())
-            })
+            .map(|i| (fam.real_len(i) as u32, fam.alive[fam.groups(i)].iter().map(|m| m.count_ones()).sum::<u32>()))
             .collect_into_vec(&mut sc.bonds);
         let this = &*self;
         let bonds = &sc.bonds;
@@ -170,10 +172,9 @@ impl ShortRange {
                     return true;
                 }
             }
-            let g0 = fam.group_start[i] as usize * GROUP;
-            fam.nbr[g0..g0 + bonds[i].0 as usize].binary_search(&(j as u32)).map_or(true, |k| !fam.is_alive(g0 + k))
+            fam.slot_among(i, bonds[i].0 as usize, j).is_none_or(|k| !fam.is_alive(k))
         };
-        let reach = |i: usize| 1.35 * this.radius[body[i] as usize] + 0.5 * w;
+        let reach = |i: usize| this.half_reach(body[i]);
         let keep = |i: usize, j: usize| {
             unbonded(i, j).then(|| {
                 let (d, k) = this.contact(i, j, x0, body);
@@ -225,10 +226,9 @@ impl ShortRange {
         let n = self.start.len() - 1;
         let (snap, this) = (&self.snapshot, &*self);
         let at_build = self.skin.reference();
-        let half_w = 0.5 * self.skin_width;
         let reach = |i: usize, j: usize| {
             let (p, o) = (at_build[i], at_build[j]);
-            let r = (1.35 * this.radius[body[i] as usize] + half_w) + (1.35 * this.radius[body[j] as usize] + half_w);
+            let r = this.half_reach(body[i]) + this.half_reach(body[j]);
             (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2) < r * r
         };
         let found: Vec<(u32, Pair)> = (0..n.div_ceil(BLOCK))
