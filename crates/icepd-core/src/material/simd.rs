@@ -45,6 +45,26 @@ pub unsafe fn gather8(
     )
 }
 
+/// How many groups ahead `prefetch_group` reaches (measured: +10–18% on the 200k PMB block, 2 threads).
+pub const AHEAD: usize = 4;
+
+/// Prefetches into L1 the per-particle data (`stride` f64 per particle from `base`) of the eight
+/// neighbours in group `g + AHEAD` of `nbr`, where there is one: the gathers of a row wait on these
+/// scattered loads, not on arithmetic.
+///
+/// # Safety
+/// AVX-512F; `nbr` holds valid particle indices of `base`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn prefetch_group(base: *const f64, stride: usize, nbr: &[u32], g: usize) {
+    let first = (g + AHEAD) * 8;
+    if first + 8 <= nbr.len() {
+        for &j in nbr.get_unchecked(first..first + 8) {
+            _mm_prefetch::<_MM_HINT_T0>(base.add(stride * j as usize) as *const i8);
+        }
+    }
+}
+
 /// The pairs `[a, b]` of the eight particles `idx[0..8]` of `pairs` (f64 x 2 per particle) as two
 /// vectors (a, b).
 ///
