@@ -3,7 +3,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, gather8_pairs, inv_sqrt, prefetch_group, recip, stretch_broken, transpose_indices};
+use super::simd::{gather8, gather8_pairs, inv_sqrt, recip, stretch_broken, transpose_indices};
 use super::{BondParams, Inputs, Model};
 use crate::neighbors::{Families, GROUP};
 use crate::record::Rec;
@@ -61,7 +61,6 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
             continue;
         }
         let slot = g * GROUP;
-        prefetch_group(c, 4, &fam.nbr, g);
         let (qx, qy, qz, vj) = gather8(c, fam.nbr.as_ptr().add(slot), tr);
         let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
         let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
@@ -111,7 +110,6 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             }
             let slot = g * GROUP;
             let idx = inp.nbr.as_ptr().add(slot);
-            prefetch_group(cur, 4, inp.nbr, g);
             let (qx, qy, qz, vj) = gather8(cur, idx, tr);
             let (pj, bj) = gather8_pairs(pbp, idx);
             let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));

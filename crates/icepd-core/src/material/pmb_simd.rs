@@ -1,10 +1,10 @@
 //! The AVX-512 PMB row kernel (performance-notes.md items 2–3): eight neighbours per group, their
-//! records gathered and transposed (simd.rs) with those of a later group prefetched, the alive byte of the group used directly as the
+//! records gathered and transposed (simd.rs) with those of a later group prefetched when they outgrow the cache, the alive byte of the group used directly as the
 //! lane mask. Same formulas as the portable kernel in `pmb.rs`.
 
 #![cfg(target_arch = "x86_64")]
 
-use super::simd::{gather8, inv_sqrt, prefetch_group, recip, stretch_broken, transpose_indices};
+use super::simd::{gather8, inv_sqrt, prefetch_group, recip, stretch_broken, transpose_indices, PREFETCH_ABOVE};
 use super::Inputs;
 use crate::neighbors::GROUP;
 use std::arch::x86_64::*;
@@ -17,6 +17,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
     let base = gs[first] as usize;
     let cur = inp.cur.as_ptr() as *const f64;
     let tr = transpose_indices();
+    let fetch = std::mem::size_of_val(inp.cur) > PREFETCH_ABOVE;
     for (k, f_out) in fblk.iter_mut().enumerate() {
         let i = first + k;
         let p = &inp.params[inp.body[i] as usize];
@@ -37,7 +38,9 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
                 continue;
             }
             let slot = g * GROUP;
-            prefetch_group(cur, 4, inp.nbr, g);
+            if fetch {
+                prefetch_group(cur, 4, inp.nbr, g);
+            }
             let (qx, qy, qz, vj) = gather8(cur, inp.nbr.as_ptr().add(slot), tr);
             let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
             let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));

@@ -45,8 +45,13 @@ pub unsafe fn gather8(
     )
 }
 
-/// How many groups ahead `prefetch_group` reaches (measured: +10–18% on the 200k PMB block, 2 threads).
+/// How many groups ahead `prefetch_group` reaches.
 pub const AHEAD: usize = 4;
+
+/// The PMB kernel prefetches only when the particle records exceed this (bytes). Measured side by
+/// side, 2 threads: +10–18% on the 195k and 804k blocks (6 and 26 MB of records), −8% on the 51k
+/// block (1.6 MB, within L2); the LPS kernels were slower with it on all blocks and do not use it.
+pub const PREFETCH_ABOVE: usize = 4 << 20;
 
 /// Prefetches into L1 the per-particle data (`stride` f64 per particle from `base`) of the eight
 /// neighbours in group `g + AHEAD` of `nbr`, where there is one: the gathers of a row wait on these
@@ -73,15 +78,11 @@ pub unsafe fn prefetch_group(base: *const f64, stride: usize, nbr: &[u32], g: us
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub unsafe fn gather8_pairs(pairs: *const f64, idx: *const u32) -> (__m512d, __m512d) {
+    // AVX and AVX-512F only (insertf64x2 is AVX-512DQ, which would not inline into these kernels)
     let p = |lane: usize| _mm_loadu_pd(pairs.add(2 * *idx.add(lane) as usize));
-    let lo4 = _mm512_insertf64x2::<3>(
-        _mm512_insertf64x2::<2>(_mm512_insertf64x2::<1>(_mm512_castpd128_pd512(p(0)), p(1)), p(2)),
-        p(3),
-    );
-    let hi4 = _mm512_insertf64x2::<3>(
-        _mm512_insertf64x2::<2>(_mm512_insertf64x2::<1>(_mm512_castpd128_pd512(p(4)), p(5)), p(6)),
-        p(7),
-    );
+    let two = |a: usize| _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(p(a)), p(a + 1));
+    let lo4 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(two(0)), two(2));
+    let hi4 = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(two(4)), two(6));
     let ev = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
     let od = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
     (_mm512_permutex2var_pd(lo4, ev, hi4), _mm512_permutex2var_pd(lo4, od, hi4))
