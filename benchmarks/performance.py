@@ -79,6 +79,10 @@ def main():
     L += ["", "All runs of this table (bond-updates/s):", ""]
     for (n, t), rs in sorted(rows.items()):
         L.append(f"- {n:,} particles, {t} thread(s): " + ", ".join(f"{r['bond_updates_per_second']:.3e}" for r in rs))
+    ab = Path("benchmarks/kernel_ab.txt")
+    if ab.exists():  # kernel changes timed side by side with the build before them (benchmarks/kernel_ab.py)
+        lines = ab.read_text().splitlines()
+        L += ["", f"Kernel changes side by side ({lines[0].lstrip('# ')}):", "", "```"] + lines[1:] + ["```"]
     if lps_rows:
         L += ["", "## LPS beside PMB", "",
               "The same blocks with the state-based model (ν = 0.33, ω = 1): two passes per step (dilatation,",

@@ -76,11 +76,13 @@ def read_run(out):
     return h, (times, pos, prof)
 
 
-def first_peak(force, drop=0.5):
+def first_peak(force, drop=0.5, settle=0.5):
     """Index of the first peak: the largest force before it first falls below `drop` of the running
-    maximum (the end of the elastic rise; later crushing peaks may be higher)."""
+    maximum (the end of the elastic rise; later crushing peaks may be higher). Falls count only once
+    the running maximum has reached `settle` of the run's largest force, so that the spike of the
+    first contact (22.7 kN at 0.01 ms with the ice at 4 mm, then 9.4 kN) does not end the rise."""
     running = np.maximum.accumulate(force)
-    fell = np.flatnonzero((force < drop * running) & (running > 0))
+    fell = np.flatnonzero((force < drop * running) & (running >= settle * force.max()) & (running > 0))
     end = int(fell[0]) if len(fell) else len(force)
     return int(np.argmax(force[:end]))
 
@@ -95,24 +97,69 @@ def span_ratio(pos, profile, half=0.025):
     return float(profile[mid].mean() / profile[near].mean())
 
 
-@register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
-def stiffened_plate(quick=False, threads=0):
-    from .run import ensure_run
+RUNS = {  # ice spacing (None: the example's 4 mm), end time (None: the example's 12 ms), run folder
+    "the example": (None, None, "stiffened_plate_4mm_full"),
+    "full": (0.01, None, "stiffened_plate"),
+    "quick": (0.02, 4.0e-3, "stiffened_plate_quick"),
+}
 
-    sp = 0.02 if quick else 0.01
-    case = _case(sp, end=4.0e-3 if quick else None)
-    out = Path("runs/validation") / ("stiffened_plate_quick" if quick else "stiffened_plate")
-    s = ensure_run(case, out, threads)
+
+def peak_stats(out):
+    """The first-peak readings of a finished run in `out`: the ice force on the plate, the framed-span
+    deflection then and its largest value before, the compliance over the rise (and so the force at
+    which seed 001's 0.011 mm is reached), the line-load ratio, and the force after the peak."""
     h, (lt, lpos, lprof) = read_run(out)
     # the deflection of the framed spans (the plate's free ends beyond the outer stiffeners excluded)
     t, force, defl = h["time"], h["plate.contact_fx"], h["plate_spans.max_displacement"]
     peak = first_peak(force)
     if peak < 2 or force[peak] <= 0:
         raise RuntimeError(f"{out}: the ice force on the plate never rose (peak {force[peak]:g} N at row {peak})")
-    ratio = span_ratio(lpos, lprof[int(np.argmin(np.abs(lt - t[peak])))])
     compliance = np.polyfit(force[: peak + 1], defl[: peak + 1], 1)[0]  # m/N over the rise
-    at_seed = float(SEED["deflection_mm"] * 1e-3 / compliance)  # force that gives 0.011 mm on this plate
-    after = force[peak + 1:]
+    return {"t": t, "force": force, "defl": defl, "peak": peak, "lines": (lt, lpos, lprof),
+            "ratio": span_ratio(lpos, lprof[int(np.argmin(np.abs(lt - t[peak])))]),
+            "compliance": float(compliance), "at_seed": float(SEED["deflection_mm"] * 1e-3 / compliance),
+            "before": float(defl[: peak + 1].max()), "after": force[peak + 1:]}
+
+
+def _resolution_table():
+    """The finished runs at the three ice spacings side by side (those present in runs/validation)."""
+    import json
+
+    rows = []
+    for label, (sp, end, folder) in RUNS.items():
+        out = Path("runs/validation") / folder
+        if not (out / "summary.json").exists():
+            continue
+        s = json.loads((out / "summary.json").read_text())
+        if s.get("status") != "completed":
+            continue
+        k = peak_stats(out)
+        p = k["peak"]
+        rows.append(f"| {1e3 * (sp or 4e-3):g} mm ({label}) | {s['particles']:,} | {1e3 * s['end_time']:.3g} | "
+                    f"{k['force'][p] / 1e3:.1f} | {1e3 * k['t'][p]:.3f} | {1e3 * k['defl'][p]:.4f} | "
+                    f"{1e3 * k['before']:.4f} | {k['at_seed'] / 1e3:.1f} | {k['ratio']:.3f} | "
+                    f"{s['wall_seconds']:.0f} |")
+    if len(rows) < 2:
+        return ""
+    return (f"\n\nThe same case at {len(rows)} ice spacings (plate at 4 mm in all; runs in runs/validation):\n\n"
+            "| ice Δx | particles | simulated (ms) | first peak (kN) | at (ms) | span deflection at the peak (mm) "
+            "| largest before it (mm) | force for 0.011 mm (kN) | mid-span / stiffener line load | wall (s) |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n" + "\n".join(rows))
+
+
+@register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
+def stiffened_plate(quick=False, threads=0):
+    """The full variant puts the ice at 10 mm (27 min on 2 cores), quick at 20 mm for 4 ms; the example
+    itself (ice at 4 mm, about 6 h) is run by hand and compared in the notes' table once finished."""
+    from .run import ensure_run
+
+    sp, end, folder = RUNS["quick" if quick else "full"]
+    case = _case(sp, end=end)
+    out = Path("runs/validation") / folder
+    s = ensure_run(case, out, threads)
+    k = peak_stats(out)
+    t, force, defl, peak, after = k["t"], k["force"], k["defl"], k["peak"], k["after"]
+    lt, lpos, lprof = k["lines"]
     dts = stable_steps(case)
     checks = [
         Check("stable step, c = 18k/(πδ⁴) (s)", dts["analytical"], SEED["dt"], 0.10,
@@ -120,14 +167,15 @@ def stiffened_plate(quick=False, threads=0):
         Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
               0.0, 0.5, "seed 001 §4.2: 0.011 mm (experiment 0.013 mm); same order = within a factor 3.2",
               absolute=True),
-        Check("line load in the mid-spans / near the stiffeners, at the peak", ratio, 1.0, 0.0,
+        Check("line load in the mid-spans / near the stiffeners, at the peak", k["ratio"], 1.0, 0.0,
               "seed 001 Fig. 10: lowest in the free span, higher toward the frames", bound="at most"),
     ]
     mats = case.materials
-    setup = (f"`icepd run examples/stiffened_plate.toml` with the ice at Δx = {1e3 * sp:g} mm (plate at 4 mm, "
-             f"3 particles through its 12 mm; run folder {out}): ice 1200 x 800 x 200 mm (E = "
-             f"{mats['ice'].youngs_modulus / 1e9:g} GPa, ρ = {mats['ice'].density:g}, s0 = "
-             f"{mats['ice'].critical_stretch:g}, compressive s_c = {mats['ice'].compressive_critical_stretch:g}) at "
+    ice_dx = case.bodies["ice"].spacing
+    setup = (f"`icepd run examples/stiffened_plate.toml`" + ("" if sp is None else f" with the ice at Δx = {1e3 * sp:g} mm")
+             + f" (ice at {1e3 * ice_dx:g} mm, plate at 4 mm with 3 particles through its 12 mm; run folder {out}): "
+             f"ice 1200 x 800 x 200 mm (E = {mats['ice'].youngs_modulus / 1e9:g} GPa, ρ = {mats['ice'].density:g}, "
+             f"s0 = {mats['ice'].critical_stretch:g}, compressive s_c = {mats['ice'].compressive_critical_stretch:g}) at "
              f"{1e3 * case.bodies['ice'].velocity[0]:g} mm/s into a 1000 x 220 x 12 mm steel plate (E = 210 GPa, "
              f"ρ = 7800) held along three rigid stiffeners at y = −0.3, 0, 0.3 m; {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.4e} s, {s['steps']:,} steps to {1e3 * s['end_time']:.3g} ms "
@@ -139,18 +187,20 @@ def stiffened_plate(quick=False, threads=0):
              f"`plate_bending`) stiffens its surface bonds and lowers the estimate to {dts['as run']:.4e} s; the "
              f"run uses safety {case.safety:g} × that = {s['dt']:.4e} s. "
              f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
-             f"max plate deflection then {1e3 * defl[peak]:.4f} mm; over the rise the deflection grows "
-             f"{1e9 * compliance:.3g} mm/MN, so 0.011 mm is reached at {at_seed / 1e3:.1f} kN. After the peak "
+             f"max deflection of the framed spans then {1e3 * defl[peak]:.4f} mm (largest before the peak "
+             f"{1e3 * k['before']:.4f} mm: the plate rings from the first contact, so the reading depends on its "
+             f"phase); over the rise the deflection grows {1e9 * k['compliance']:.3g} mm/MN, so 0.011 mm is reached "
+             f"at {k['at_seed'] / 1e3:.1f} kN. After the peak "
              + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
                 f"and {np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact."
                 if len(after) else "— the run ends at the peak.")
-             + f" Line load at the peak: in the mid-spans {ratio:.3f}× the value near the stiffeners (within 25 mm)."
-             + _uncorrected_note())
+             + f" Line load at the peak: in the mid-spans {k['ratio']:.3f}× the value near the stiffeners (within 25 mm)."
+             + _uncorrected_note() + _resolution_table())
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
     _figure(out, t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
-                                  "deflection_at_peak": float(defl[peak]), "compliance": float(compliance),
-                                  "span_ratio": ratio}
+                                  "deflection_at_peak": float(defl[peak]), "compliance": k["compliance"],
+                                  "span_ratio": k["ratio"]}
 
 
 def _frame(out, when):
