@@ -203,6 +203,77 @@ def stiffened_plate(quick=False, threads=0):
                                   "span_ratio": k["ratio"]}
 
 
+SPEEDS = {10: 25.0e-3, 50: 8.0e-3, 100: 6.0e-3}  # ice speed (mm/s): end time, long enough for the first peak
+
+
+@register("stiffened_plate_speed", "Ice sheet crushing a stiffened steel plate at 10, 50 and 100 mm/s (seed 001 §4.3)")
+def stiffened_plate_speed(quick=False, threads=0):
+    """The stiffened-plate case with the ice at 20 mm (the quick variant's lattice) driven at several
+    speeds in the brittle range. In an elastic rise the ice force grows as (E A / L) v t, so the first
+    peak should come at the same drive travel v t and, with rate-independent bond failure, at about
+    the same force (seed 001 §4.3: the high initial peak is typical of any speed above 0.9 mm/s)."""
+    from .run import ensure_run
+
+    speeds = (50, 100) if quick else tuple(SPEEDS)
+    rows, stats = [], {}
+    for v in speeds:
+        case = _case(RUNS["quick"][0], velocity=v / 1000, end=SPEEDS[v])
+        out = Path("runs/validation") / f"stiffened_plate_quick_v{v}"
+        s = ensure_run(case, out, threads)
+        k = stats[v] = peak_stats(out)
+        p = k["peak"]
+        rows.append(f"| {v} | {1e3 * s['end_time']:.3g} | {k['force'][p] / 1e3:.1f} | {1e3 * k['t'][p]:.3f} | "
+                    f"{1e3 * v * 1e-3 * k['t'][p]:.4f} | {1e3 * k['defl'][p]:.4f} | {k['at_seed'] / 1e3:.1f} | "
+                    f"{s['wall_seconds']:.0f} |")
+    ref = stats[50]
+    f50, x50 = ref["force"][ref["peak"]], 0.05 * ref["t"][ref["peak"]]
+    checks = []
+    for v in speeds:
+        if v == 50:
+            continue
+        k = stats[v]
+        checks += [
+            Check(f"first-peak force at {v} mm/s / at 50 mm/s", k["force"][k["peak"]] / f50, 1.0, 0.25,
+                  "seed 001 §4.3 (Määttänen's tests): the high initial peak is typical of any speed above 0.9 mm/s"),
+            Check(f"drive travel v·t to the first peak at {v} mm/s / at 50 mm/s", v * 1e-3 * k["t"][k["peak"]] / x50,
+                  1.0, 0.25, "an elastic rise: the ice force grows as (E A / L) v t"),
+        ]
+    setup = (f"`icepd run examples/stiffened_plate.toml` with the ice at Δx = 20 mm (plate at 4 mm) driven at "
+             f"{', '.join(str(v) for v in speeds)} mm/s (bodies.ice.velocity and the drive layer); run folders "
+             f"runs/validation/stiffened_plate_quick_v{{speed}}.")
+    notes = ("| ice speed (mm/s) | simulated (ms) | first peak (kN) | at (ms) | drive travel then (mm) "
+             "| span deflection at the peak (mm) | force for 0.011 mm (kN) | wall (s) |\n"
+             "|---:|---:|---:|---:|---:|---:|---:|---:|\n" + "\n".join(rows))
+    fig = "figures/stiffened_plate_speed" + ("_quick" if quick else "") + ".png"
+    _speed_figure(stats, "docs/" + fig)
+    return setup, checks, notes, {"figure": fig}
+
+
+def _speed_figure(stats, path):
+    import matplotlib.pyplot as plt
+
+    from .atomic import atomic_path
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for v, k in stats.items():
+        ax[0].plot(1e3 * k["t"], k["force"] / 1e3, label=f"{v} mm/s")
+        ax[1].plot(v * k["t"], k["force"] / 1e3, label=f"{v} mm/s")  # v (mm/s) x t (s) = travel in mm
+        p = k["peak"]
+        ax[1].plot(v * k["t"][p], k["force"][p] / 1e3, "o", color=ax[1].lines[-1].get_color())
+    ax[0].set_xlabel("time (ms)")
+    ax[1].set_xlabel("drive travel v·t (mm); first peaks marked")
+    for a in ax:
+        a.set_ylabel("ice force on the plate, x (kN)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle("Stiffened plate, ice at Δx = 20 mm, at several ice speeds", fontsize=10)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
+
+
 def _frame(out, when):
     """(time, reference positions, body ids, displacement, damage) of the frame nearest `when`."""
     import xml.etree.ElementTree as ET

@@ -32,7 +32,15 @@ fn shake(sim: &mut Simulation, amp: f64) {
 
 #[test]
 fn simd_and_portable_kernels_agree() {
-    let mut sim = block(14, 3e-4);
+    kernels_agree(14);
+    // 52³ particles: 4.5 MB of records, above simd::PREFETCH_ABOVE, so the prefetching path runs
+    #[cfg(target_arch = "x86_64")]
+    assert!(52usize.pow(3) * 32 > icepd_core::material::simd::PREFETCH_ABOVE);
+    kernels_agree(52);
+}
+
+fn kernels_agree(side: usize) {
+    let mut sim = block(side, 3e-4);
     shake(&mut sim, 2.0);
     sim.advance(20).unwrap(); // deform and break some bonds
     let mut fa = sim.fam.clone();

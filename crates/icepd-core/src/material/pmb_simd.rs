@@ -1,6 +1,7 @@
 //! The AVX-512 PMB row kernel (performance-notes.md items 2–3): eight neighbours per group, their
-//! records gathered and transposed (simd.rs) with those of a later group prefetched when they outgrow the cache, the alive byte of the group used directly as the
-//! lane mask. Same formulas as the portable kernel in `pmb.rs`.
+//! records gathered and transposed (simd.rs), those of a later group prefetched when the records
+//! outgrow the cache, the alive byte of the group used directly as the lane mask. Same formulas as
+//! the portable kernel in `pmb.rs`.
 
 #![cfg(target_arch = "x86_64")]
 
