@@ -100,7 +100,7 @@ def span_ratio(pos, profile, half=0.025):
 RUNS = {  # ice spacing (None: the example's 4 mm), end time (None: the example's 12 ms), run folder
     "the example": (None, None, "stiffened_plate_4mm_full"),
     "full": (0.01, None, "stiffened_plate"),
-    "quick": (0.02, 4.0e-3, "stiffened_plate_quick"),
+    "quick": (0.02, 8.0e-3, "stiffened_plate_quick"),
 }
 
 
@@ -149,7 +149,7 @@ def _resolution_table():
 
 @register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
 def stiffened_plate(quick=False, threads=0):
-    """The full variant puts the ice at 10 mm (27 min on 2 cores), quick at 20 mm for 4 ms; the example
+    """The full variant puts the ice at 10 mm (27 min on 2 cores), quick at 20 mm for 8 ms; the example
     itself (ice at 4 mm, about 6 h) is run by hand and compared in the notes' table once finished."""
     from .run import ensure_run
 
@@ -203,7 +203,8 @@ def stiffened_plate(quick=False, threads=0):
                                   "span_ratio": k["ratio"]}
 
 
-SPEEDS = {10: 25.0e-3, 50: 8.0e-3, 100: 6.0e-3}  # ice speed (mm/s): end time, long enough for the first peak
+# ice speed (mm/s): end time, long enough for the first peak; 50 mm/s is the quick variant's run
+SPEEDS = {10: 25.0e-3, 50: RUNS["quick"][1], 100: 6.0e-3}
 
 
 @register("stiffened_plate_speed", "Ice sheet crushing a stiffened steel plate at 10, 50 and 100 mm/s (seed 001 §4.3)")
@@ -218,7 +219,7 @@ def stiffened_plate_speed(quick=False, threads=0):
     rows, stats = [], {}
     for v in speeds:
         case = _case(RUNS["quick"][0], velocity=v / 1000, end=SPEEDS[v])
-        out = Path("runs/validation") / f"stiffened_plate_quick_v{v}"
+        out = Path("runs/validation") / (RUNS["quick"][2] if v == 50 else f"stiffened_plate_quick_v{v}")
         s = ensure_run(case, out, threads)
         k = stats[v] = peak_stats(out)
         p = k["peak"]
@@ -240,10 +241,13 @@ def stiffened_plate_speed(quick=False, threads=0):
         ]
     setup = (f"`icepd run examples/stiffened_plate.toml` with the ice at Δx = 20 mm (plate at 4 mm) driven at "
              f"{', '.join(str(v) for v in speeds)} mm/s (bodies.ice.velocity and the drive layer); run folders "
+             f"runs/validation/stiffened_plate_quick (50 mm/s, the quick variant's run) and "
              f"runs/validation/stiffened_plate_quick_v{{speed}}.")
     notes = ("| ice speed (mm/s) | simulated (ms) | first peak (kN) | at (ms) | drive travel then (mm) "
              "| span deflection at the peak (mm) | force for 0.011 mm (kN) | wall (s) |\n"
-             "|---:|---:|---:|---:|---:|---:|---:|---:|\n" + "\n".join(rows))
+             "|---:|---:|---:|---:|---:|---:|---:|---:|\n" + "\n".join(rows)
+             + "\n\nWall times are those the runs recorded (summary.json); a run that shared the machine, or was "
+             "extended to a later end, records its segments' sum.")
     fig = "figures/stiffened_plate_speed" + ("_quick" if quick else "") + ".png"
     _speed_figure(stats, "docs/" + fig)
     return setup, checks, notes, {"figure": fig}
