@@ -53,15 +53,10 @@ def _uncorrected_note(out=Path("runs/validation/stiffened_plate_nosc")):
     """The same run without the plate's surface correction, where one was kept beside it."""
     if not (out / "history.csv").exists():
         return ""
-    from .history import read
-
-    h = read(out / "history.csv")
-    f, d = h["plate.contact_fx"], h["plate_spans.max_displacement"] if "plate_spans.max_displacement" in h else None
-    if d is None:
-        return ""
-    k = first_peak(f)
-    return (f" Without the plate's surface correction ({out}): first peak {f[k] / 1e3:.1f} kN at "
-            f"{1e3 * h['time'][k]:.3f} ms, span deflection then {1e3 * d[k]:.4f} mm — the deflection at the peak "
+    k = peak_stats(out)
+    p = k["peak"]
+    return (f" Without the plate's surface correction ({out}): first peak {k['force'][p] / 1e3:.1f} kN at "
+            f"{1e3 * k['t'][p]:.3f} ms, span deflection then {1e3 * k['defl'][p]:.4f} mm — the deflection at the peak "
             "hardly changes although the corrected plate is twice as stiff in static bending: at the peak the "
             "plate is still ringing from the first contact and the load sits on the stiffeners.")
 
