@@ -3,6 +3,7 @@ blocks, and the memory estimate against the measured peak.
 
     python benchmarks/performance.py [--repeats 3] [--lammps benchmarks/lammps/results.json]
                                      [--memory MEMORY.json] [--out docs/performance.md]
+                                     [--only-contact | --only-full-cases]
 
 Run `python benchmarks/lammps/run_lammps.py --json benchmarks/lammps/results.json` first for the
 LAMMPS columns (it installs nothing: `apt-get install lammps` if `lmp` is missing), and
@@ -21,6 +22,50 @@ from pathlib import Path
 from icepd.bench import machine
 
 
+def contact_section(contact_rows):
+    """The contact-heavy step: icepd bench's impact case per thread count, and the side-by-side
+    comparisons of changes to the contact lists (benchmarks/contact_share_ab.txt, blocks headed '#')."""
+    L = ["", "## Contact-heavy step: the ice cylinder impact", "",
+         "Seed 003's ice cylinder (28k particles, Δx = 0.72 mm) hitting the rigid plate at 90 m/s, the first",
+         "0.1 ms (crushing and fragmentation from the first step), structure contact and short-range forces on.",
+         "Share of step time spent in contact (penalty and friction, short-range pairs, list rebuilds);",
+         "issue 4 asks under 25%.", "",
+         "| threads | bond-updates/s | contact share of step time (runs) |", "|---:|---:|---|"]
+    for t, rs in sorted(contact_rows.items()):
+        rate = statistics.median(r["bond_updates_per_second"] for r in rs)
+        L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " |")
+    ab = Path("benchmarks/contact_share_ab.txt")
+    if ab.exists():  # changes to the contact lists timed side by side with the build before each
+        blocks = []
+        for line in ab.read_text().splitlines():
+            if line.startswith("#"):
+                blocks.append([line.lstrip("# ")])
+            elif blocks and line.strip():
+                blocks[-1].append(line)
+        for b in blocks:
+            L += ["", f"Side by side ({b[0]}):", "", "```"] + b[1:] + ["```"]
+    return L
+
+
+def only_contact(a):
+    """Rerun only icepd bench's contact case and rewrite that section of --out."""
+    import os
+
+    from icepd.bench import contact_bench
+    rows = {}
+    for _ in range(a.repeats):
+        for t in sorted({1, os.cpu_count() or 1}):
+            rows.setdefault(t, []).append(contact_bench(t))
+    text = Path(a.out).read_text()
+    head, rest = text.split("\n## Contact-heavy step", 1)
+    tail = rest[rest.index("\nicepd B/particle counts"):]
+    stamp = f"(this section measured {time.strftime('%Y-%m-%d')} on {machine()['cpu']}, `--only-contact`)"
+    sec = contact_section(rows)
+    sec[3:3] = [stamp, ""]
+    Path(a.out).write_text(head.rstrip("\n") + "\n" + "\n".join(sec) + "\n" + tail)
+    print(f"wrote {a.out}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
@@ -31,7 +76,12 @@ def main():
     ap.add_argument("--full-cases", default="benchmarks/full_cases.json")
     ap.add_argument("--only-full-cases", action="store_true",
                     help="rewrite only the full-case section of --out (no benches run)")
+    ap.add_argument("--only-contact", action="store_true",
+                    help="rerun only the contact-heavy bench and rewrite its section of --out")
     a = ap.parse_args()
+    if a.only_contact:
+        only_contact(a)
+        return
     if a.only_full_cases:
         text = Path(a.out).read_text()
         head = text.split("## Full cases")[0].rstrip("\n") + "\n\n"
@@ -95,19 +145,7 @@ def main():
             pr = statistics.median(r["bond_updates_per_second"] for r in rows[(n, t)])
             L.append(f"| {n:,} | {t} | {lr:.3e} | {pr:.3e} | {pr / lr:.2f} |")
     if contact_rows:
-        L += ["", "## Contact-heavy step: the ice cylinder impact", "",
-              "Seed 003's ice cylinder (28k particles, Δx = 0.72 mm) hitting the rigid plate at 90 m/s, the first",
-              "0.1 ms (crushing and fragmentation from the first step), structure contact and short-range forces on.",
-              "Share of step time spent in contact (penalty and friction, short-range pairs, list rebuilds);",
-              "issue 4 asks under 25%.", "",
-              "| threads | bond-updates/s | contact share of step time (runs) |", "|---:|---:|---|"]
-        for t, rs in sorted(contact_rows.items()):
-            rate = statistics.median(r["bond_updates_per_second"] for r in rs)
-            L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " |")
-        ab = Path("benchmarks/contact_share_ab.txt")
-        if ab.exists():  # a change to the contact lists timed side by side with the build before it
-            lines = ab.read_text().splitlines()
-            L += ["", f"Side by side ({lines[0].lstrip('# ')}):", "", "```"] + lines[1:] + ["```"]
+        L += contact_section(contact_rows)
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
           "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
     if a.memory and Path(a.memory).exists():

@@ -6,6 +6,21 @@ use crate::neighbors::BLOCK;
 use crate::record::Rec;
 use rayon::prelude::*;
 
+/// The box around the positions: the smallest and largest coordinate per axis.
+pub fn bounds(cur: &[Rec]) -> ([f64; 3], [f64; 3]) {
+    let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    cur.par_iter()
+        .with_min_len(4096)
+        .fold(id, |(mut lo, mut hi), c| {
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+            (lo, hi)
+        })
+        .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))))
+}
+
 /// The grid and its work arrays, kept between searches so that a search allocates nothing.
 #[derive(Default)]
 pub struct CellPairs {
@@ -32,18 +47,7 @@ impl CellPairs {
         out: &mut Vec<Vec<T>>,
     ) {
         let n = cur.len();
-        let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (lo, hi) = cur
-            .par_iter()
-            .with_min_len(4096)
-            .fold(id, |(mut lo, mut hi), c| {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(c[k]);
-                    hi[k] = hi[k].max(c[k]);
-                }
-                (lo, hi)
-            })
-            .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))));
+        let (lo, hi) = bounds(cur);
         // cells one reach wide, coarser if fragments spread far
         let mut h = 2.0 * max_reach;
         let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
@@ -75,6 +79,7 @@ impl CellPairs {
         let (pos, ids, slot, cell_start) = (&self.pos, &self.id, &self.slot, &self.cell_start);
         out.par_iter_mut().enumerate().for_each(|(blk, out)| {
             out.clear();
+            let mut hits: Vec<u32> = Vec::new();
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
                 let s = slot[i] as usize;
                 let p = pos[s];
@@ -92,17 +97,20 @@ impl CellPairs {
                         m += 1;
                     }
                 }
+                // distance tests without branches: every candidate is written, the hits kept
+                let mut k = 0;
                 for &(t0, t1) in &runs[..m] {
-                    for (t, o) in pos[t0..t1].iter().enumerate() {
+                    if hits.len() < k + (t1 - t0) {
+                        hits.resize(k + (t1 - t0), 0);
+                    }
+                    for (t, o) in (t0..).zip(&pos[t0..t1]) {
                         let r = p[3] + o[3];
                         let d2 = (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2);
-                        if d2 < r * r {
-                            if let Some(v) = keep(i, ids[t0 + t] as usize) {
-                                out.push(v);
-                            }
-                        }
+                        hits[k] = ids[t];
+                        k += (d2 < r * r) as usize;
                     }
                 }
+                out.extend(hits[..k].iter().filter_map(|&j| keep(i, j as usize)));
             }
         });
     }

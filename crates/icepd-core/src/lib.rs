@@ -7,6 +7,7 @@
 pub mod boundary;
 pub mod buoyancy;
 pub mod cell_pairs;
+pub mod cell_skin;
 pub mod contact;
 pub mod error;
 pub mod fragments;

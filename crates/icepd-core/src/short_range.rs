@@ -7,15 +7,15 @@
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
 //! Candidate pairs come from a cell grid of current positions (cell_pairs.rs), kept with a Verlet
-//! skin (skin.rs `fits_about_centre`). A list holds only pairs without an intact bond at its build;
+//! skin checked cell by cell (cell_skin.rs). A list holds only pairs without an intact bond at its build;
 //! bonds that break later add their pair to a side list at once (found by comparing the alive bits
 //! with a snapshot), so intact ice carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
 //! so the result never depends on when the lists were built.
 
 use crate::cell_pairs::CellPairs;
+use crate::cell_skin::CellSkin;
 use crate::neighbors::{Families, BLOCK, GROUP};
 use crate::record::Rec;
-use crate::skin::Skin;
 use rayon::prelude::*;
 
 /// One listed pair as the force pass reads it: the partner, the contact distance `d` and `k V_j`,
@@ -39,7 +39,8 @@ struct Half {
 #[derive(Default)]
 struct Scratch {
     search: CellPairs,
-    /// Each particle's number of real bonds and of intact ones.
+    /// Each particle's number of real bonds, and that with the number of intact ones.
+    real: Vec<u32>,
     bonds: Vec<(u32, u32)>,
     halves: Vec<Vec<Half>>,
     fill: Vec<u32>,
@@ -56,7 +57,7 @@ pub struct ShortRange {
     pub skin_width: f64,
     /// Squared horizon per body: pairs closer in the reference configuration are family members.
     pub horizon2: Vec<f64>,
-    skin: Skin,
+    skin: CellSkin,
     start: Vec<u32>,
     pairs: Vec<Pair>,
     /// Alive bits at the build, to find bonds broken since.
@@ -86,7 +87,7 @@ impl ShortRange {
             radius,
             reference_factor,
             skin_width,
-            skin: Skin::new(),
+            skin: CellSkin::default(),
             start: Vec::new(),
             pairs: Vec::new(),
             snapshot: Vec::new(),
@@ -142,12 +143,16 @@ impl ShortRange {
         let w = self.skin_width;
         let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
         let mut sc = std::mem::take(&mut self.scratch);
-        // each particle's number of real bonds and of intact ones: with all intact any family
-        // partner of its is bonded, with none any family partner is free
+        // each particle's number of real bonds (fixed, found once) and of intact ones: with all
+        // intact any family partner of its is bonded, with none any family partner is free
+        if sc.real.len() != n {
+            (0..n).into_par_iter().with_min_len(BLOCK).map(|i| fam.real_len(i) as u32).collect_into_vec(&mut sc.real);
+        }
+        let real = &sc.real;
         (0..n)
             .into_par_iter()
             .with_min_len(BLOCK)
-            .map(|i| (fam.real_len(i) as u32, fam.alive[fam.groups(i)].iter().map(|m| m.count_ones()).sum::<u32>()))
+            .map(|i| (real[i], fam.alive[fam.groups(i)].iter().map(|m| m.count_ones()).sum::<u32>()))
             .collect_into_vec(&mut sc.bonds);
         let this = &*self;
         let bonds = &sc.bonds;
@@ -215,7 +220,7 @@ impl ShortRange {
         self.snapshot.extend_from_slice(&fam.alive);
         self.extra.clear();
         self.extra_start.clear();
-        self.skin.reset(cur);
+        self.skin.reset(cur, 2.0 * (bmax + 0.5 * w), w);
         self.rebuilds += 1;
     }
 
@@ -231,9 +236,18 @@ impl ShortRange {
             let r = this.half_reach(body[i]) + this.half_reach(body[j]);
             (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2) < r * r
         };
-        let found: Vec<(u32, Pair)> = (0..n.div_ceil(BLOCK))
+        // a block's groups are contiguous: one comparison finds the blocks where something broke
+        let groups_of = |blk: usize| fam.groups(blk * BLOCK).start..fam.groups(((blk + 1) * BLOCK).min(n) - 1).end;
+        let changed: Vec<usize> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
-            .flat_map_iter(|blk| {
+            .filter(|&blk| snap[groups_of(blk)] != fam.alive[groups_of(blk)])
+            .collect();
+        if changed.is_empty() {
+            return;
+        }
+        let found: Vec<(u32, Pair)> = changed
+            .par_iter()
+            .flat_map_iter(|&blk| {
                 let mut v = Vec::new();
                 for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
                     let gs = fam.groups(i);
@@ -257,10 +271,12 @@ impl ShortRange {
                 v
             })
             .collect();
+        for &blk in &changed {
+            self.snapshot[groups_of(blk)].copy_from_slice(&fam.alive[groups_of(blk)]);
+        }
         if found.is_empty() {
             return;
         }
-        self.snapshot.copy_from_slice(&fam.alive);
         // `found` comes ascending in (i, j) (blocks, groups and lanes in order): merge, don't sort
         let old = std::mem::take(&mut self.extra);
         self.extra.reserve(old.len() + found.len());
@@ -294,7 +310,7 @@ impl ShortRange {
         fam: &Families,
         force: &mut [[f64; 3]],
     ) {
-        if !self.skin.fits_about_centre(cur, 0.5 * self.skin_width) {
+        if !self.skin.fits(cur, self.skin_width) {
             let t0 = std::time::Instant::now();
             self.rebuild(cur, x0, vol, body, fam);
             self.rebuild_seconds += t0.elapsed().as_secs_f64();

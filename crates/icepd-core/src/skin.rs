@@ -63,34 +63,6 @@ impl Skin {
         })
     }
 
-    /// Whether every particle's displacement since the build, taken about the midpoint of the
-    /// displacements' per-component range, is still below `margin`: about any common centre, a
-    /// pair's distance has changed by at most the sum of the two displacements about it, so lists
-    /// built with a skin of twice `margin` still hold every pair in range.
-    pub fn fits_about_centre(&self, cur: &[Rec], margin: f64) -> bool {
-        if self.reference.is_empty() {
-            return false;
-        }
-        let id = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (lo, hi) = cur
-            .par_iter()
-            .zip(&self.reference)
-            .with_min_len(4096)
-            .fold(id, |(mut lo, mut hi), (c, r)| {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(c[k] - r[k]);
-                    hi[k] = hi[k].max(c[k] - r[k]);
-                }
-                (lo, hi)
-            })
-            .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))));
-        let mid = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-        cur.par_iter().zip(&self.reference).with_min_len(4096).all(|(c, r)| {
-            let d = [0, 1, 2].map(|k| c[k] - r[k] - mid[k]);
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < margin * margin
-        })
-    }
-
     pub fn bytes(&self) -> usize {
         self.reference.capacity() * 24
     }

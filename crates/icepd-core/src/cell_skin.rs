@@ -1,0 +1,253 @@
+//! A Verlet skin checked cell by cell (short_range.rs). Lists built with skin `w` hold every pair
+//! closer than its reach `b_i + b_j + w` (at most `R`) at the build; they stay valid while no pair
+//! left out can have come within its contact distance `d ≤ b_i + b_j`, i.e. while
+//! `|Δ_i − Δ_j| < w` for the pairs that matter (Δ the displacements since the build).
+//!
+//! At the build the particles are binned in cells of width `g ≥ 2R`. Two particles whose cells are
+//! two or more apart along some axis were more than `g` apart, so they need `|Δ_i − Δ_j| < g − R + w`,
+//! bounded by twice the largest displacement about a common centre (the middle of the displacements'
+//! range). Particles in the same or adjacent cells need
+//! `|Δ_i − Δ_j| < w`, bounded by the two cells' displacement boxes. So a few fast fragments far from
+//! each other no longer force a rebuild of every list; both bounds are exact, never optimistic.
+
+use crate::cell_pairs::bounds;
+use crate::record::Rec;
+use rayon::prelude::*;
+
+/// Cells per parallel work item when the displacement boxes are taken.
+const CELLS_PER_TASK: usize = 256;
+
+#[derive(Default)]
+pub struct CellSkin {
+    /// Positions at the last build.
+    reference: Vec<[f64; 3]>,
+    dims: [usize; 3],
+    /// Particles by cell, and the occupied cells' ranges in that order.
+    order: Vec<u32>,
+    occupied: Vec<u32>,
+    range: Vec<u32>,
+    /// Each cell's place among the occupied ones (`u32::MAX` where empty).
+    place: Vec<u32>,
+    /// Room left for pairs in cells two or more apart: `g − R + w`.
+    far_room: f64,
+    /// Per occupied cell, the displacements' box `[lo; 3, hi; 3]` (work array).
+    boxes: Vec<[f64; 6]>,
+}
+
+impl CellSkin {
+    pub fn invalidate(&mut self) {
+        self.reference.clear();
+    }
+
+    /// Positions at the last build.
+    pub fn reference(&self) -> &[[f64; 3]] {
+        &self.reference
+    }
+
+    /// Take the current positions as the build's, for lists of largest reach `reach` (`R`) and
+    /// skin `skin` (`w`).
+    pub fn reset(&mut self, cur: &[Rec], reach: f64, skin: f64) {
+        let n = cur.len();
+        self.reference.clear();
+        self.reference.extend(cur.iter().map(|c| [c[0], c[1], c[2]]));
+        let (lo, hi) = bounds(cur);
+        // at least 2R wide; coarser when the particles are spread thin (at most about n cells)
+        let mut g = 2.0 * reach;
+        let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(g)).product();
+        g = g.max((vol_box / n.max(1) as f64).cbrt());
+        // cell indices come from a division: leave a hair of room for its rounding
+        self.far_room = g * (1.0 - 1e-9) - reach + skin;
+        let dims: [usize; 3] = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / g).floor() as usize + 1);
+        self.dims = dims;
+        let cell = |c: &[f64; 3]| {
+            let q = [0, 1, 2].map(|k| (((c[k] - lo[k]) / g) as usize).min(dims[k] - 1));
+            (q[0] * dims[1] + q[1]) * dims[2] + q[2]
+        };
+        let cells: Vec<u32> = self.reference.par_iter().with_min_len(4096).map(|c| cell(c) as u32).collect();
+        let mut start = vec![0u32; dims[0] * dims[1] * dims[2] + 1];
+        for &c in &cells {
+            start[c as usize + 1] += 1;
+        }
+        for c in 0..start.len() - 1 {
+            start[c + 1] += start[c];
+        }
+        self.order.resize(n, 0);
+        let mut fill = start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            self.order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        self.occupied.clear();
+        self.range.clear();
+        self.place.clear();
+        self.place.resize(start.len() - 1, u32::MAX);
+        for c in 0..start.len() - 1 {
+            if start[c + 1] > start[c] {
+                self.place[c] = self.occupied.len() as u32;
+                self.occupied.push(c as u32);
+                self.range.push(start[c]);
+            }
+        }
+        self.range.push(n as u32);
+    }
+
+    /// Whether the lists built at the last `reset` still hold every pair that can be in contact
+    /// (false before the first build).
+    pub fn fits(&mut self, cur: &[Rec], skin: f64) -> bool {
+        if self.reference.is_empty() || self.reference.len() != cur.len() {
+            return false;
+        }
+        let (order, range, reference) = (&self.order, &self.range, &self.reference);
+        (0..self.occupied.len())
+            .into_par_iter()
+            .with_min_len(CELLS_PER_TASK)
+            .map(|a| {
+                let mut b = [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for &i in &order[range[a] as usize..range[a + 1] as usize] {
+                    let (c, r) = (&cur[i as usize], &reference[i as usize]);
+                    for k in 0..3 {
+                        let d = c[k] - r[k];
+                        b[k] = b[k].min(d);
+                        b[3 + k] = b[3 + k].max(d);
+                    }
+                }
+                b
+            })
+            .collect_into_vec(&mut self.boxes);
+        let boxes = &self.boxes;
+        // far pairs: twice the largest displacement about the middle of the boxes' range
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for b in boxes {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b[k]);
+                hi[k] = hi[k].max(b[3 + k]);
+            }
+        }
+        let mid = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        let m2 = boxes
+            .iter()
+            .map(|b| (0..3).map(|k| (b[3 + k] - mid[k]).max(mid[k] - b[k]).powi(2)).sum::<f64>())
+            .fold(0.0, f64::max);
+        if !(4.0 * m2 < self.far_room * self.far_room) {
+            return false;
+        }
+        // near pairs: each occupied cell against itself and the 13 cells of a half shell
+        let (dims, occupied, place) = (self.dims, &self.occupied, &self.place);
+        let w2 = skin * skin;
+        (0..occupied.len()).into_par_iter().with_min_len(CELLS_PER_TASK).all(|a| {
+            let c = occupied[a] as usize;
+            let q = [c / (dims[1] * dims[2]), c / dims[2] % dims[1], c % dims[2]];
+            let ba = &boxes[a];
+            HALF_SHELL.iter().all(|o| {
+                let p = [0, 1, 2].map(|k| q[k].wrapping_add_signed(o[k]));
+                if (0..3).any(|k| p[k] >= dims[k]) {
+                    return true;
+                }
+                let s = place[(p[0] * dims[1] + p[1]) * dims[2] + p[2]];
+                if s == u32::MAX {
+                    return true;
+                }
+                let bb = &boxes[s as usize];
+                let gap2: f64 = (0..3).map(|k| (ba[3 + k] - bb[k]).max(bb[3 + k] - ba[k]).powi(2)).sum();
+                gap2 < w2
+            })
+        })
+    }
+
+    pub fn bytes(&self) -> usize {
+        self.reference.capacity() * 24
+            + (self.order.capacity() + self.occupied.capacity() + self.range.capacity() + self.place.capacity()) * 4
+            + self.boxes.capacity() * 48
+    }
+}
+
+/// A cell itself and the 13 neighbours that, with their mirror images, make up the other 26.
+const HALF_SHELL: [[isize; 3]; 14] = [
+    [0, 0, 0],
+    [0, 0, 1],
+    [0, 1, -1],
+    [0, 1, 0],
+    [0, 1, 1],
+    [1, -1, -1],
+    [1, -1, 0],
+    [1, -1, 1],
+    [1, 0, -1],
+    [1, 0, 0],
+    [1, 0, 1],
+    [1, 1, -1],
+    [1, 1, 0],
+    [1, 1, 1],
+];
+
+#[cfg(test)]
+mod tests {
+    use super::CellSkin;
+    use crate::record::Rec;
+
+    fn recs(p: &[[f64; 3]]) -> Vec<Rec> {
+        p.iter().map(|c| Rec([c[0], c[1], c[2], 0.0])).collect()
+    }
+
+    /// Two nearby particles closing on each other: valid until their relative displacement
+    /// reaches the skin, while a far particle may run off much farther (here the cells are coarse,
+    /// g = 5.1, so the far room is g − R + w = 4.3).
+    #[test]
+    fn near_pairs_use_the_skin_and_far_ones_the_room() {
+        let (reach, w) = (1.0, 0.2);
+        let x = [[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [100.0, 0.0, 0.0]];
+        let mut s = CellSkin::default();
+        assert!(!s.fits(&recs(&x), w));
+        s.reset(&recs(&x), reach, w);
+        assert!(s.fits(&recs(&x), w));
+        let moved = |a: f64, far: f64| recs(&[[a, 0.0, 0.0], [1.5, 0.0, 0.0], [100.0 + far, 0.0, 0.0]]);
+        assert!(s.fits(&moved(0.19, 0.0), w));
+        assert!(!s.fits(&moved(0.21, 0.0), w));
+        // the far particle alone: only the global bound applies, 2 |Δ about the centre| < g − R + w
+        assert!(s.fits(&moved(0.0, 4.2), w));
+        assert!(!s.fits(&moved(0.0, 4.4), w));
+    }
+
+    /// Whenever the skin says the lists still hold, no pair that was at least `R` apart at the build
+    /// has come closer than `R − w` (brute force over all pairs), for random clouds under smooth
+    /// flows with noise of growing size; and both answers occur.
+    #[test]
+    fn never_optimistic() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (reach, w) = (1.0, 0.25);
+        let (mut held, mut failed) = (0, 0);
+        for trial in 0..60 {
+            let x: Vec<[f64; 3]> = (0..300).map(|_| [0, 1, 2].map(|_| 8.0 * rnd())).collect();
+            let mut s = CellSkin::default();
+            s.reset(&recs(&x), reach, w);
+            let scale = 0.015 * (trial % 20) as f64;
+            let grad = [0, 1, 2].map(|_| 0.03 * (rnd() - 0.5));
+            let y: Vec<[f64; 3]> =
+                x.iter().map(|p| [0, 1, 2].map(|k| p[k] + grad[k] * p[(k + 1) % 3] + scale * (rnd() - 0.5))).collect();
+            if !s.fits(&recs(&y), w) {
+                failed += 1;
+                continue;
+            }
+            held += 1;
+            for i in 0..x.len() {
+                for j in 0..i {
+                    let d = |p: &[[f64; 3]]| (0..3).map(|k| (p[i][k] - p[j][k]).powi(2)).sum::<f64>().sqrt();
+                    if d(&x) >= reach {
+                        assert!(d(&y) > reach - w, "trial {trial}: pair ({i}, {j}) closed from {} to {}", d(&x), d(&y));
+                    }
+                }
+            }
+        }
+        assert!(held > 5 && failed > 5, "{held} held, {failed} failed");
+    }
+}
