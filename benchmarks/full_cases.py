@@ -36,12 +36,15 @@ def main():
     ap.add_argument("--json", default="benchmarks/full_cases.json")
     ap.add_argument("--from-run", help="record this completed run folder instead of running")
     ap.add_argument("--peak-rss-kib", type=int, help="with --from-run: its peak RSS (VmHWM), KiB")
+    ap.add_argument("--paused-seconds", type=float, default=0.0,
+                    help="with --from-run: seconds the run was stopped (SIGSTOP) inside its wall time; "
+                         "subtracted from it, and bond-updates/s recomputed")
     ap.add_argument("--note", default="", help="what else to say about this run")
     a = ap.parse_args()
     src = Path(a.case)
     if a.from_run:
         return record(src, Path(a.from_run), a.peak_rss_kib * 1024 if a.peak_rss_kib else None, a.threads, a.json,
-                      None, a.note)
+                      None, a.note, a.paused_seconds)
     raw = tomllib.loads(src.read_text())
     case_end = raw["time"]["end"]
     if a.end:
@@ -62,13 +65,14 @@ def main():
     record(src, out, rss, a.threads, a.json, wall, "")
 
 
-def record(src, out, rss, threads, json_path, wall, note):
+def record(src, out, rss, threads, json_path, wall, note, paused=0.0):
     raw = tomllib.loads(src.read_text())
     case_end = raw["time"]["end"]
     s = json.loads((out / "summary.json").read_text())
     if s.get("status") != "completed":
         sys.exit(f"{out}: the run is {s.get('status')!r}, not completed")
-    wall = s["wall_seconds"] if wall is None else wall
+    wall = (s["wall_seconds"] - paused) if wall is None else wall
+    rate = s["bond_updates_per_second"] if not paused else s["bonds"] * s["steps"] / wall
     est = json.loads(subprocess.run([sys.executable, "-m", "icepd", "check", str(src), "--json"],
                                     capture_output=True, text=True, check=True).stdout)
     from icepd.bench import machine
@@ -76,7 +80,7 @@ def record(src, out, rss, threads, json_path, wall, note):
     rec = {"case": str(src), "threads": threads, "particles": s["particles"], "bonds": s["bonds"],
            "dt": s["dt"], "steps": s["steps"], "simulated": s["end_time"], "case_end": case_end,
            "wall_seconds": wall, "run_wall_seconds": s["wall_seconds"],
-           "bond_updates_per_second": s["bond_updates_per_second"], "peak_rss_bytes": rss,
+           "bond_updates_per_second": rate, "paused_seconds": paused, "peak_rss_bytes": rss,
            "estimated_bytes": est.get("memory_bytes"), "machine": machine(), "when": time.strftime("%Y-%m-%d"),
            "run_folder": str(out), "note": note}
     path = Path(json_path)

@@ -12,9 +12,11 @@ from .model import survey
 TRANSIENT_BYTES_PER_PARTICLE = 290
 OUTPUT_BYTES = 18 * 2**20
 # Contact lists per particle: the skin's reference positions (24 B) for structure candidates, and for
-# short-range pairs another 24 B plus the alive-bit snapshot (~16 B), row offsets and a few pairs.
+# short-range pairs another 24 B and the skin's cell order (4 B), the alive-bit snapshot (~16 B), row
+# offsets and a few pairs, and the list search's work arrays kept between builds (cell, order and
+# place 12 B, position and reach 32 B, bond counts 12 B).
 STRUCTURE_BYTES_PER_PARTICLE = 24
-SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 16 + 4 + 16
+SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 4 + 16 + 4 + 16 + 12 + 32 + 12
 
 
 def rss_bytes():

@@ -110,18 +110,28 @@ impl CellSkin {
                     f64::NEG_INFINITY,
                     f64::NEG_INFINITY,
                 ];
+                let mut finite = true;
                 for &i in &order[range[a] as usize..range[a + 1] as usize] {
                     let (c, r) = (&cur[i as usize], &reference[i as usize]);
                     for k in 0..3 {
                         let d = c[k] - r[k];
+                        finite &= d.is_finite();
                         b[k] = b[k].min(d);
                         b[3 + k] = b[3 + k].max(d);
                     }
                 }
-                b
+                // min and max pass over NaN: mark the cell so that the lists are rebuilt
+                if finite {
+                    b
+                } else {
+                    [f64::NAN; 6]
+                }
             })
             .collect_into_vec(&mut self.boxes);
         let boxes = &self.boxes;
+        if boxes.iter().any(|b| b[0].is_nan()) {
+            return false;
+        }
         // far pairs: twice the largest displacement about the middle of the boxes' range
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for b in boxes {
@@ -140,7 +150,8 @@ impl CellSkin {
         }
         // near pairs: each occupied cell against itself and the 13 cells of a half shell
         let (dims, occupied, place) = (self.dims, &self.occupied, &self.place);
-        let w2 = skin * skin;
+        // a hair below the skin: the displacements' own rounding must not make the test optimistic
+        let w2 = (skin * (1.0 - 1e-9)).powi(2);
         (0..occupied.len()).into_par_iter().with_min_len(CELLS_PER_TASK).all(|a| {
             let c = occupied[a] as usize;
             let q = [c / (dims[1] * dims[2]), c / dims[2] % dims[1], c % dims[2]];

@@ -46,6 +46,16 @@ struct Scratch {
     fill: Vec<u32>,
 }
 
+impl Scratch {
+    fn bytes(&self) -> usize {
+        self.search.bytes()
+            + self.real.capacity() * 4
+            + self.bonds.capacity() * 8
+            + self.halves.iter().map(|h| h.capacity()).sum::<usize>() * std::mem::size_of::<Half>()
+            + self.fill.capacity() * 4
+    }
+}
+
 pub struct ShortRange {
     /// `k = c_S/δ` per body.
     pub stiffness: Vec<f64>,
@@ -444,6 +454,7 @@ impl ShortRange {
             + self.extra.capacity() * std::mem::size_of::<(u32, Pair)>()
             + self.extra_start.capacity() * 4
             + self.cross.capacity() * 24
+            + self.scratch.bytes()
     }
 }
 
