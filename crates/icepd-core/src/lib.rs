@@ -3,6 +3,8 @@
 
 // Input checks are written `!(x > 0.0)` on purpose: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Per-axis loops `for k in 0..3` index several 3-vectors at once; iterators would hide that.
+#![allow(clippy::needless_range_loop)]
 
 pub mod boundary;
 pub mod buoyancy;

@@ -174,7 +174,7 @@ fn bodies_contain(bodies: &[BodyRange], first: usize, i: usize) -> bool {
 }
 
 /// Split `data` into consecutive mutable pieces of the given lengths.
-pub fn split_mut<'a, T>(mut data: &'a mut [T], lens: impl Iterator<Item = usize>) -> Vec<&'a mut [T]> {
+pub fn split_mut<T>(mut data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
     for l in lens {
         let (a, b) = std::mem::take(&mut data).split_at_mut(l);

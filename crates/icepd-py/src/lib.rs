@@ -175,6 +175,10 @@ fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
         .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))
 }
 
+/// What `survey` returns: bonds per body, stable dt, model bytes, and per body the default contact
+/// stiffness and the stable dt with that penalty spring.
+type Survey = (Vec<u64>, f64, usize, Vec<f64>, Vec<f64>);
+
 /// Bond counts per body, stable dt and model bytes, without building the families.
 #[pyfunction]
 fn survey(
@@ -184,7 +188,7 @@ fn survey(
     body: PyReadonlyArray1<u16>,
     bodies: Vec<BodyTuple>,
     threads: usize,
-) -> PyResult<(Vec<u64>, f64, usize, Vec<f64>, Vec<f64>)> {
+) -> PyResult<Survey> {
     let pts = points3(&points)?;
     let vols = volumes.as_slice()?.to_vec();
     let ids = body.as_slice()?.to_vec();
