@@ -50,15 +50,52 @@ def stable_steps(case):
 
 
 def _uncorrected_note(out=Path("runs/validation/stiffened_plate_nosc")):
-    """The same run without the plate's surface correction, where one was kept beside it."""
-    if not (out / "history.csv").exists():
+    """The run without the plate's surface correction, where one was kept, beside the corrected run on
+    the same ice lattice (both with the ice at 10 mm, `RUNS["coarse"]`)."""
+    ref = Path("runs/validation") / RUNS["coarse"][2]
+    if not (out / "history.csv").exists() or not (ref / "history.csv").exists():
         return ""
-    k = peak_stats(out)
-    p = k["peak"]
-    return (f" Without the plate's surface correction ({out}): first peak {k['force'][p] / 1e3:.1f} kN at "
-            f"{1e3 * k['t'][p]:.3f} ms, span deflection then {1e3 * k['defl'][p]:.4f} mm — the deflection at the peak "
-            "hardly changes although the corrected plate is twice as stiff in static bending: at the peak the "
-            "plate is still ringing from the first contact and the load sits on the stiffeners.")
+    k, c = peak_stats(out), peak_stats(ref)
+    p, q = k["peak"], c["peak"]
+    return (f" The plate's surface correction, with the ice at 10 mm: without it ({out}) the first peak is "
+            f"{k['force'][p] / 1e3:.1f} kN at {1e3 * k['t'][p]:.3f} ms with the span deflection then "
+            f"{1e3 * k['defl'][p]:.4f} mm, with it ({ref}) {c['force'][q] / 1e3:.1f} kN at {1e3 * c['t'][q]:.3f} ms "
+            f"and {1e3 * c['defl'][q]:.4f} mm ({c['defl'][q] / k['defl'][p]:.2f}x), although the corrected plate is "
+            "twice as stiff in static bending (`plate_bending`): at the peak the plate is still ringing from the "
+            "first contact and the load sits on the stiffeners.")
+
+
+def _contact_note(k):
+    """When the mid-spans lose contact with the ice, and how much of the run after the first peak the
+    ice is off the plate (the ice force below 1 kN)."""
+    lt, lpos, lprof = k["lines"]
+    t, peak, after = k["t"], k["peak"], k["after"]
+    with np.errstate(divide="ignore", invalid="ignore"):  # rows without load near the stiffeners: NaN
+        ratios = np.array([span_ratio(lpos, row) if row.sum() > 0 else np.nan for row in lprof])
+    touching = np.flatnonzero(np.isfinite(ratios))
+    note = ""
+    rise = touching[lt[touching] <= t[peak]]
+    if len(rise):
+        first = rise[0]
+        high = rise[ratios[rise] >= 0.01]
+        low = rise[rise > high[-1]] if len(high) else rise
+        note += (f" Line load over the rise: the mid-spans carry {ratios[first]:.2f}× the near-stiffener load at "
+                 f"first contact ({1e3 * lt[first]:.2f} ms)")
+        note += (f", below 0.01× from {1e3 * lt[low[0]]:.2f} ms to the peak — the spans deflect away from the "
+                 "ice and the load sits on the stiffener lines." if len(low) else ".")
+    if len(after):
+        off = after < 1e3
+        note += (f" After the peak the ice is off the plate (force below 1 kN) for {100 * off.mean():.0f}% of the "
+                 f"remaining {1e3 * (t[-1] - t[peak]):.2f} ms")
+        if off.any():
+            a = int(np.argmax(off))  # the ice first leaves the plate
+            j = a + int(np.argmax(after[a:]))
+            note += (f": it first leaves at {1e3 * t[peak + 1 + a]:.2f} ms, and the largest force on coming back is "
+                     f"{after[j] / 1e3:.1f} kN at {1e3 * t[peak + 1 + j]:.2f} ms.")
+        else:
+            note += (f"; the force stays between {np.percentile(after, 10) / 1e3:.1f} and "
+                     f"{np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact.")
+    return note
 
 
 def read_run(out):
@@ -93,8 +130,8 @@ def span_ratio(pos, profile, half=0.025):
 
 
 RUNS = {  # ice spacing (None: the example's 4 mm), end time (None: the example's 12 ms), run folder
-    "the example": (None, None, "stiffened_plate_4mm_full"),
-    "full": (0.01, None, "stiffened_plate"),
+    "full": (None, None, "stiffened_plate_4mm_full"),
+    "coarse": (0.01, None, "stiffened_plate"),
     "quick": (0.02, 8.0e-3, "stiffened_plate_quick"),
 }
 
@@ -144,8 +181,9 @@ def _resolution_table():
 
 @register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
 def stiffened_plate(quick=False, threads=0):
-    """The full variant puts the ice at 10 mm (27 min on 2 cores), quick at 20 mm for 8 ms; the example
-    itself (ice at 4 mm, about 6 h) is run by hand and compared in the notes' table once finished."""
+    """The full variant is the example itself (ice at 4 mm, about 5.5 h on 2 cores; an interrupted run
+    resumes from its checkpoints), quick puts the ice at 20 mm for 8 ms. A finished run at 10 mm
+    (`RUNS["coarse"]`, 27 min) joins the notes' table of ice spacings."""
     from .run import ensure_run
 
     sp, end, folder = RUNS["quick" if quick else "full"]
@@ -160,7 +198,8 @@ def stiffened_plate(quick=False, threads=0):
         Check("stable step, c = 18k/(πδ⁴) (s)", dts["analytical"], SEED["dt"], 0.10,
               "seed 001 §4.1: 8.4062e-7 s from the same stability formula"),
         Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
-              0.0, 0.5, "seed 001 §4.2: 0.011 mm (experiment 0.013 mm); same order = within a factor 3.2",
+              0.0, 0.5, "seed 001 §4.2: 0.011 mm, the largest in its simulated elastic rise (it stops short of the "
+              "peak; experiment 0.013 mm); same order = within a factor 3.2",
               absolute=True),
         Check("line load in the mid-spans / near the stiffeners, at the peak", k["ratio"], 1.0, 0.0,
               "seed 001 Fig. 10: lowest in the free span, higher toward the frames", bound="at most"),
@@ -185,12 +224,9 @@ def stiffened_plate(quick=False, threads=0):
              f"max deflection of the framed spans then {1e3 * defl[peak]:.4f} mm (largest before the peak "
              f"{1e3 * k['before']:.4f} mm: the plate rings from the first contact, so the reading depends on its "
              f"phase); over the rise the deflection grows {1e9 * k['compliance']:.3g} mm/MN, so 0.011 mm is reached "
-             f"at {k['at_seed'] / 1e3:.1f} kN. After the peak "
-             + (f"the force falls to {after.min() / 1e3:.1f} kN and varies between {np.percentile(after, 10) / 1e3:.1f} "
-                f"and {np.percentile(after, 90) / 1e3:.1f} kN (10th–90th percentile) as the ice crushes at the contact."
-                if len(after) else "— the run ends at the peak.")
+             f"at {k['at_seed'] / 1e3:.1f} kN." + ("" if len(after) else " The run ends at the peak.")
              + f" Line load at the peak: in the mid-spans {k['ratio']:.3f}× the value near the stiffeners (within 25 mm)."
-             + _uncorrected_note() + _resolution_table())
+             + _contact_note(k) + _uncorrected_note() + _resolution_table())
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
     _figure(out, t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
