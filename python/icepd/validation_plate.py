@@ -4,6 +4,7 @@ Runs go to runs/validation/ and are reused or resumed (icepd.run.ensure_run)."""
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from pathlib import Path
 
@@ -140,6 +141,13 @@ def peak_stats(out):
     """The first-peak readings of a finished run in `out`: the ice force on the plate, the framed-span
     deflection then and its largest value before, the compliance over the rise (and so the force at
     which seed 001's 0.011 mm is reached), the line-load ratio, and the force after the peak."""
+    out = Path(out)
+    # the notes and the table of ice spacings read the same runs again: read each run once
+    return _peak_stats(out, (out / "history.csv").stat().st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=8)
+def _peak_stats(out, _written):
     h, (lt, lpos, lprof) = read_run(out)
     # the deflection of the framed spans (the plate's free ends beyond the outer stiffeners excluded)
     t, force, defl = h["time"], h["plate.contact_fx"], h["plate_spans.max_displacement"]

@@ -21,14 +21,73 @@ pub fn bounds(cur: &[Rec]) -> ([f64; 3], [f64; 3]) {
         .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))))
 }
 
+/// A cell grid over the box of some positions, and the particles sorted by cell (also used by
+/// cell_skin.rs), kept between binnings so that binning allocates nothing.
+#[derive(Default)]
+pub struct Binned {
+    pub lo: [f64; 3],
+    /// Cell width, and cells per axis.
+    pub h: f64,
+    pub dims: [usize; 3],
+    /// Each particle's cell, the cells' offsets into `order`, and the particles by cell (ascending
+    /// within one).
+    pub cell: Vec<u32>,
+    pub start: Vec<u32>,
+    pub order: Vec<u32>,
+    fill: Vec<u32>,
+}
+
+impl Binned {
+    /// Bin `cur` in cells at least `h` wide, coarser where the box would otherwise hold more than
+    /// about `n / per_cell` cells (fragments spread far).
+    pub fn bin(&mut self, cur: &[Rec], h: f64, per_cell: f64) {
+        let n = cur.len();
+        let (lo, hi) = bounds(cur);
+        let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
+        self.h = h.max((vol_box / (per_cell * n.max(1) as f64)).cbrt());
+        self.lo = lo;
+        self.dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / self.h).floor() as usize + 1);
+        let mut cell = std::mem::take(&mut self.cell);
+        let this = &*self;
+        cur.par_iter().with_min_len(4096).map(|c| this.index(this.coords(&c[..])) as u32).collect_into_vec(&mut cell);
+        self.cell = cell;
+        self.start.clear();
+        self.start.resize(self.dims[0] * self.dims[1] * self.dims[2] + 1, 0);
+        for &c in &self.cell {
+            self.start[c as usize + 1] += 1;
+        }
+        for c in 0..self.start.len() - 1 {
+            self.start[c + 1] += self.start[c];
+        }
+        self.fill.clone_from(&self.start);
+        self.order.resize(n, 0);
+        for (i, &c) in self.cell.iter().enumerate() {
+            self.order[self.fill[c as usize] as usize] = i as u32;
+            self.fill[c as usize] += 1;
+        }
+    }
+
+    /// The cell coordinates of a point.
+    #[inline(always)]
+    pub fn coords(&self, c: &[f64]) -> [usize; 3] {
+        [0, 1, 2].map(|k| (((c[k] - self.lo[k]) / self.h) as usize).min(self.dims[k] - 1))
+    }
+
+    #[inline(always)]
+    pub fn index(&self, q: [usize; 3]) -> usize {
+        (q[0] * self.dims[1] + q[1]) * self.dims[2] + q[2]
+    }
+
+    pub fn bytes(&self) -> usize {
+        (self.cell.capacity() + self.start.capacity() + self.order.capacity() + self.fill.capacity()) * 4
+    }
+}
+
 /// The grid and its work arrays, kept between searches so that a search allocates nothing.
 #[derive(Default)]
 pub struct CellPairs {
-    cells: Vec<u32>,
-    cell_start: Vec<u32>,
-    fill: Vec<u32>,
-    /// Particles in cell order, and each particle's place in it.
-    id: Vec<u32>,
+    grid: Binned,
+    /// Each particle's place in cell order.
     slot: Vec<u32>,
     /// Positions and reach in cell order, side by side so that the search streams.
     pos: Vec<[f64; 4]>,
@@ -47,36 +106,19 @@ impl CellPairs {
         out: &mut Vec<Vec<T>>,
     ) {
         let n = cur.len();
-        let (lo, hi) = bounds(cur);
         // cells one reach wide, coarser if fragments spread far
-        let mut h = 2.0 * max_reach;
-        let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
-        h = h.max((vol_box / (8.0 * n as f64)).cbrt());
-        let dims: [usize; 3] = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / h).floor() as usize + 1);
-        let cell_of = |c: &[f64]| -> [usize; 3] { [0, 1, 2].map(|k| (((c[k] - lo[k]) / h) as usize).min(dims[k] - 1)) };
-        let index = |q: [usize; 3]| (q[0] * dims[1] + q[1]) * dims[2] + q[2];
-        cur.par_iter().with_min_len(4096).map(|c| index(cell_of(&c[..])) as u32).collect_into_vec(&mut self.cells);
-        self.cell_start.clear();
-        self.cell_start.resize(dims[0] * dims[1] * dims[2] + 1, 0);
-        for &c in &self.cells {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..self.cell_start.len() - 1 {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.fill.clone_from(&self.cell_start);
-        self.id.resize(n, 0);
+        self.grid.bin(cur, 2.0 * max_reach, 8.0);
         self.slot.resize(n, 0);
         self.pos.resize(n, [0.0; 4]);
-        for (i, &c) in self.cells.iter().enumerate() {
-            let (p, s) = (&cur[i], self.fill[c as usize] as usize);
-            self.id[s] = i as u32;
+        for (s, &i) in self.grid.order.iter().enumerate() {
+            let (p, i) = (&cur[i as usize], i as usize);
             self.slot[i] = s as u32;
             self.pos[s] = [p[0], p[1], p[2], reach(i)];
-            self.fill[c as usize] += 1;
         }
+        let g = &self.grid;
+        let (dims, cell_of, index) = (g.dims, |c: &[f64]| g.coords(c), |q: [usize; 3]| g.index(q));
         out.resize_with(n.div_ceil(BLOCK), Vec::new);
-        let (pos, ids, slot, cell_start) = (&self.pos, &self.id, &self.slot, &self.cell_start);
+        let (pos, ids, slot, cell_start) = (&self.pos, &g.order, &self.slot, &g.start);
         out.par_iter_mut().enumerate().for_each(|(blk, out)| {
             out.clear();
             let mut hits: Vec<u32> = Vec::new();
@@ -116,8 +158,6 @@ impl CellPairs {
     }
 
     pub fn bytes(&self) -> usize {
-        (self.cells.capacity() + self.cell_start.capacity() + self.fill.capacity()) * 4
-            + (self.id.capacity() + self.slot.capacity()) * 4
-            + self.pos.capacity() * 32
+        self.grid.bytes() + self.slot.capacity() * 4 + self.pos.capacity() * 32
     }
 }

@@ -10,7 +10,7 @@
 //! `|Δ_i − Δ_j| < w`, bounded by the two cells' displacement boxes. So a few fast fragments far from
 //! each other no longer force a rebuild of every list; both bounds are exact, never optimistic.
 
-use crate::cell_pairs::bounds;
+use crate::cell_pairs::Binned;
 use crate::record::Rec;
 use rayon::prelude::*;
 
@@ -21,9 +21,8 @@ const CELLS_PER_TASK: usize = 256;
 pub struct CellSkin {
     /// Positions at the last build.
     reference: Vec<[f64; 3]>,
-    dims: [usize; 3],
-    /// Particles by cell, and the occupied cells' ranges in that order.
-    order: Vec<u32>,
+    /// The particles binned at the build; the occupied cells, and their ranges in `grid.order`.
+    grid: Binned,
     occupied: Vec<u32>,
     range: Vec<u32>,
     /// Each cell's place among the occupied ones (`u32::MAX` where empty).
@@ -50,33 +49,11 @@ impl CellSkin {
         let n = cur.len();
         self.reference.clear();
         self.reference.extend(cur.iter().map(|c| [c[0], c[1], c[2]]));
-        let (lo, hi) = bounds(cur);
         // at least 2R wide; coarser when the particles are spread thin (at most about n cells)
-        let mut g = 2.0 * reach;
-        let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(g)).product();
-        g = g.max((vol_box / n.max(1) as f64).cbrt());
+        self.grid.bin(cur, 2.0 * reach, 1.0);
         // cell indices come from a division: leave a hair of room for its rounding
-        self.far_room = g * (1.0 - 1e-9) - reach + skin;
-        let dims: [usize; 3] = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / g).floor() as usize + 1);
-        self.dims = dims;
-        let cell = |c: &[f64; 3]| {
-            let q = [0, 1, 2].map(|k| (((c[k] - lo[k]) / g) as usize).min(dims[k] - 1));
-            (q[0] * dims[1] + q[1]) * dims[2] + q[2]
-        };
-        let cells: Vec<u32> = self.reference.par_iter().with_min_len(4096).map(|c| cell(c) as u32).collect();
-        let mut start = vec![0u32; dims[0] * dims[1] * dims[2] + 1];
-        for &c in &cells {
-            start[c as usize + 1] += 1;
-        }
-        for c in 0..start.len() - 1 {
-            start[c + 1] += start[c];
-        }
-        self.order.resize(n, 0);
-        let mut fill = start.clone();
-        for (i, &c) in cells.iter().enumerate() {
-            self.order[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
-        }
+        self.far_room = self.grid.h * (1.0 - 1e-9) - reach + skin;
+        let start = &self.grid.start;
         self.occupied.clear();
         self.range.clear();
         self.place.clear();
@@ -97,7 +74,7 @@ impl CellSkin {
         if self.reference.is_empty() || self.reference.len() != cur.len() {
             return false;
         }
-        let (order, range, reference) = (&self.order, &self.range, &self.reference);
+        let (order, range, reference) = (&self.grid.order, &self.range, &self.reference);
         (0..self.occupied.len())
             .into_par_iter()
             .with_min_len(CELLS_PER_TASK)
@@ -149,7 +126,7 @@ impl CellSkin {
             return false;
         }
         // near pairs: each occupied cell against itself and the 13 cells of a half shell
-        let (dims, occupied, place) = (self.dims, &self.occupied, &self.place);
+        let (dims, occupied, place) = (self.grid.dims, &self.occupied, &self.place);
         // a hair below the skin: the displacements' own rounding must not make the test optimistic
         let w2 = (skin * (1.0 - 1e-9)).powi(2);
         (0..occupied.len()).into_par_iter().with_min_len(CELLS_PER_TASK).all(|a| {
@@ -174,7 +151,8 @@ impl CellSkin {
 
     pub fn bytes(&self) -> usize {
         self.reference.capacity() * 24
-            + (self.order.capacity() + self.occupied.capacity() + self.range.capacity() + self.place.capacity()) * 4
+            + self.grid.bytes()
+            + (self.occupied.capacity() + self.range.capacity() + self.place.capacity()) * 4
             + self.boxes.capacity() * 48
     }
 }
