@@ -1,6 +1,6 @@
-//! Pairs of nearby particles from a cell grid of current positions (short_range.rs keeps them as
-//! Verlet lists). Particles are sorted by cell and each pair is tested once, against the rest of
-//! its own cell and the 13 cells of a half shell.
+//! Nearby particles from a cell grid of current positions (short_range.rs keeps them as Verlet
+//! lists). Particles are sorted by cell; each particle finds its own partners in the 27 cells
+//! around its own, so that rows are built in parallel with no scatter.
 
 use crate::neighbors::BLOCK;
 use crate::record::Rec;
@@ -87,77 +87,134 @@ impl Binned {
 #[derive(Default)]
 pub struct CellPairs {
     grid: Binned,
-    /// Each particle's place in cell order.
-    slot: Vec<u32>,
-    /// Positions and reach in cell order, side by side so that the search streams.
-    pos: Vec<[f64; 4]>,
+    /// Positions and reach in cell order, one array per coordinate so that the distance tests
+    /// vectorise.
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    r: Vec<f64>,
 }
 
 impl CellPairs {
-    /// Every pair (i, j) closer than `reach(i) + reach(j)` (all reaches at most `max_reach`) is
-    /// offered once to `keep`; what it returns is collected into `out`, one list per block of
-    /// `BLOCK` particles, ascending in i (the order within an i depends on the grid).
-    pub fn find<T: Send>(
+    /// For every particle i, its partners: every j ≠ i closer than `reach(i) + reach(j)` (all
+    /// reaches at most `max_reach`), ascending in j, handed to `row(i, partners, out)`. `out` holds
+    /// one list per block of `BLOCK` particles, each filled in ascending i; every row is found by its
+    /// own particle, so blocks are independent and the rows do not depend on the thread count.
+    /// `ends[i]` is where i's row ends in its block's list.
+    pub fn rows<T: Send>(
         &mut self,
         cur: &[Rec],
         reach: impl Fn(usize) -> f64 + Sync,
         max_reach: f64,
-        keep: impl Fn(usize, usize) -> Option<T> + Sync,
+        row: impl Fn(usize, &[u32], &mut Vec<T>) + Sync,
         out: &mut Vec<Vec<T>>,
+        ends: &mut Vec<u32>,
     ) {
         let n = cur.len();
         // cells one reach wide, coarser if fragments spread far
         self.grid.bin(cur, 2.0 * max_reach, 8.0);
-        self.slot.resize(n, 0);
-        self.pos.resize(n, [0.0; 4]);
+        for v in [&mut self.x, &mut self.y, &mut self.z, &mut self.r] {
+            v.resize(n, 0.0);
+        }
         for (s, &i) in self.grid.order.iter().enumerate() {
-            let (p, i) = (&cur[i as usize], i as usize);
-            self.slot[i] = s as u32;
-            self.pos[s] = [p[0], p[1], p[2], reach(i)];
+            let p = &cur[i as usize];
+            (self.x[s], self.y[s], self.z[s], self.r[s]) = (p[0], p[1], p[2], reach(i as usize));
         }
         let g = &self.grid;
-        let (dims, cell_of, index) = (g.dims, |c: &[f64]| g.coords(c), |q: [usize; 3]| g.index(q));
+        let (xs, ys, zs, rs) = (&self.x[..], &self.y[..], &self.z[..], &self.r[..]);
         out.resize_with(n.div_ceil(BLOCK), Vec::new);
-        let (pos, ids, slot, cell_start) = (&self.pos, &g.order, &self.slot, &g.start);
-        out.par_iter_mut().enumerate().for_each(|(blk, out)| {
+        ends.resize(n, 0);
+        out.par_iter_mut().zip(ends.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (out, ends))| {
             out.clear();
-            let mut hits: Vec<u32> = Vec::new();
+            let mut hits = Vec::<u32>::new();
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                let s = slot[i] as usize;
-                let p = pos[s];
-                let q = cell_of(&p[..]);
-                let z1 = (q[2] + 1).min(dims[2] - 1);
-                // the rest of the own cell and the next cell along z are one run
-                let mut runs = [(s + 1, cell_start[index([q[0], q[1], z1]) + 1] as usize); 5];
-                let mut m = 1;
-                for (a, b) in
-                    [(q[0], q[1] + 1), (q[0] + 1, q[1].wrapping_sub(1)), (q[0] + 1, q[1]), (q[0] + 1, q[1] + 1)]
-                {
-                    if a < dims[0] && b < dims[1] {
-                        let (c0, c1) = (index([a, b, q[2].saturating_sub(1)]), index([a, b, z1]));
-                        runs[m] = (cell_start[c0] as usize, cell_start[c1 + 1] as usize);
+                let p = &cur[i];
+                let (pr, q) = (reach(i), g.coords(&p[..]));
+                let (z0, z1) = (q[2].saturating_sub(1), (q[2] + 1).min(g.dims[2] - 1));
+                // the 27 cells around i's as 9 runs of 3 along z, contiguous in cell order
+                let (mut runs, mut m) = ([(0, 0); 9], 0);
+                for a in q[0].saturating_sub(1)..=(q[0] + 1).min(g.dims[0] - 1) {
+                    for b in q[1].saturating_sub(1)..=(q[1] + 1).min(g.dims[1] - 1) {
+                        runs[m] = (g.start[g.index([a, b, z0])] as usize, g.start[g.index([a, b, z1]) + 1] as usize);
                         m += 1;
                     }
                 }
-                // distance tests without branches: every candidate is written, the hits kept
-                let mut k = 0;
-                for &(t0, t1) in &runs[..m] {
-                    if hits.len() < k + (t1 - t0) {
-                        hits.resize(k + (t1 - t0), 0);
-                    }
-                    for (t, o) in (t0..).zip(&pos[t0..t1]) {
-                        let r = p[3] + o[3];
-                        let d2 = (o[0] - p[0]).powi(2) + (o[1] - p[1]).powi(2) + (o[2] - p[2]).powi(2);
-                        hits[k] = ids[t];
-                        k += (d2 < r * r) as usize;
-                    }
-                }
-                out.extend(hits[..k].iter().filter_map(|&j| keep(i, j as usize)));
+                scan(&runs[..m], (xs, ys, zs, rs), &g.order, p, pr, &mut hits);
+                hits.retain(|&j| j as usize != i);
+                hits.sort_unstable();
+                row(i, &hits, out);
+                ends[i - blk * BLOCK] = out.len() as u32;
             }
         });
     }
 
     pub fn bytes(&self) -> usize {
-        self.grid.bytes() + self.slot.capacity() * 4 + self.pos.capacity() * 32
+        self.grid.bytes() + (self.x.capacity() + self.y.capacity() + self.z.capacity() + self.r.capacity()) * 8
     }
+}
+
+/// Positions and reaches in cell order, one array each.
+type Soa<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64]);
+
+/// Sets `hits` to the ids (`ids`, in cell order) of the candidates in `runs` closer to `p` than
+/// `pr + r`; vectorised where the processor has AVX2 (the same arithmetic, so the same answer).
+#[inline(always)]
+fn scan(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr: f64, hits: &mut Vec<u32>) {
+    hits.clear();
+    hits.reserve(runs.iter().map(|r| r.1 - r.0).sum());
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 is present, and `hits` has room for every candidate.
+        return unsafe { scan_avx2(runs, soa, ids, p, pr, hits) };
+    }
+    for &(t0, t1) in runs {
+        scan_scalar(t0..t1, soa, ids, p, pr, hits);
+    }
+}
+
+/// `scan` of the candidates `ts`, one at a time.
+#[inline(always)]
+fn scan_scalar(ts: std::ops::Range<usize>, (x, y, z, r): Soa, ids: &[u32], p: &Rec, pr: f64, hits: &mut Vec<u32>) {
+    for t in ts {
+        let (dx, dy, dz, rr) = (x[t] - p[0], y[t] - p[1], z[t] - p[2], pr + r[t]);
+        if dx * dx + dy * dy + dz * dz < rr * rr {
+            hits.push(ids[t]);
+        }
+    }
+}
+
+/// # Safety
+/// AVX2; every run lies within the arrays, and `hits` has room for all candidates.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn scan_avx2(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr: f64, hits: &mut Vec<u32>) {
+    use std::arch::x86_64::*;
+    let (x, y, z, r) = soa;
+    let (px, py, pz, pv) = (_mm256_set1_pd(p[0]), _mm256_set1_pd(p[1]), _mm256_set1_pd(p[2]), _mm256_set1_pd(pr));
+    let out = hits.as_mut_ptr();
+    let mut k = 0;
+    for &(t0, t1) in runs {
+        let mut t = t0;
+        while t + 4 <= t1 {
+            let dx = _mm256_sub_pd(_mm256_loadu_pd(x.as_ptr().add(t)), px);
+            let dy = _mm256_sub_pd(_mm256_loadu_pd(y.as_ptr().add(t)), py);
+            let dz = _mm256_sub_pd(_mm256_loadu_pd(z.as_ptr().add(t)), pz);
+            let rr = _mm256_add_pd(pv, _mm256_loadu_pd(r.as_ptr().add(t)));
+            // no fused multiply-add: the scalar loop's rounding exactly
+            let d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+            let mut m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rr, rr))) as u32;
+            while m != 0 {
+                *out.add(k) = *ids.get_unchecked(t + m.trailing_zeros() as usize);
+                k += 1;
+                m &= m - 1;
+            }
+            t += 4;
+        }
+        for t in t..t1 {
+            let (dx, dy, dz, rr) = (x[t] - p[0], y[t] - p[1], z[t] - p[2], pr + r[t]);
+            *out.add(k) = ids[t];
+            k += (dx * dx + dy * dy + dz * dz < rr * rr) as usize;
+        }
+    }
+    hits.set_len(k);
 }

@@ -17,6 +17,10 @@ use rayon::prelude::*;
 /// Cells per parallel work item when the displacement boxes are taken.
 const CELLS_PER_TASK: usize = 256;
 
+/// Pairs checked one by one, per particle, beyond which rebuilding the lists is cheaper (a build
+/// tests about 100 candidates per particle).
+const DIRECT_PER_PARTICLE: usize = 16;
+
 #[derive(Default)]
 pub struct CellSkin {
     /// Positions at the last build.
@@ -69,8 +73,8 @@ impl CellSkin {
     }
 
     /// Whether the lists built at the last `reset` still hold every pair that can be in contact
-    /// (false before the first build).
-    pub fn fits(&mut self, cur: &[Rec], skin: f64) -> bool {
+    /// (false before the first build); `half(i)` is particle i's share of a pair's list reach.
+    pub fn fits(&mut self, cur: &[Rec], skin: f64, half: impl Fn(usize) -> f64 + Sync) -> bool {
         if self.reference.is_empty() || self.reference.len() != cur.len() {
             return false;
         }
@@ -125,26 +129,77 @@ impl CellSkin {
         if !(4.0 * m2 < self.far_room * self.far_room) {
             return false;
         }
-        // near pairs: each occupied cell against itself and the 13 cells of a half shell
+        // near pairs: each occupied cell against itself and the 13 cells of a half shell; where the
+        // two displacement boxes are farther apart than the skin, the two cells' pairs are checked
+        // one by one
         let (dims, occupied, place) = (self.grid.dims, &self.occupied, &self.place);
         // a hair below the skin: the displacements' own rounding must not make the test optimistic
         let w2 = (skin * (1.0 - 1e-9)).powi(2);
-        (0..occupied.len()).into_par_iter().with_min_len(CELLS_PER_TASK).all(|a| {
-            let c = occupied[a] as usize;
-            let q = [c / (dims[1] * dims[2]), c / dims[2] % dims[1], c % dims[2]];
-            let ba = &boxes[a];
-            HALF_SHELL.iter().all(|o| {
-                let p = [0, 1, 2].map(|k| q[k].wrapping_add_signed(o[k]));
-                if (0..3).any(|k| p[k] >= dims[k]) {
-                    return true;
-                }
-                let s = place[(p[0] * dims[1] + p[1]) * dims[2] + p[2]];
-                if s == u32::MAX {
-                    return true;
-                }
-                let bb = &boxes[s as usize];
-                let gap2: f64 = (0..3).map(|k| (ba[3 + k] - bb[k]).max(bb[3 + k] - ba[k]).powi(2)).sum();
-                gap2 < w2
+        let failing: Vec<(u32, u32)> = (0..occupied.len())
+            .into_par_iter()
+            .with_min_len(CELLS_PER_TASK)
+            .flat_map_iter(|a| {
+                let c = occupied[a] as usize;
+                let q = [c / (dims[1] * dims[2]), c / dims[2] % dims[1], c % dims[2]];
+                let ba = &boxes[a];
+                HALF_SHELL.iter().filter_map(move |o| {
+                    let p = [0, 1, 2].map(|k| q[k].wrapping_add_signed(o[k]));
+                    if (0..3).any(|k| p[k] >= dims[k]) {
+                        return None;
+                    }
+                    let s = place[(p[0] * dims[1] + p[1]) * dims[2] + p[2]];
+                    if s == u32::MAX {
+                        return None;
+                    }
+                    let bb = &boxes[s as usize];
+                    let gap2: f64 = (0..3).map(|k| (ba[3 + k] - bb[k]).max(bb[3 + k] - ba[k]).powi(2)).sum();
+                    (!(gap2 < w2)).then_some((a as u32, s))
+                })
+            })
+            .collect();
+        if failing.is_empty() {
+            return true;
+        }
+        let size = |a: u32| (range[a as usize + 1] - range[a as usize]) as usize;
+        if failing.iter().map(|&(a, b)| size(a) + size(b)).sum::<usize>() > DIRECT_PER_PARTICLE * cur.len() {
+            return false;
+        }
+        failing.par_iter().all(|&(a, b)| self.cells_apart(a as usize, b as usize, cur, skin, &half))
+    }
+
+    /// Whether no pair of particles of cells a and b (places among the occupied) that the lists left
+    /// out has come within its largest contact distance `h_i + h_j − w`. Left out are the pairs at
+    /// least their reach `h_i + h_j` apart at the build; those closer were listed, or joined by a bond
+    /// then, and the side lists take them when it breaks (short_range.rs). A pair needs looking at
+    /// only where both particles' displacements lie a skin or more from the farthest corner of the
+    /// other cell's displacement box (else `|Δ_i − Δ_j| < w` already).
+    fn cells_apart(&self, a: usize, b: usize, cur: &[Rec], w: f64, half: &impl Fn(usize) -> f64) -> bool {
+        let cell = |a: usize| &self.grid.order[self.range[a] as usize..self.range[a + 1] as usize];
+        let d2 = |p: &[f64], q: &[f64]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+        let w2 = (w * (1.0 - 1e-9)).powi(2);
+        // the particles of one cell whose displacement is not within the skin of all the other's
+        let loose = |of: usize, against: usize| -> Vec<usize> {
+            let bx = &self.boxes[against];
+            cell(of)
+                .iter()
+                .map(|&i| i as usize)
+                .filter(|&i| {
+                    let (c, r) = (&cur[i], &self.reference[i]);
+                    let far2: f64 = (0..3).map(|k| (c[k] - r[k] - bx[k]).max(bx[3 + k] - (c[k] - r[k])).powi(2)).sum();
+                    !(far2 < w2)
+                })
+                .collect()
+        };
+        let (la, lb) = (loose(a, b), loose(b, a));
+        la.iter().all(|&i| {
+            let hi = half(i);
+            lb.iter().all(|&j| {
+                let h = hi + half(j);
+                // rounding margins: a pair on the edge of the reach counts as left out, and its
+                // contact distance as a hair larger
+                i == j
+                    || d2(&self.reference[i], &self.reference[j]) < h * h * (1.0 - 1e-9)
+                    || d2(&cur[i][..], &cur[j][..]) > (h - w) * (h - w) * (1.0 + 1e-9)
             })
         })
     }
@@ -184,23 +239,27 @@ mod tests {
         p.iter().map(|c| Rec([c[0], c[1], c[2], 0.0])).collect()
     }
 
-    /// Two nearby particles closing on each other: valid until their relative displacement
-    /// reaches the skin, while a far particle may run off much farther (here the cells are coarse,
+    /// Two nearby particles closing on each other (1.5 apart, so left out of lists of reach 1):
+    /// past the skin their cells' boxes fail, and the pair itself is looked at, which holds until it
+    /// is within `R − w` = 0.8. A far particle may run off much farther (here the cells are coarse,
     /// g = 5.1, so the far room is g − R + w = 4.3).
     #[test]
     fn near_pairs_use_the_skin_and_far_ones_the_room() {
         let (reach, w) = (1.0, 0.2);
+        let half = |_: usize| 0.5;
         let x = [[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [100.0, 0.0, 0.0]];
         let mut s = CellSkin::default();
-        assert!(!s.fits(&recs(&x), w));
+        assert!(!s.fits(&recs(&x), w, half));
         s.reset(&recs(&x), reach, w);
-        assert!(s.fits(&recs(&x), w));
+        assert!(s.fits(&recs(&x), w, half));
         let moved = |a: f64, far: f64| recs(&[[a, 0.0, 0.0], [1.5, 0.0, 0.0], [100.0 + far, 0.0, 0.0]]);
-        assert!(s.fits(&moved(0.19, 0.0), w));
-        assert!(!s.fits(&moved(0.21, 0.0), w));
+        assert!(s.fits(&moved(0.19, 0.0), w, half));
+        assert!(s.fits(&moved(0.21, 0.0), w, half));
+        assert!(s.fits(&moved(0.69, 0.0), w, half));
+        assert!(!s.fits(&moved(0.71, 0.0), w, half));
         // the far particle alone: only the global bound applies, 2 |Δ about the centre| < g − R + w
-        assert!(s.fits(&moved(0.0, 4.2), w));
-        assert!(!s.fits(&moved(0.0, 4.4), w));
+        assert!(s.fits(&moved(0.0, 4.2), w, half));
+        assert!(!s.fits(&moved(0.0, 4.4), w, half));
     }
 
     /// Whenever the skin says the lists still hold, no pair that was at least `R` apart at the build
@@ -219,11 +278,11 @@ mod tests {
             let x: Vec<[f64; 3]> = (0..300).map(|_| [0, 1, 2].map(|_| 8.0 * rnd())).collect();
             let mut s = CellSkin::default();
             s.reset(&recs(&x), reach, w);
-            let scale = 0.015 * (trial % 20) as f64;
+            let scale = 0.04 * (trial % 20) as f64;
             let grad = [0, 1, 2].map(|_| 0.03 * (rnd() - 0.5));
             let y: Vec<[f64; 3]> =
                 x.iter().map(|p| [0, 1, 2].map(|k| p[k] + grad[k] * p[(k + 1) % 3] + scale * (rnd() - 0.5))).collect();
-            if !s.fits(&recs(&y), w) {
+            if !s.fits(&recs(&y), w, |_| 0.5 * reach) {
                 failed += 1;
                 continue;
             }

@@ -7,10 +7,13 @@
 //! bodies. Force density on i: `Σ_j f V_j`.
 //!
 //! Candidate pairs come from a cell grid of current positions (cell_pairs.rs), kept with a Verlet
-//! skin checked cell by cell (cell_skin.rs). A list holds only pairs without an intact bond at its build;
-//! bonds that break later add their pair to a side list at once (found by comparing the alive bits
-//! with a snapshot), so intact ice carries no pairs at all. Each particle sums its contributions in ascending j over both lists,
-//! so the result never depends on when the lists were built.
+//! skin checked cell by cell (cell_skin.rs). Each particle's row lists its partners within reach
+//! that no intact bond joins, and, for a particle already partly broken at the build, also those
+//! still bonded, with the bond's slot: they count from the step their bond breaks. A particle intact
+//! at the build lists none of its bonded partners (so intact ice carries no pairs at all); its bonds
+//! that break later add their pair to a side list at once (found by comparing the alive bits with a
+//! snapshot). Each particle sums its contributions in ascending j over both lists, so the result
+//! never depends on when the lists were built.
 
 use crate::cell_pairs::CellPairs;
 use crate::cell_skin::CellSkin;
@@ -19,20 +22,24 @@ use crate::record::Rec;
 use rayon::prelude::*;
 
 /// One listed pair as the force pass reads it: the partner, the contact distance `d` and `k V_j`,
-/// fixed by the reference configuration (so the same whenever the pair is listed).
+/// fixed by the reference configuration (so the same whenever the pair is listed), and the bond
+/// that may still join it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Pair {
     d: f64,
     kv: f64,
     j: u32,
+    /// The slot of the bond still joining the pair, which keeps it out of contact (`NO_BOND` if none).
+    bond: u32,
 }
 
-/// A pair as the search finds it, once: both particles, the contact distance and the stiffness.
-struct Half {
-    i: u32,
-    j: u32,
-    d: f64,
-    k: f64,
+const NO_BOND: u32 = u32::MAX;
+
+/// A particle's share of a pair's list reach, `1.35 r + w/2`: pairs closer than the sum of the two
+/// shares are listed.
+#[inline(always)]
+fn share(radius: f64, skin: f64) -> f64 {
+    1.35 * radius + 0.5 * skin
 }
 
 /// Work arrays of the list build, kept between builds so that rebuilding allocates nothing.
@@ -42,17 +49,11 @@ struct Scratch {
     /// Each particle's number of real bonds, and that with the number of intact ones.
     real: Vec<u32>,
     bonds: Vec<(u32, u32)>,
-    halves: Vec<Vec<Half>>,
-    fill: Vec<u32>,
 }
 
 impl Scratch {
     fn bytes(&self) -> usize {
-        self.search.bytes()
-            + self.real.capacity() * 4
-            + self.bonds.capacity() * 8
-            + self.halves.iter().map(|h| h.capacity()).sum::<usize>() * std::mem::size_of::<Half>()
-            + self.fill.capacity() * 4
+        self.search.bytes() + self.real.capacity() * 4 + self.bonds.capacity() * 8
     }
 }
 
@@ -68,13 +69,16 @@ pub struct ShortRange {
     /// Squared horizon per body: pairs closer in the reference configuration are family members.
     pub horizon2: Vec<f64>,
     skin: CellSkin,
-    start: Vec<u32>,
-    pairs: Vec<Pair>,
+    /// Per block of `BLOCK` particles, its particles' rows, one after the other; where each
+    /// particle's row ends in its block's.
+    rows: Vec<Vec<Pair>>,
+    row_end: Vec<u32>,
     /// Alive bits at the build, to find bonds broken since.
     snapshot: Vec<u8>,
-    /// Pairs whose bond broke since the build, ascending in (i, j), and their rows per particle.
-    extra: Vec<(u32, Pair)>,
-    extra_start: Vec<u32>,
+    /// Per block, the pairs whose bond broke since the build, ascending in (i, j); where each
+    /// particle's end in its block's.
+    extra: Vec<Vec<(u32, Pair)>>,
+    extra_end: Vec<u32>,
     /// With several bodies: each particle's force density from the other bodies, last step.
     cross: Vec<[f64; 3]>,
     scratch: Scratch,
@@ -98,11 +102,11 @@ impl ShortRange {
             reference_factor,
             skin_width,
             skin: CellSkin::default(),
-            start: Vec::new(),
-            pairs: Vec::new(),
+            rows: Vec::new(),
+            row_end: Vec::new(),
             snapshot: Vec::new(),
             extra: Vec::new(),
-            extra_start: Vec::new(),
+            extra_end: Vec::new(),
             cross: Vec::new(),
             scratch: Scratch::default(),
             rebuilds: 0,
@@ -114,18 +118,17 @@ impl ShortRange {
         self.skin.invalidate();
     }
 
-    /// A particle's share of a pair's list reach, `1.35 r + w/2`: pairs closer than the sum of the
-    /// two shares are listed.
+    /// A particle's share of a pair's list reach (`share`).
     #[inline(always)]
     fn half_reach(&self, body: u16) -> f64 {
-        1.35 * self.radius[body as usize] + 0.5 * self.skin_width
+        share(self.radius[body as usize], self.skin_width)
     }
 
     /// The pair (i, j) with its contact distance and `k V_j` (series stiffness across bodies).
     #[inline(always)]
     fn pair(&self, i: usize, j: usize, x0: &[[f64; 3]], vol: &[f64], body: &[u16]) -> Pair {
         let (d, k) = self.contact(i, j, x0, body);
-        Pair { d, kv: k * vol[j], j: j as u32 }
+        Pair { d, kv: k * vol[j], j: j as u32, bond: NO_BOND }
     }
 
     /// The contact distance `d` and stiffness `k` of the pair (i, j), both symmetric in i and j.
@@ -139,20 +142,24 @@ impl ShortRange {
             2.0 * x * y / (x + y)
         };
         let (xi, xj) = (x0[i], x0[j]);
-        let r0 = ((xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2)).sqrt();
+        let r2 = (xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2);
         // across bodies the reference cap is `a` (1 for bodies placed touching); fragments keep 0.9
-        let cap = if a == b { 0.9 } else { self.reference_factor };
-        ((cap * r0).min(1.35 * (self.radius[a] + self.radius[b])), k)
+        let (cap, most) = (if a == b { 0.9 } else { self.reference_factor }, 1.35 * (self.radius[a] + self.radius[b]));
+        // far beyond the cap (most pairs) no root is needed to know the minimum
+        if cap * cap * r2 > most * most * (1.0 + 1e-12) {
+            return (most, k);
+        }
+        ((cap * r2.sqrt()).min(most), k)
     }
 
     /// Build the pair lists: pair (i, j) is listed when `|y_j − y_i| < b_i + b_j + w` (`b = 1.35 r`,
-    /// `w` the skin) and no intact bond joins it. Each pair is found once (cell_pairs.rs), then
-    /// written into both rows.
+    /// `w` the skin) and no intact bond joins it. Each particle finds its own row (cell_pairs.rs).
     fn rebuild(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
         let n = cur.len();
         let w = self.skin_width;
         let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
         let mut sc = std::mem::take(&mut self.scratch);
+        let (mut rows, mut row_end) = (std::mem::take(&mut self.rows), std::mem::take(&mut self.row_end));
         // each particle's number of real bonds (fixed, found once) and of intact ones: with all
         // intact any family partner of its is bonded, with none any family partner is free
         if sc.real.len() != n {
@@ -166,80 +173,63 @@ impl ShortRange {
             .collect_into_vec(&mut sc.bonds);
         let this = &*self;
         let bonds = &sc.bonds;
-        // no intact bond joins the pair: other bodies, beyond the horizon in the reference
-        // configuration (the family test, neighbors.rs), or a broken bond
-        let unbonded = |i: usize, j: usize| -> bool {
-            if body[i] != body[j] {
-                return true;
-            }
-            let (p, q) = (x0[i], x0[j]);
-            let r2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+        // i's partners (ascending) that no intact bond joins to i: other bodies, beyond the horizon
+        // in the reference configuration (the family test, neighbors.rs), or a broken bond. A partly
+        // broken particle also lists its partners whose bond is still intact, to count once it
+        // breaks; an intact one leaves them to the side list.
+        let row = |i: usize, partners: &[u32], out: &mut Vec<Pair>| {
+            let (ri, ai) = bonds[i];
             let h2 = this.horizon2[body[i] as usize];
-            if r2 > h2 * (1.0 + 1e-9) {
-                return true;
-            }
-            if r2 < h2 * (1.0 - 1e-9) {
-                let ((ri, ai), (rj, aj)) = (bonds[i], bonds[j]);
-                if ai == ri || aj == rj {
-                    return false;
+            let first = fam.group_start[i] as usize * GROUP;
+            let family = &fam.nbr[first..first + ri as usize];
+            // partners ascend, and so does the family row: search on from the last place
+            let mut at = 0;
+            for &j in partners {
+                let j = j as usize;
+                let mut bond = NO_BOND;
+                if body[j] == body[i] && ai != 0 {
+                    let (p, q) = (x0[i], x0[j]);
+                    let r2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+                    let inside = r2 < h2 * (1.0 - 1e-9);
+                    if inside && ai == ri {
+                        continue;
+                    }
+                    // within the horizon (or on its edge) and j not wholly broken: look the bond up
+                    if r2 <= h2 * (1.0 + 1e-9) && !(inside && bonds[j].1 == 0) {
+                        while at < family.len() && (family[at] as usize) < j {
+                            at += 1;
+                        }
+                        if at < family.len() && family[at] as usize == j && fam.is_alive(first + at) {
+                            if ai == ri {
+                                continue;
+                            }
+                            bond = (first + at) as u32;
+                        }
+                    }
                 }
-                if ai == 0 || aj == 0 {
-                    return true;
-                }
+                out.push(Pair { bond, ..this.pair(i, j, x0, vol, body) });
             }
-            fam.slot_among(i, bonds[i].0 as usize, j).is_none_or(|k| !fam.is_alive(k))
         };
         let reach = |i: usize| this.half_reach(body[i]);
-        let keep = |i: usize, j: usize| {
-            unbonded(i, j).then(|| {
-                let (d, k) = this.contact(i, j, x0, body);
-                Half { i: i as u32, j: j as u32, d, k }
-            })
-        };
-        sc.search.find(cur, reach, bmax + 0.5 * w, keep, &mut sc.halves);
-        // both rows of every pair, then each row ascending in j
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for e in sc.halves.iter().flatten() {
-            self.start[e.i as usize + 1] += 1;
-            self.start[e.j as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.start[i + 1] += self.start[i];
-        }
-        self.pairs.clear();
-        self.pairs.resize(self.start[n] as usize, Pair { d: 0.0, kv: 0.0, j: 0 });
-        sc.fill.clone_from(&self.start);
-        for e in sc.halves.iter().flatten() {
-            let (i, j) = (e.i as usize, e.j as usize);
-            self.pairs[sc.fill[i] as usize] = Pair { d: e.d, kv: e.k * vol[j], j: e.j };
-            sc.fill[i] += 1;
-            self.pairs[sc.fill[j] as usize] = Pair { d: e.d, kv: e.k * vol[i], j: e.i };
-            sc.fill[j] += 1;
-        }
-        let mut rows = Vec::with_capacity(n);
-        let mut rest = self.pairs.as_mut_slice();
-        for i in 0..n {
-            let (row, tail) = rest.split_at_mut((self.start[i + 1] - self.start[i]) as usize);
-            rows.push(row);
-            rest = tail;
-        }
-        rows.into_par_iter().with_min_len(BLOCK).for_each(|row| row.sort_unstable_by_key(|p| p.j));
-        self.scratch = sc;
+        sc.search.rows(cur, reach, bmax + 0.5 * w, row, &mut rows, &mut row_end);
+        (self.rows, self.row_end, self.scratch) = (rows, row_end, sc);
         self.snapshot.clear();
         self.snapshot.extend_from_slice(&fam.alive);
-        self.extra.clear();
-        self.extra_start.clear();
+        self.extra.iter_mut().for_each(Vec::clear);
+        self.extra.resize_with(self.rows.len(), Vec::new);
+        self.extra_end.clear();
+        self.extra_end.resize(n, 0);
         self.skin.reset(cur, 2.0 * (bmax + 0.5 * w), w);
         self.rebuilds += 1;
     }
 
-    /// Add the pairs of bonds broken since the last look to the side list.
+    /// Add the pairs of bonds of particles intact at the build that broke since the last look to
+    /// the side lists.
     /// Only pairs within the list's reach at the build can come into contact before the next one
     /// (the skin argument), so bonds broken between particles farther apart then are left out.
     fn collect_broken(&mut self, x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
-        let n = self.start.len() - 1;
-        let (snap, this) = (&self.snapshot, &*self);
+        let n = self.row_end.len();
+        let (snap, this, at_build_bonds) = (&self.snapshot, &*self, &self.scratch.bonds);
         let at_build = self.skin.reference();
         let reach = |i: usize, j: usize| {
             let (p, o) = (at_build[i], at_build[j]);
@@ -248,66 +238,62 @@ impl ShortRange {
         };
         // a block's groups are contiguous: one comparison finds the blocks where something broke
         let groups_of = |blk: usize| fam.groups(blk * BLOCK).start..fam.groups(((blk + 1) * BLOCK).min(n) - 1).end;
-        let changed: Vec<usize> = (0..n.div_ceil(BLOCK))
+        let found: Vec<(usize, Vec<(u32, Pair)>)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .filter(|&blk| snap[groups_of(blk)] != fam.alive[groups_of(blk)])
-            .collect();
-        if changed.is_empty() {
-            return;
-        }
-        let found: Vec<(u32, Pair)> = changed
-            .par_iter()
-            .flat_map_iter(|&blk| {
+            .map(|blk| {
                 let mut v = Vec::new();
                 for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
                     let gs = fam.groups(i);
-                    if snap[gs.clone()] == fam.alive[gs.clone()] {
+                    // a particle partly broken at the build listed its bonded partners already
+                    if at_build_bonds[i].0 != at_build_bonds[i].1 || snap[gs.clone()] == fam.alive[gs.clone()] {
                         continue;
                     }
                     for g in gs {
                         let gone = snap[g] & !fam.alive[g];
-                        if gone != 0 {
-                            for lane in 0..GROUP {
-                                if gone >> lane & 1 == 1 {
-                                    let j = fam.nbr[g * GROUP + lane] as usize;
-                                    if reach(i, j) {
-                                        v.push((i as u32, this.pair(i, j, x0, vol, body)));
-                                    }
-                                }
+                        for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
+                            let j = fam.nbr[g * GROUP + lane] as usize;
+                            if reach(i, j) {
+                                v.push((i as u32, this.pair(i, j, x0, vol, body)));
                             }
                         }
                     }
                 }
-                v
+                (blk, v)
             })
             .collect();
-        for &blk in &changed {
-            self.snapshot[groups_of(blk)].copy_from_slice(&fam.alive[groups_of(blk)]);
+        for (blk, _) in &found {
+            self.snapshot[groups_of(*blk)].copy_from_slice(&fam.alive[groups_of(*blk)]);
         }
-        if found.is_empty() {
-            return;
-        }
-        // `found` comes ascending in (i, j) (blocks, groups and lanes in order): merge, don't sort
-        let old = std::mem::take(&mut self.extra);
-        self.extra.reserve(old.len() + found.len());
-        let (mut a, mut b) = (old.into_iter().peekable(), found.into_iter().peekable());
-        loop {
-            let take_old = match (a.peek(), b.peek()) {
-                (Some(x), Some(y)) => (x.0, x.1.j) < (y.0, y.1.j),
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
-                (None, None) => break,
-            };
-            self.extra.push(if take_old { a.next().unwrap() } else { b.next().unwrap() });
-        }
-        self.extra_start.clear();
-        self.extra_start.resize(n + 1, 0);
-        for &(i, _) in &self.extra {
-            self.extra_start[i as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.extra_start[i + 1] += self.extra_start[i];
-        }
+        // `found` comes ascending in (i, j) (groups and lanes in order): merge it into the block's
+        let mut ends: Vec<&mut [u32]> = self.extra_end.chunks_mut(BLOCK).collect();
+        let mut lists: Vec<_> = self.extra.iter_mut().map(Some).collect();
+        let work: Vec<_> = found
+            .into_iter()
+            .filter(|(_, v)| !v.is_empty())
+            .map(|(blk, v)| (blk, lists[blk].take().unwrap(), std::mem::take(&mut ends[blk]), v))
+            .collect();
+        work.into_par_iter().for_each(|(blk, list, ends, new)| {
+            let old = std::mem::take(list);
+            list.reserve(old.len() + new.len());
+            let (mut a, mut b) = (old.into_iter().peekable(), new.into_iter().peekable());
+            loop {
+                let take_old = match (a.peek(), b.peek()) {
+                    (Some(x), Some(y)) => (x.0, x.1.j) < (y.0, y.1.j),
+                    (Some(_), None) => true,
+                    (None, Some(_)) => false,
+                    (None, None) => break,
+                };
+                list.push(if take_old { a.next().unwrap() } else { b.next().unwrap() });
+            }
+            ends.fill(0);
+            for &(i, _) in list.iter() {
+                ends[i as usize - blk * BLOCK] += 1;
+            }
+            for k in 1..ends.len() {
+                ends[k] += ends[k - 1];
+            }
+        });
     }
 
     /// Add the repulsion force densities to `force`.
@@ -320,7 +306,9 @@ impl ShortRange {
         fam: &Families,
         force: &mut [[f64; 3]],
     ) {
-        if !self.skin.fits(cur, self.skin_width) {
+        let (radius, w) = (&self.radius, self.skin_width);
+        let half = |i: usize| share(radius[body[i] as usize], w);
+        if !self.skin.fits(cur, w, half) {
             let t0 = std::time::Instant::now();
             self.rebuild(cur, x0, vol, body, fam);
             self.rebuild_seconds += t0.elapsed().as_secs_f64();
@@ -336,7 +324,7 @@ impl ShortRange {
                 .enumerate()
                 .with_min_len(BLOCK)
                 .map(|(i, f)| {
-                    let (all, other) = this.sum::<true>(i, cur, body);
+                    let (all, other) = this.sum::<true>(i, cur, body, &fam.alive);
                     for c in 0..3 {
                         f[c] += all[c];
                     }
@@ -347,7 +335,7 @@ impl ShortRange {
         } else {
             let this = &*self;
             force.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, f)| {
-                let (all, _) = this.sum::<false>(i, cur, body);
+                let (all, _) = this.sum::<false>(i, cur, body, &fam.alive);
                 for c in 0..3 {
                     f[c] += all[c];
                 }
@@ -357,19 +345,17 @@ impl ShortRange {
 
     /// Particle i's repulsion force density, and (with `CROSS`) the part from other bodies.
     #[inline(always)]
-    fn sum<const CROSS: bool>(&self, i: usize, cur: &[Rec], body: &[u16]) -> ([f64; 3], [f64; 3]) {
-        let row = &self.pairs[self.start[i] as usize..self.start[i + 1] as usize];
-        let extra: &[(u32, Pair)] = if self.extra_start.is_empty() {
-            &[]
-        } else {
-            &self.extra[self.extra_start[i] as usize..self.extra_start[i + 1] as usize]
-        };
+    fn sum<const CROSS: bool>(&self, i: usize, cur: &[Rec], body: &[u16], alive: &[u8]) -> ([f64; 3], [f64; 3]) {
+        let (row, extra) = self.lists(i);
         let (mut acc, mut other) = ([0.0; 3], [0.0; 3]);
         if row.is_empty() && extra.is_empty() {
             return (acc, other);
         }
         let yi = &cur[i];
         let mut add = |p: &Pair| {
+            if p.bond != NO_BOND && alive[p.bond as usize / GROUP] >> (p.bond as usize % GROUP) & 1 == 1 {
+                return;
+            }
             let yj = &cur[p.j as usize];
             let d = [yj[0] - yi[0], yj[1] - yi[1], yj[2] - yi[2]];
             let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -430,29 +416,33 @@ impl ShortRange {
             .collect()
     }
 
-    /// The partners listed for particle i, ascending (both lists merged).
-    pub fn partners(&self, i: usize) -> Vec<u32> {
-        let mut v: Vec<u32> =
-            self.pairs[self.start[i] as usize..self.start[i + 1] as usize].iter().map(|p| p.j).collect();
-        if !self.extra_start.is_empty() {
-            let e = &self.extra[self.extra_start[i] as usize..self.extra_start[i + 1] as usize];
-            v.extend(e.iter().map(|p| p.1.j));
-        }
+    /// Particle i's row and side list.
+    #[inline(always)]
+    fn lists(&self, i: usize) -> (&[Pair], &[(u32, Pair)]) {
+        let (blk, at) = (i / BLOCK, i % BLOCK);
+        let span = |end: &[u32]| (if at == 0 { 0 } else { end[i - 1] as usize })..end[i] as usize;
+        (&self.rows[blk][span(&self.row_end)], &self.extra[blk][span(&self.extra_end)])
+    }
+
+    /// The partners listed for particle i that no intact bond joins to it, ascending.
+    pub fn partners(&self, i: usize, fam: &Families) -> Vec<u32> {
+        let (row, extra) = self.lists(i);
+        let free = |p: &&Pair| p.bond == NO_BOND || !fam.is_alive(p.bond as usize);
+        let mut v: Vec<u32> = row.iter().chain(extra.iter().map(|e| &e.1)).filter(free).map(|p| p.j).collect();
         v.sort_unstable();
         v
     }
 
     pub fn pairs(&self) -> usize {
-        self.pairs.len() + self.extra.len()
+        self.rows.iter().map(Vec::len).sum::<usize>() + self.extra.iter().map(Vec::len).sum::<usize>()
     }
 
     pub fn bytes(&self) -> usize {
         self.skin.bytes()
-            + self.start.capacity() * 4
-            + self.pairs.capacity() * std::mem::size_of::<Pair>()
+            + (self.row_end.capacity() + self.extra_end.capacity()) * 4
+            + self.rows.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<Pair>()
             + self.snapshot.capacity()
-            + self.extra.capacity() * std::mem::size_of::<(u32, Pair)>()
-            + self.extra_start.capacity() * 4
+            + self.extra.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<(u32, Pair)>()
             + self.cross.capacity() * 24
             + self.scratch.bytes()
     }

@@ -259,7 +259,7 @@ fn pair_lists_match_brute_force() {
                 expect.retain(|&x| x as usize != j);
             }
         }
-        let mut got = sr.partners(i);
+        let mut got = sr.partners(i, &sim.fam);
         got.retain(|&j| {
             let (a, b) = (sim.cur[i], sim.cur[j as usize]);
             let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
