@@ -113,8 +113,9 @@ impl CellPairs {
         let n = cur.len();
         // cells one reach wide, coarser if fragments spread far
         self.grid.bin(cur, 2.0 * max_reach, 8.0);
+        // three spare entries: the vector scan reads whole vectors past a run's end
         for v in [&mut self.x, &mut self.y, &mut self.z, &mut self.r] {
-            v.resize(n, 0.0);
+            v.resize(n + 3, 0.0);
         }
         for (s, &i) in self.grid.order.iter().enumerate() {
             let p = &cur[i as usize];
@@ -184,7 +185,8 @@ fn scan_scalar(ts: std::ops::Range<usize>, (x, y, z, r): Soa, ids: &[u32], p: &R
 }
 
 /// # Safety
-/// AVX2; every run lies within the arrays, and `hits` has room for all candidates.
+/// AVX2; every run lies within `ids`, the arrays hold 3 entries more, and `hits` has room for all
+/// candidates.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn scan_avx2(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr: f64, hits: &mut Vec<u32>) {
@@ -194,8 +196,9 @@ unsafe fn scan_avx2(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr:
     let out = hits.as_mut_ptr();
     let mut k = 0;
     for &(t0, t1) in runs {
-        let mut t = t0;
-        while t + 4 <= t1 {
+        // whole vectors to the end of each run (the arrays hold 3 spare entries); lanes past it
+        // are masked off
+        for t in (t0..t1).step_by(4) {
             let dx = _mm256_sub_pd(_mm256_loadu_pd(x.as_ptr().add(t)), px);
             let dy = _mm256_sub_pd(_mm256_loadu_pd(y.as_ptr().add(t)), py);
             let dz = _mm256_sub_pd(_mm256_loadu_pd(z.as_ptr().add(t)), pz);
@@ -203,17 +206,12 @@ unsafe fn scan_avx2(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr:
             // no fused multiply-add: the scalar loop's rounding exactly
             let d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
             let mut m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rr, rr))) as u32;
+            m &= (1u32 << (t1 - t).min(4)) - 1;
             while m != 0 {
                 *out.add(k) = *ids.get_unchecked(t + m.trailing_zeros() as usize);
                 k += 1;
                 m &= m - 1;
             }
-            t += 4;
-        }
-        for t in t..t1 {
-            let (dx, dy, dz, rr) = (x[t] - p[0], y[t] - p[1], z[t] - p[2], pr + r[t]);
-            *out.add(k) = ids[t];
-            k += (dx * dx + dy * dy + dz * dz < rr * rr) as usize;
         }
     }
     hits.set_len(k);

@@ -21,19 +21,39 @@ use crate::neighbors::{Families, BLOCK, GROUP};
 use crate::record::Rec;
 use rayon::prelude::*;
 
-/// One listed pair as the force pass reads it: the partner, the contact distance `d` and `k V_j`,
-/// fixed by the reference configuration (so the same whenever the pair is listed), and the bond
-/// that may still join it.
+/// One listed pair as the force pass reads it, in 8 bytes (the pass streams the lists): the partner,
+/// with the top bit set where an intact bond may still join the pair, and the square of the
+/// contact distance rounded up to f32, a first test that lets every pair in contact through (their
+/// exact distance is found then, from the reference configuration, so it is the same whenever the
+/// pair is listed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Pair {
-    d: f64,
-    kv: f64,
     j: u32,
-    /// The slot of the bond still joining the pair, which keeps it out of contact (`NO_BOND` if none).
-    bond: u32,
+    reach2: f32,
 }
 
-const NO_BOND: u32 = u32::MAX;
+const BONDED: u32 = 1 << 31;
+
+impl Pair {
+    fn new(j: usize, d: f64, bonded: bool) -> Pair {
+        let d2 = d * d;
+        let mut reach2 = d2 as f32;
+        if (reach2 as f64) < d2 {
+            reach2 = reach2.next_up();
+        }
+        Pair { j: j as u32 | if bonded { BONDED } else { 0 }, reach2 }
+    }
+
+    #[inline(always)]
+    fn j(&self) -> usize {
+        (self.j & !BONDED) as usize
+    }
+
+    #[inline(always)]
+    fn maybe_bonded(&self) -> bool {
+        self.j & BONDED != 0
+    }
+}
 
 /// A particle's share of a pair's list reach, `1.35 r + w/2`: pairs closer than the sum of the two
 /// shares are listed.
@@ -124,38 +144,38 @@ impl ShortRange {
         share(self.radius[body as usize], self.skin_width)
     }
 
-    /// The pair (i, j) with its contact distance and `k V_j` (series stiffness across bodies).
+    /// The stiffness `k` between particles of bodies a and b (the series value across bodies),
+    /// symmetric.
     #[inline(always)]
-    fn pair(&self, i: usize, j: usize, x0: &[[f64; 3]], vol: &[f64], body: &[u16]) -> Pair {
-        let (d, k) = self.contact(i, j, x0, body);
-        Pair { d, kv: k * vol[j], j: j as u32, bond: NO_BOND }
+    fn stiffness_between(&self, a: u16, b: u16) -> f64 {
+        let (x, y) = (self.stiffness[a as usize], self.stiffness[b as usize]);
+        if a == b {
+            x
+        } else {
+            2.0 * x * y / (x + y)
+        }
     }
 
-    /// The contact distance `d` and stiffness `k` of the pair (i, j), both symmetric in i and j.
+    /// The contact distance `d` of the pair (i, j), symmetric in i and j.
     #[inline(always)]
-    fn contact(&self, i: usize, j: usize, x0: &[[f64; 3]], body: &[u16]) -> (f64, f64) {
+    fn distance(&self, i: usize, j: usize, x0: &[[f64; 3]], body: &[u16]) -> f64 {
         let (a, b) = (body[i] as usize, body[j] as usize);
-        let k = if a == b {
-            self.stiffness[a]
-        } else {
-            let (x, y) = (self.stiffness[a], self.stiffness[b]);
-            2.0 * x * y / (x + y)
-        };
         let (xi, xj) = (x0[i], x0[j]);
         let r2 = (xj[0] - xi[0]).powi(2) + (xj[1] - xi[1]).powi(2) + (xj[2] - xi[2]).powi(2);
         // across bodies the reference cap is `a` (1 for bodies placed touching); fragments keep 0.9
         let (cap, most) = (if a == b { 0.9 } else { self.reference_factor }, 1.35 * (self.radius[a] + self.radius[b]));
         // far beyond the cap (most pairs) no root is needed to know the minimum
         if cap * cap * r2 > most * most * (1.0 + 1e-12) {
-            return (most, k);
+            return most;
         }
-        ((cap * r2.sqrt()).min(most), k)
+        (cap * r2.sqrt()).min(most)
     }
 
     /// Build the pair lists: pair (i, j) is listed when `|y_j − y_i| < b_i + b_j + w` (`b = 1.35 r`,
     /// `w` the skin) and no intact bond joins it. Each particle finds its own row (cell_pairs.rs).
-    fn rebuild(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
+    fn rebuild(&mut self, cur: &[Rec], x0: &[[f64; 3]], body: &[u16], fam: &Families) {
         let n = cur.len();
+        assert!(n < BONDED as usize, "more particles than a pair's partner field holds");
         let w = self.skin_width;
         let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
         let mut sc = std::mem::take(&mut self.scratch);
@@ -186,7 +206,7 @@ impl ShortRange {
             let mut at = 0;
             for &j in partners {
                 let j = j as usize;
-                let mut bond = NO_BOND;
+                let mut bonded = false;
                 if body[j] == body[i] && ai != 0 {
                     let (p, q) = (x0[i], x0[j]);
                     let r2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
@@ -203,11 +223,11 @@ impl ShortRange {
                             if ai == ri {
                                 continue;
                             }
-                            bond = (first + at) as u32;
+                            bonded = true;
                         }
                     }
                 }
-                out.push(Pair { bond, ..this.pair(i, j, x0, vol, body) });
+                out.push(Pair::new(j, this.distance(i, j, x0, body), bonded));
             }
         };
         let reach = |i: usize| this.half_reach(body[i]);
@@ -227,7 +247,7 @@ impl ShortRange {
     /// the side lists.
     /// Only pairs within the list's reach at the build can come into contact before the next one
     /// (the skin argument), so bonds broken between particles farther apart then are left out.
-    fn collect_broken(&mut self, x0: &[[f64; 3]], vol: &[f64], body: &[u16], fam: &Families) {
+    fn collect_broken(&mut self, x0: &[[f64; 3]], body: &[u16], fam: &Families) {
         let n = self.row_end.len();
         let (snap, this, at_build_bonds) = (&self.snapshot, &*self, &self.scratch.bonds);
         let at_build = self.skin.reference();
@@ -254,7 +274,7 @@ impl ShortRange {
                         for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
                             let j = fam.nbr[g * GROUP + lane] as usize;
                             if reach(i, j) {
-                                v.push((i as u32, this.pair(i, j, x0, vol, body)));
+                                v.push((i as u32, Pair::new(j, this.distance(i, j, x0, body), false)));
                             }
                         }
                     }
@@ -279,7 +299,7 @@ impl ShortRange {
             let (mut a, mut b) = (old.into_iter().peekable(), new.into_iter().peekable());
             loop {
                 let take_old = match (a.peek(), b.peek()) {
-                    (Some(x), Some(y)) => (x.0, x.1.j) < (y.0, y.1.j),
+                    (Some(x), Some(y)) => (x.0, x.1.j()) < (y.0, y.1.j()),
                     (Some(_), None) => true,
                     (None, Some(_)) => false,
                     (None, None) => break,
@@ -310,10 +330,10 @@ impl ShortRange {
         let half = |i: usize| share(radius[body[i] as usize], w);
         if !self.skin.fits(cur, w, half) {
             let t0 = std::time::Instant::now();
-            self.rebuild(cur, x0, vol, body, fam);
+            self.rebuild(cur, x0, body, fam);
             self.rebuild_seconds += t0.elapsed().as_secs_f64();
         } else {
-            self.collect_broken(x0, vol, body, fam);
+            self.collect_broken(x0, body, fam);
         }
         if self.stiffness.len() > 1 {
             // several bodies: keep each particle's force density from the other bodies too
@@ -324,7 +344,7 @@ impl ShortRange {
                 .enumerate()
                 .with_min_len(BLOCK)
                 .map(|(i, f)| {
-                    let (all, other) = this.sum::<true>(i, cur, body, &fam.alive);
+                    let (all, other) = this.sum::<true>(i, cur, x0, vol, body, fam);
                     for c in 0..3 {
                         f[c] += all[c];
                     }
@@ -335,7 +355,7 @@ impl ShortRange {
         } else {
             let this = &*self;
             force.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, f)| {
-                let (all, _) = this.sum::<false>(i, cur, body, &fam.alive);
+                let (all, _) = this.sum::<false>(i, cur, x0, vol, body, fam);
                 for c in 0..3 {
                     f[c] += all[c];
                 }
@@ -343,9 +363,49 @@ impl ShortRange {
         }
     }
 
+    /// Adds the force density of a pair that passed the first test to `acc` (and, with `CROSS`,
+    /// across bodies, to `other`), where it is in contact and no intact bond joins it.
+    #[inline(never)]
+    #[allow(clippy::type_complexity)]
+    fn push_apart<const CROSS: bool>(
+        &self,
+        i: usize,
+        p: &Pair,
+        d: [f64; 3],
+        r2: f64,
+        (x0, vol, body, fam): (&[[f64; 3]], &[f64], &[u16], &Families),
+        (acc, other): (&mut [f64; 3], &mut [f64; 3]),
+    ) {
+        let j = p.j();
+        let dc = self.distance(i, j, x0, body);
+        if r2 >= dc * dc
+            || p.maybe_bonded() && fam.slot_among(i, self.scratch.real[i] as usize, j).is_some_and(|k| fam.is_alive(k))
+        {
+            return;
+        }
+        let r = r2.sqrt();
+        let s = self.stiffness_between(body[i], body[j]) * vol[j] * (r - dc) / r;
+        for c in 0..3 {
+            acc[c] += s * d[c];
+        }
+        if CROSS && body[j] != body[i] {
+            for c in 0..3 {
+                other[c] += s * d[c];
+            }
+        }
+    }
+
     /// Particle i's repulsion force density, and (with `CROSS`) the part from other bodies.
     #[inline(always)]
-    fn sum<const CROSS: bool>(&self, i: usize, cur: &[Rec], body: &[u16], alive: &[u8]) -> ([f64; 3], [f64; 3]) {
+    fn sum<const CROSS: bool>(
+        &self,
+        i: usize,
+        cur: &[Rec],
+        x0: &[[f64; 3]],
+        vol: &[f64],
+        body: &[u16],
+        fam: &Families,
+    ) -> ([f64; 3], [f64; 3]) {
         let (row, extra) = self.lists(i);
         let (mut acc, mut other) = ([0.0; 3], [0.0; 3]);
         if row.is_empty() && extra.is_empty() {
@@ -353,24 +413,13 @@ impl ShortRange {
         }
         let yi = &cur[i];
         let mut add = |p: &Pair| {
-            if p.bond != NO_BOND && alive[p.bond as usize / GROUP] >> (p.bond as usize % GROUP) & 1 == 1 {
-                return;
-            }
-            let yj = &cur[p.j as usize];
+            let j = p.j();
+            let yj = &cur[j];
             let d = [yj[0] - yi[0], yj[1] - yi[1], yj[2] - yi[2]];
             let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if r2 >= p.d * p.d || r2 == 0.0 {
-                return;
-            }
-            let r = r2.sqrt();
-            let s = p.kv * (r - p.d) / r;
-            for c in 0..3 {
-                acc[c] += s * d[c];
-            }
-            if CROSS && body[p.j as usize] != body[i] {
-                for c in 0..3 {
-                    other[c] += s * d[c];
-                }
+            // almost all listed pairs are out of contact: this test decides them
+            if r2 < p.reach2 as f64 && r2 != 0.0 {
+                self.push_apart::<CROSS>(i, p, d, r2, (x0, vol, body, fam), (&mut acc, &mut other));
             }
         };
         if extra.is_empty() {
@@ -379,7 +428,7 @@ impl ShortRange {
             // both lists ascending in j and disjoint: merge them so the order is canonical
             let (mut a, mut b) = (0, 0);
             while a < row.len() || b < extra.len() {
-                if b == extra.len() || (a < row.len() && row[a].j < extra[b].1.j) {
+                if b == extra.len() || (a < row.len() && row[a].j() < extra[b].1.j()) {
                     add(&row[a]);
                     a += 1;
                 } else {
@@ -427,8 +476,8 @@ impl ShortRange {
     /// The partners listed for particle i that no intact bond joins to it, ascending.
     pub fn partners(&self, i: usize, fam: &Families) -> Vec<u32> {
         let (row, extra) = self.lists(i);
-        let free = |p: &&Pair| p.bond == NO_BOND || !fam.is_alive(p.bond as usize);
-        let mut v: Vec<u32> = row.iter().chain(extra.iter().map(|e| &e.1)).filter(free).map(|p| p.j).collect();
+        let free = |p: &&Pair| !p.maybe_bonded() || !fam.slot_of(i, p.j()).is_some_and(|k| fam.is_alive(k));
+        let mut v: Vec<u32> = row.iter().chain(extra.iter().map(|e| &e.1)).filter(free).map(|p| p.j() as u32).collect();
         v.sort_unstable();
         v
     }
@@ -450,7 +499,22 @@ impl ShortRange {
 
 #[cfg(test)]
 mod tests {
-    use super::ShortRange;
+    use super::{Pair, ShortRange};
+
+    /// The f32 first test never turns away a pair in contact: the stored square is at least d²,
+    /// for distances spread over several binades; the partner and its flag come back unchanged.
+    #[test]
+    fn first_test_lets_every_contact_through() {
+        let mut short = 0;
+        for k in 0..10_000 {
+            let d = 1e-5 * (1.0 + k as f64 * 7.3e-4).powi(3);
+            let p = Pair::new(123_456 + k, d, k % 3 == 0);
+            assert!(p.reach2 as f64 >= d * d, "{d}");
+            short += ((p.reach2 as f64) < d * d * (1.0 + 1e-6)) as usize;
+            assert_eq!((p.j(), p.maybe_bonded()), (123_456 + k, k % 3 == 0));
+        }
+        assert!(short > 9_000, "the bound is loose: {short}");
+    }
 
     /// The reference factor caps the contact distance of pairs across bodies only; fragments of one
     /// body keep physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
@@ -458,11 +522,10 @@ mod tests {
     fn reference_factor_applies_across_bodies_only() {
         let sr = ShortRange::new(vec![2.0, 2.0], vec![0.5e-3, 0.5e-3], &[3e-3, 3e-3], 1.0, 0.1e-3);
         let x0 = [[0.0; 3], [1.0e-3, 0.0, 0.0]];
-        let vol = [1e-9, 1e-9];
-        let same = sr.pair(0, 1, &x0, &vol, &[0, 0]);
-        let across = sr.pair(0, 1, &x0, &vol, &[0, 1]);
-        assert!((same.d - 0.9e-3).abs() < 1e-15, "{}", same.d);
-        assert!((across.d - 1.0e-3).abs() < 1e-15, "{}", across.d);
-        assert_eq!(across.kv, 2.0 * 1e-9); // series value of equal stiffnesses
+        let same = sr.distance(0, 1, &x0, &[0, 0]);
+        let across = sr.distance(0, 1, &x0, &[0, 1]);
+        assert!((same - 0.9e-3).abs() < 1e-15, "{same}");
+        assert!((across - 1.0e-3).abs() < 1e-15, "{across}");
+        assert_eq!(sr.stiffness_between(0, 1), 2.0); // series value of equal stiffnesses
     }
 }
