@@ -14,8 +14,12 @@ use crate::cell_pairs::Binned;
 use crate::record::Rec;
 use rayon::prelude::*;
 
-/// Cells per parallel work item when the displacement boxes are taken.
+/// Cells per parallel work item of the near test.
 const CELLS_PER_TASK: usize = 256;
+
+/// The box around no displacement at all.
+const EMPTY: [f64; 6] =
+    [f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
 
 /// Pairs checked one by one, per particle, beyond which rebuilding the lists is cheaper (a build
 /// tests about 100 candidates per particle).
@@ -33,6 +37,8 @@ pub struct CellSkin {
     place: Vec<u32>,
     /// Room left for pairs in cells two or more apart: `g − R + w`.
     far_room: f64,
+    /// Each particle's cell's place among the occupied ones.
+    at: Vec<u32>,
     /// Per occupied cell, the displacements' box `[lo; 3, hi; 3]` (work array).
     boxes: Vec<[f64; 6]>,
 }
@@ -70,6 +76,8 @@ impl CellSkin {
             }
         }
         self.range.push(n as u32);
+        let place = &self.place;
+        self.grid.cell.par_iter().with_min_len(4096).map(|&c| place[c as usize]).collect_into_vec(&mut self.at);
     }
 
     /// Whether the lists built at the last `reset` still hold every pair that can be in contact
@@ -78,22 +86,19 @@ impl CellSkin {
         if self.reference.is_empty() || self.reference.len() != cur.len() {
             return false;
         }
-        let (order, range, reference) = (&self.grid.order, &self.range, &self.reference);
-        (0..self.occupied.len())
-            .into_par_iter()
-            .with_min_len(CELLS_PER_TASK)
-            .map(|a| {
-                let mut b = [
-                    f64::INFINITY,
-                    f64::INFINITY,
-                    f64::INFINITY,
-                    f64::NEG_INFINITY,
-                    f64::NEG_INFINITY,
-                    f64::NEG_INFINITY,
-                ];
+        // the displacement boxes, the particles read in their own order (a few pieces, one box
+        // array each, merged: min and max do not depend on the order)
+        let (at, reference, cells) = (&self.at, &self.reference, self.occupied.len());
+        let piece = cur.len().div_ceil(rayon::current_num_threads()).max(4096);
+        let pieces: Vec<Option<Vec<[f64; 6]>>> = cur
+            .par_chunks(piece)
+            .zip(reference.par_chunks(piece))
+            .zip(at.par_chunks(piece))
+            .map(|((cur, reference), at)| {
+                let mut boxes = vec![EMPTY; cells];
                 let mut finite = true;
-                for &i in &order[range[a] as usize..range[a + 1] as usize] {
-                    let (c, r) = (&cur[i as usize], &reference[i as usize]);
+                for ((c, r), &a) in cur.iter().zip(reference).zip(at) {
+                    let b = &mut boxes[a as usize];
                     for k in 0..3 {
                         let d = c[k] - r[k];
                         finite &= d.is_finite();
@@ -101,18 +106,24 @@ impl CellSkin {
                         b[3 + k] = b[3 + k].max(d);
                     }
                 }
-                // min and max pass over NaN: mark the cell so that the lists are rebuilt
-                if finite {
-                    b
-                } else {
-                    [f64::NAN; 6]
-                }
+                // min and max pass over NaN: then the lists are rebuilt
+                finite.then_some(boxes)
             })
-            .collect_into_vec(&mut self.boxes);
-        let boxes = &self.boxes;
-        if boxes.iter().any(|b| b[0].is_nan()) {
+            .collect();
+        let Some(mut pieces) = pieces.into_iter().collect::<Option<Vec<_>>>() else {
             return false;
+        };
+        self.boxes = pieces.swap_remove(0);
+        for other in &pieces {
+            for (b, o) in self.boxes.iter_mut().zip(other) {
+                for k in 0..3 {
+                    b[k] = b[k].min(o[k]);
+                    b[3 + k] = b[3 + k].max(o[3 + k]);
+                }
+            }
         }
+        let range = &self.range;
+        let boxes = &self.boxes;
         // far pairs: twice the largest displacement about the middle of the boxes' range
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for b in boxes {
@@ -175,31 +186,29 @@ impl CellSkin {
     /// other cell's displacement box (else `|Δ_i − Δ_j| < w` already).
     fn cells_apart(&self, a: usize, b: usize, cur: &[Rec], w: f64, half: &impl Fn(usize) -> f64) -> bool {
         let cell = |a: usize| &self.grid.order[self.range[a] as usize..self.range[a + 1] as usize];
-        let d2 = |p: &[f64], q: &[f64]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
         let w2 = (w * (1.0 - 1e-9)).powi(2);
-        // the particles of one cell whose displacement is not within the skin of all the other's
-        let loose = |of: usize, against: usize| -> Vec<usize> {
+        // the particles of one cell whose displacement is not within the skin of all the other's:
+        // index, current and build position, share of the reach
+        let loose = |of: usize, against: usize| -> Vec<(usize, [f64; 3], [f64; 3], f64)> {
             let bx = &self.boxes[against];
             cell(of)
                 .iter()
                 .map(|&i| i as usize)
-                .filter(|&i| {
+                .filter_map(|i| {
                     let (c, r) = (&cur[i], &self.reference[i]);
                     let far2: f64 = (0..3).map(|k| (c[k] - r[k] - bx[k]).max(bx[3 + k] - (c[k] - r[k])).powi(2)).sum();
-                    !(far2 < w2)
+                    (!(far2 < w2)).then(|| (i, [c[0], c[1], c[2]], *r, half(i)))
                 })
                 .collect()
         };
+        let d2 = |p: &[f64; 3], q: &[f64; 3]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
         let (la, lb) = (loose(a, b), loose(b, a));
-        la.iter().all(|&i| {
-            let hi = half(i);
-            lb.iter().all(|&j| {
-                let h = hi + half(j);
+        la.iter().all(|(i, ci, ri, hi)| {
+            lb.iter().all(|(j, cj, rj, hj)| {
+                let h = hi + hj;
                 // rounding margins: a pair on the edge of the reach counts as left out, and its
                 // contact distance as a hair larger
-                i == j
-                    || d2(&self.reference[i], &self.reference[j]) < h * h * (1.0 - 1e-9)
-                    || d2(&cur[i][..], &cur[j][..]) > (h - w) * (h - w) * (1.0 + 1e-9)
+                i == j || d2(ci, cj) > (h - w) * (h - w) * (1.0 + 1e-9) || d2(ri, rj) < h * h * (1.0 - 1e-9)
             })
         })
     }
@@ -207,7 +216,7 @@ impl CellSkin {
     pub fn bytes(&self) -> usize {
         self.reference.capacity() * 24
             + self.grid.bytes()
-            + (self.occupied.capacity() + self.range.capacity() + self.place.capacity()) * 4
+            + (self.occupied.capacity() + self.range.capacity() + self.place.capacity() + self.at.capacity()) * 4
             + self.boxes.capacity() * 48
     }
 }
