@@ -17,6 +17,9 @@ use rayon::prelude::*;
 /// Cells per parallel work item of the near test.
 const CELLS_PER_TASK: usize = 256;
 
+/// A particle looked at one by one: index, current and build position, share of the reach.
+type Loose = (usize, [f64; 3], [f64; 3], f64);
+
 /// The box around no displacement at all.
 const EMPTY: [f64; 6] =
     [f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
@@ -175,7 +178,13 @@ impl CellSkin {
         if failing.iter().map(|&(a, b)| size(a) + size(b)).sum::<usize>() > DIRECT_PER_PARTICLE * cur.len() {
             return false;
         }
-        failing.par_iter().all(|&(a, b)| self.cells_apart(a as usize, b as usize, cur, skin, &half))
+        failing
+            .par_iter()
+            .with_min_len(16)
+            .map_init(Default::default, |bufs, &(a, b)| {
+                self.cells_apart((a as usize, b as usize), cur, skin, &half, bufs)
+            })
+            .all(|apart| apart)
     }
 
     /// Whether no pair of particles of cells a and b (places among the occupied) that the lists left
@@ -184,25 +193,29 @@ impl CellSkin {
     /// then, and the side lists take them when it breaks (short_range.rs). A pair needs looking at
     /// only where both particles' displacements lie a skin or more from the farthest corner of the
     /// other cell's displacement box (else `|Δ_i − Δ_j| < w` already).
-    fn cells_apart(&self, a: usize, b: usize, cur: &[Rec], w: f64, half: &impl Fn(usize) -> f64) -> bool {
+    fn cells_apart(
+        &self,
+        (a, b): (usize, usize),
+        cur: &[Rec],
+        w: f64,
+        half: &impl Fn(usize) -> f64,
+        (la, lb): &mut (Vec<Loose>, Vec<Loose>),
+    ) -> bool {
         let cell = |a: usize| &self.grid.order[self.range[a] as usize..self.range[a + 1] as usize];
         let w2 = (w * (1.0 - 1e-9)).powi(2);
-        // the particles of one cell whose displacement is not within the skin of all the other's:
-        // index, current and build position, share of the reach
-        let loose = |of: usize, against: usize| -> Vec<(usize, [f64; 3], [f64; 3], f64)> {
+        // the particles of one cell whose displacement is not within the skin of all the other's
+        let loose = |of: usize, against: usize, out: &mut Vec<Loose>| {
             let bx = &self.boxes[against];
-            cell(of)
-                .iter()
-                .map(|&i| i as usize)
-                .filter_map(|i| {
-                    let (c, r) = (&cur[i], &self.reference[i]);
-                    let far2: f64 = (0..3).map(|k| (c[k] - r[k] - bx[k]).max(bx[3 + k] - (c[k] - r[k])).powi(2)).sum();
-                    (!(far2 < w2)).then(|| (i, [c[0], c[1], c[2]], *r, half(i)))
-                })
-                .collect()
+            out.clear();
+            out.extend(cell(of).iter().map(|&i| i as usize).filter_map(|i| {
+                let (c, r) = (&cur[i], &self.reference[i]);
+                let far2: f64 = (0..3).map(|k| (c[k] - r[k] - bx[k]).max(bx[3 + k] - (c[k] - r[k])).powi(2)).sum();
+                (!(far2 < w2)).then(|| (i, [c[0], c[1], c[2]], *r, half(i)))
+            }));
         };
         let d2 = |p: &[f64; 3], q: &[f64; 3]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-        let (la, lb) = (loose(a, b), loose(b, a));
+        loose(a, b, la);
+        loose(b, a, lb);
         la.iter().all(|(i, ci, ri, hi)| {
             lb.iter().all(|(j, cj, rj, hj)| {
                 let h = hi + hj;
