@@ -117,10 +117,13 @@ impl CellPairs {
         for v in [&mut self.x, &mut self.y, &mut self.z, &mut self.r] {
             v.resize(n + 3, 0.0);
         }
-        for (s, &i) in self.grid.order.iter().enumerate() {
-            let p = &cur[i as usize];
-            (self.x[s], self.y[s], self.z[s], self.r[s]) = (p[0], p[1], p[2], reach(i as usize));
-        }
+        (&mut self.x[..n], &mut self.y[..n], &mut self.z[..n], &mut self.r[..n], &self.grid.order[..])
+            .into_par_iter()
+            .with_min_len(4096)
+            .for_each(|(x, y, z, r, &i)| {
+                let p = &cur[i as usize];
+                (*x, *y, *z, *r) = (p[0], p[1], p[2], reach(i as usize));
+            });
         let g = &self.grid;
         let (xs, ys, zs, rs) = (&self.x[..], &self.y[..], &self.z[..], &self.r[..]);
         out.resize_with(n.div_ceil(BLOCK), Vec::new);

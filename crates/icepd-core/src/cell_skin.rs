@@ -60,8 +60,7 @@ impl CellSkin {
     /// skin `skin` (`w`).
     pub fn reset(&mut self, cur: &[Rec], reach: f64, skin: f64) {
         let n = cur.len();
-        self.reference.clear();
-        self.reference.extend(cur.iter().map(|c| [c[0], c[1], c[2]]));
+        cur.par_iter().with_min_len(4096).map(|c| [c[0], c[1], c[2]]).collect_into_vec(&mut self.reference);
         // at least 2R wide; coarser when the particles are spread thin (at most about n cells)
         self.grid.bin(cur, 2.0 * reach, 1.0);
         // cell indices come from a division: leave a hair of room for its rounding
