@@ -59,7 +59,10 @@ def only_contact(a):
     text = Path(a.out).read_text()
     head, rest = text.split("\n## Contact-heavy step", 1)
     tail = rest[rest.index("\nicepd B/particle counts"):]
-    stamp = f"(this section measured {time.strftime('%Y-%m-%d')} on {machine()['cpu']}, `--only-contact`)"
+    m = machine()
+    kernel = "AVX-512" if m["simd"] == "avx512f" else "portable"
+    stamp = (f"(this section measured {time.strftime('%Y-%m-%d')} on {m['cpu']}, {m['cores']} cores, SIMD: "
+             f"{m['simd'] or 'none'}, so the {kernel} bond kernel; `--only-contact`)")
     sec = contact_section(rows)
     sec[3:3] = [stamp, ""]
     Path(a.out).write_text(head.rstrip("\n") + "\n" + "\n".join(sec) + "\n" + tail)

@@ -12,11 +12,12 @@ from .model import survey
 TRANSIENT_BYTES_PER_PARTICLE = 290
 OUTPUT_BYTES = 18 * 2**20
 # Contact lists per particle: the skin's reference positions (24 B) for structure candidates, and for
-# short-range pairs another 24 B and the skin's cell order (4 B), the alive-bit snapshot (~16 B), row
-# offsets and a few pairs, and the list search's work arrays kept between builds (cell, order and
-# place 12 B, position and reach 32 B, bond counts 12 B).
+# short-range pairs another 24 B with the skin's cell, order and cell place (12 B), the alive-bit
+# snapshot (~16 B), row and side-list ends (8 B; intact ice lists no pairs), the list search's work
+# arrays kept between builds (cell and order 8 B, position and reach 32 B, bond counts 12 B), and
+# per-cell arrays and slack (~8 B): 118 B measured on the intact impact cylinder.
 STRUCTURE_BYTES_PER_PARTICLE = 24
-SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 4 + 16 + 4 + 16 + 12 + 32 + 12
+SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 12 + 16 + 8 + 8 + 32 + 12 + 8
 
 
 def rss_bytes():
