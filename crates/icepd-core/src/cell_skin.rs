@@ -7,8 +7,10 @@
 //! two or more apart along some axis were more than `g` apart, so they need `|Δ_i − Δ_j| < g − R + w`,
 //! bounded by twice the largest displacement about a common centre (the middle of the displacements'
 //! range). Particles in the same or adjacent cells need
-//! `|Δ_i − Δ_j| < w`, bounded by the two cells' displacement boxes. So a few fast fragments far from
-//! each other no longer force a rebuild of every list; both bounds are exact, never optimistic.
+//! `|Δ_i − Δ_j| < w`, bounded by the two cells' displacement boxes; where two boxes fail, the two
+//! cells' pairs are looked at one by one, and the lists still hold while none left out is within its
+//! contact distance. So a few fast fragments no longer force a rebuild of every list; all bounds are
+//! exact, never optimistic.
 
 use crate::cell_pairs::Binned;
 use crate::record::Rec;
@@ -24,8 +26,8 @@ type Loose = (usize, [f64; 3], [f64; 3], f64);
 const EMPTY: [f64; 6] =
     [f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
 
-/// Pairs checked one by one, per particle, beyond which rebuilding the lists is cheaper (a build
-/// tests about 100 candidates per particle).
+/// Particles of failing cell pairs looked at one by one, per particle, beyond which rebuilding the
+/// lists is cheaper (a build tests about 100 candidates per particle).
 const DIRECT_PER_PARTICLE: usize = 16;
 
 #[derive(Default)]

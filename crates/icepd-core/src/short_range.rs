@@ -9,7 +9,7 @@
 //! Candidate pairs come from a cell grid of current positions (cell_pairs.rs), kept with a Verlet
 //! skin checked cell by cell (cell_skin.rs). Each particle's row lists its partners within reach
 //! that no intact bond joins, and, for a particle already partly broken at the build, also those
-//! still bonded, with the bond's slot: they count from the step their bond breaks. A particle intact
+//! still bonded, flagged: they count from the step their bond breaks. A particle intact
 //! at the build lists none of its bonded partners (so intact ice carries no pairs at all); its bonds
 //! that break later add their pair to a side list at once (found by comparing the alive bits with a
 //! snapshot). Each particle sums its contributions in ascending j over both lists, so the result
@@ -177,7 +177,8 @@ impl ShortRange {
         let n = cur.len();
         assert!(n < BONDED as usize, "more particles than a pair's partner field holds");
         let w = self.skin_width;
-        let bmax = 1.35 * self.radius.iter().cloned().fold(0.0, f64::max);
+        // the largest share of a list reach: the search's reach, half the skin's `R`
+        let most = share(self.radius.iter().cloned().fold(0.0, f64::max), w);
         let mut sc = std::mem::take(&mut self.scratch);
         let (mut rows, mut row_end) = (std::mem::take(&mut self.rows), std::mem::take(&mut self.row_end));
         // each particle's number of real bonds (fixed, found once) and of intact ones: with all
@@ -231,7 +232,7 @@ impl ShortRange {
             }
         };
         let reach = |i: usize| this.half_reach(body[i]);
-        sc.search.rows(cur, reach, bmax + 0.5 * w, row, &mut rows, &mut row_end);
+        sc.search.rows(cur, reach, most, row, &mut rows, &mut row_end);
         (self.rows, self.row_end, self.scratch) = (rows, row_end, sc);
         self.snapshot.clear();
         self.snapshot.extend_from_slice(&fam.alive);
@@ -239,7 +240,7 @@ impl ShortRange {
         self.extra.resize_with(self.rows.len(), Vec::new);
         self.extra_end.clear();
         self.extra_end.resize(n, 0);
-        self.skin.reset(cur, 2.0 * (bmax + 0.5 * w), w);
+        self.skin.reset(cur, 2.0 * most, w);
         self.rebuilds += 1;
     }
 
@@ -286,34 +287,36 @@ impl ShortRange {
             self.snapshot[groups_of(*blk)].copy_from_slice(&fam.alive[groups_of(*blk)]);
         }
         // `found` comes ascending in (i, j) (groups and lanes in order): merge it into the block's
-        let mut ends: Vec<&mut [u32]> = self.extra_end.chunks_mut(BLOCK).collect();
-        let mut lists: Vec<_> = self.extra.iter_mut().map(Some).collect();
-        let work: Vec<_> = found
-            .into_iter()
-            .filter(|(_, v)| !v.is_empty())
-            .map(|(blk, v)| (blk, lists[blk].take().unwrap(), std::mem::take(&mut ends[blk]), v))
-            .collect();
-        work.into_par_iter().for_each(|(blk, list, ends, new)| {
-            let old = std::mem::take(list);
-            list.reserve(old.len() + new.len());
-            let (mut a, mut b) = (old.into_iter().peekable(), new.into_iter().peekable());
-            loop {
-                let take_old = match (a.peek(), b.peek()) {
-                    (Some(x), Some(y)) => (x.0, x.1.j()) < (y.0, y.1.j()),
-                    (Some(_), None) => true,
-                    (None, Some(_)) => false,
-                    (None, None) => break,
-                };
-                list.push(if take_old { a.next().unwrap() } else { b.next().unwrap() });
-            }
-            ends.fill(0);
-            for &(i, _) in list.iter() {
-                ends[i as usize - blk * BLOCK] += 1;
-            }
-            for k in 1..ends.len() {
-                ends[k] += ends[k - 1];
-            }
-        });
+        let mut new: Vec<Vec<(u32, Pair)>> = vec![Vec::new(); self.extra.len()];
+        for (blk, v) in found {
+            new[blk] = v;
+        }
+        self.extra.par_iter_mut().zip(self.extra_end.par_chunks_mut(BLOCK)).zip(new).enumerate().for_each(
+            |(blk, ((list, ends), new))| {
+                if new.is_empty() {
+                    return;
+                }
+                let old = std::mem::take(list);
+                list.reserve(old.len() + new.len());
+                let (mut a, mut b) = (old.into_iter().peekable(), new.into_iter().peekable());
+                loop {
+                    let take_old = match (a.peek(), b.peek()) {
+                        (Some(x), Some(y)) => (x.0, x.1.j()) < (y.0, y.1.j()),
+                        (Some(_), None) => true,
+                        (None, Some(_)) => false,
+                        (None, None) => break,
+                    };
+                    list.push(if take_old { a.next().unwrap() } else { b.next().unwrap() });
+                }
+                ends.fill(0);
+                for &(i, _) in list.iter() {
+                    ends[i as usize - blk * BLOCK] += 1;
+                }
+                for k in 1..ends.len() {
+                    ends[k] += ends[k - 1];
+                }
+            },
+        );
     }
 
     /// Add the repulsion force densities to `force`.
