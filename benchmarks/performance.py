@@ -3,7 +3,7 @@ blocks, and the memory estimate against the measured peak.
 
     python benchmarks/performance.py [--repeats 3] [--lammps benchmarks/lammps/results.json]
                                      [--memory MEMORY.json] [--out docs/performance.md]
-                                     [--only-contact | --only-full-cases]
+                                     [--only-contact | --only-widths | --only-full-cases]
 
 Run `python benchmarks/lammps/run_lammps.py --json benchmarks/lammps/results.json` first for the
 LAMMPS columns (it installs nothing: `apt-get install lammps` if `lmp` is missing), and
@@ -47,6 +47,41 @@ def contact_section(contact_rows):
     return L
 
 
+def widths_section(path="benchmarks/kernel_widths.json"):
+    """The bond kernels of each SIMD width timed side by side on one machine (benchmarks/kernel_widths.py)."""
+    if not Path(path).exists():
+        return []
+    d = json.loads(Path(path).read_text())
+    m, rows = d["machine"], d["rows"]
+    kernels = list(rows[0]["runs"])
+    L = ["", "## Bond kernels by SIMD width", "",
+         f"`python benchmarks/kernel_widths.py` ({d['when']}, {m['cpu']}, {m['cores']} cores, SIMD: {m['simd'] or 'none'}):",
+         "each kernel this processor runs (`ICEPD_KERNEL`), alternating, on the bench blocks; bond-updates/s,",
+         "median of the runs (each the median of 5 batches of about 0.5 s), and the ratio to the portable kernel.",
+         "The AVX2 kernels use exact square roots and divisions, so their broken bonds are the portable ones.", "",
+         "| model | particles | threads | " + " | ".join(kernels) + " | " +
+         " | ".join(f"{k} / portable" for k in kernels[1:]) + " |",
+         "|---|---:|---:|" + "---:|" * (2 * len(kernels) - 1)]
+    for r in rows:
+        med = {k: statistics.median(v) for k, v in r["runs"].items()}
+        L.append(f"| {r['model'].upper()} | {r['particles']:,} | {r['threads']} | " +
+                 " | ".join(f"{med[k]:.3e}" for k in kernels) + " | " +
+                 " | ".join(f"{med[k] / med['portable']:.1f}x" for k in kernels[1:]) + " |")
+    L += ["", "All runs: " + "; ".join(
+        f"{r['model'].upper()} {r['particles']:,}/{r['threads']}: " +
+        ", ".join(f"{k} " + " ".join(f"{x:.2e}" for x in v) for k, v in r["runs"].items()) for r in rows)]
+    return L
+
+
+def only_widths(a):
+    """Rewrite only the SIMD-width section of --out from benchmarks/kernel_widths.json (no benches run)."""
+    text = Path(a.out).read_text()
+    head, rest = text.split("\n## Contact-heavy step", 1)
+    head = head.split("\n## Bond kernels by SIMD width", 1)[0].rstrip("\n")
+    Path(a.out).write_text(head + "\n" + "\n".join(widths_section()) + "\n\n## Contact-heavy step" + rest)
+    print(f"wrote {a.out}")
+
+
 def only_contact(a):
     """Rerun only icepd bench's contact case and rewrite that section of --out."""
     import os
@@ -60,9 +95,8 @@ def only_contact(a):
     head, rest = text.split("\n## Contact-heavy step", 1)
     tail = rest[rest.index("\nicepd B/particle counts"):]
     m = machine()
-    kernel = "AVX-512" if m["simd"] == "avx512f" else "portable"
     stamp = (f"(this section measured {time.strftime('%Y-%m-%d')} on {m['cpu']}, {m['cores']} cores, SIMD: "
-             f"{m['simd'] or 'none'}, so the {kernel} bond kernel; `--only-contact`)")
+             f"{m['simd'] or 'none'}, bond kernel: {m['kernel']}; `--only-contact`)")
     sec = contact_section(rows)
     sec[3:3] = [stamp, ""]
     Path(a.out).write_text(head.rstrip("\n") + "\n" + "\n".join(sec) + "\n" + tail)
@@ -81,7 +115,12 @@ def main():
                     help="rewrite only the full-case section of --out (no benches run)")
     ap.add_argument("--only-contact", action="store_true",
                     help="rerun only the contact-heavy bench and rewrite its section of --out")
+    ap.add_argument("--only-widths", action="store_true",
+                    help="rewrite only the SIMD-width section of --out from benchmarks/kernel_widths.json")
     a = ap.parse_args()
+    if a.only_widths:
+        only_widths(a)
+        return
     if a.only_contact:
         only_contact(a)
         return
@@ -108,8 +147,8 @@ def main():
             lam[(r["particles"], r["ranks"])] = r
     m = machine()
     L = ["# Performance", "",
-         f"Measured {time.strftime('%Y-%m-%d')} on {m['cpu']}, {m['cores']} cores, SIMD: {m['simd'] or 'none'} "
-         "(the AVX-512 kernel is chosen at run time where the processor has it).",
+         f"Measured {time.strftime('%Y-%m-%d')} on {m['cpu']}, {m['cores']} cores, SIMD: {m['simd'] or 'none'}, "
+         f"bond kernel: {m['kernel']} (the widest of AVX-512, AVX2 and portable is chosen at run time).",
          "",
          "## PMB step: icepd bench beside LAMMPS peri/pmb",
          "",
@@ -147,6 +186,7 @@ def main():
             lr = statistics.median(r["bond_updates_per_second"] for r in rs)
             pr = statistics.median(r["bond_updates_per_second"] for r in rows[(n, t)])
             L.append(f"| {n:,} | {t} | {lr:.3e} | {pr:.3e} | {pr / lr:.2f} |")
+    L += widths_section()
     if contact_rows:
         L += contact_section(contact_rows)
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",

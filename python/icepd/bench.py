@@ -16,7 +16,7 @@ BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in performance
 
 
 def machine():
-    """The processor, core count and widest SIMD this machine reports."""
+    """The processor, core count, widest SIMD this machine reports and the bond kernel it runs."""
     cpu, flags = platform.processor() or "", ""
     try:
         with open("/proc/cpuinfo") as fh:
@@ -28,7 +28,9 @@ def machine():
         flags = "avx512f" if "avx512f" in txt else ("avx2" if "avx2" in txt else "")
     except OSError:
         pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "simd": flags, "python": platform.python_version()}
+    from icepd import _core
+    return {"cpu": cpu, "cores": os.cpu_count(), "simd": flags, "kernel": _core.kernel(),
+            "python": platform.python_version()}
 
 
 def block(n, threads, dx=1e-3, model="pmb", nu=0.25):
@@ -90,6 +92,9 @@ def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
     sizes = BLOCKS[:1] if quick else BLOCKS
     threads = threads or sorted({1, os.cpu_count() or 1})
     out = []
+    if progress:
+        m = machine()
+        print(f"{m['cpu']}, {m['cores']} cores, SIMD: {m['simd'] or 'none'}, bond kernel: {m['kernel']}", flush=True)
     for n in sizes:
         for model in models:
             for t in threads:

@@ -43,20 +43,33 @@ fn kernels_agree(side: usize) {
     let mut sim = block(side, 3e-4);
     shake(&mut sim, 2.0);
     sim.advance(20).unwrap(); // deform and break some bonds
-    let mut fa = sim.fam.clone();
-    let mut fb = sim.fam.clone();
     let n = sim.len();
     let (mut a, mut b) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
     let sc = &sim.root_lambda;
-    material::forces_with(&sim.cur, sc, None, &mut fa, &sim.body, &[sim.bodies[0].bond], &mut a, Kernel::Portable);
-    material::forces_with(&sim.cur, sc, None, &mut fb, &sim.body, &[sim.bodies[0].bond], &mut b, Kernel::detect());
-    let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(scale > 0.0);
-    for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
-        assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+    // the tensile criterion alone, with a compressive one, and the energy criterion alone
+    let p = sim.bodies[0].bond;
+    let wc = 0.5 * p.c * p.s0 * p.s0 * 1e-3;
+    for (k, bond) in
+        [p, BondParams { s0c: 0.5 * p.s0, ..p }, BondParams { s0: f64::INFINITY, wc, ..p }].into_iter().enumerate()
+    {
+        let mut fa = sim.fam.clone();
+        material::forces_with(&sim.cur, sc, None, &mut fa, &sim.body, &[bond], &mut a, Kernel::Portable);
+        assert!(fa.alive_bonds() < sim.fam.bonds, "some bonds should have broken");
+        // the compressive and the energy criterion break more in this call
+        assert!(k == 0 || fa.alive_bonds() < sim.fam.alive_bonds(), "variant {k}: no bond broke");
+        let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0);
+        // every wider kernel this processor runs gives the portable forces and broken bonds
+        for kernel in Kernel::available().into_iter().skip(1) {
+            let mut fb = sim.fam.clone();
+            b.iter_mut().for_each(|f| *f = [0.0; 3]);
+            material::forces_with(&sim.cur, sc, None, &mut fb, &sim.body, &[bond], &mut b, kernel);
+            for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+                assert!((x - y).abs() <= 1e-12 * scale, "{kernel:?}: {x} vs {y}");
+            }
+            assert_eq!(fa.alive, fb.alive, "{kernel:?}");
+        }
     }
-    assert_eq!(fa.alive, fb.alive);
-    assert!(fa.alive_bonds() < sim.fam.bonds, "some bonds should have broken");
 }
 
 #[test]
@@ -200,21 +213,40 @@ fn lps_simd_and_portable_kernels_agree() {
         shake(&mut sim, 2.0);
         sim.advance(20).unwrap();
         let np = sim.len();
-        let mut out = Vec::new();
-        for kernel in [Kernel::Portable, Kernel::detect()] {
-            let mut pb = vec![[0.0; 2]; np];
-            lps::dilatation_with(&sim.cur, &sim.fam, &sim.body, &[bond], &sim.lps_m, &mut pb, kernel);
-            let mut fam = sim.fam.clone();
-            let mut f = vec![[0.0; 3]; np];
-            material::forces_with(&sim.cur, &sim.root_lambda, Some(&pb), &mut fam, &sim.body, &[bond], &mut f, kernel);
-            out.push((pb, f, fam.alive));
+        // the tensile criterion alone (as run), with a compressive one, and the energy one alone
+        let wc = 0.5 * bond.c * bond.s0 * bond.s0 * dx;
+        let variants = [bond, BondParams { s0c: 0.5 * bond.s0, ..bond }, BondParams { s0: f64::INFINITY, wc, ..bond }];
+        for (v, bond) in variants.into_iter().enumerate() {
+            let mut out = Vec::new();
+            // every kernel this processor runs, the portable one first
+            for kernel in Kernel::available() {
+                let mut pb = vec![[0.0; 2]; np];
+                lps::dilatation_with(&sim.cur, &sim.fam, &sim.body, &[bond], &sim.lps_m, &mut pb, kernel);
+                let mut fam = sim.fam.clone();
+                let mut f = vec![[0.0; 3]; np];
+                material::forces_with(
+                    &sim.cur,
+                    &sim.root_lambda,
+                    Some(&pb),
+                    &mut fam,
+                    &sim.body,
+                    &[bond],
+                    &mut f,
+                    kernel,
+                );
+                out.push((pb, f, fam.alive));
+            }
+            let scale = out[0].1.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(scale > 0.0);
+            for o in &out[1..] {
+                for (a, b) in out[0].1.iter().flatten().zip(o.1.iter().flatten()) {
+                    assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
+                }
+                assert_eq!(out[0].2, o.2, "variant {v}");
+            }
+            let left = out[0].2.iter().map(|m| m.count_ones() as u64).sum::<u64>();
+            assert!(left < sim.fam.bonds, "some bonds broke");
+            assert!(v == 0 || left < sim.fam.alive_bonds(), "variant {v}: no bond broke in this call");
         }
-        let scale = out[0].1.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-        assert!(scale > 0.0);
-        for (a, b) in out[0].1.iter().flatten().zip(out[1].1.iter().flatten()) {
-            assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
-        }
-        assert_eq!(out[0].2, out[1].2);
-        assert!(out[0].2.iter().map(|m| m.count_ones() as u64).sum::<u64>() < sim.fam.bonds, "some bonds broke");
     }
 }

@@ -111,6 +111,13 @@ fn contains<'py>(
     Ok(m.into_pyarray(py))
 }
 
+/// The bond kernel this processor runs (`portable`, `avx2` or `avx512`; `ICEPD_KERNEL` may ask for a
+/// narrower one).
+#[pyfunction]
+fn kernel() -> &'static str {
+    icepd_core::material::Kernel::detect().name()
+}
+
 #[pyfunction]
 fn bulk_modulus(youngs: f64, poisson: f64) -> f64 {
     pmb::bulk_modulus(youngs, poisson)
@@ -699,6 +706,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
     m.add_function(wrap_pyfunction!(bulk_modulus, m)?)?;
+    m.add_function(wrap_pyfunction!(kernel, m)?)?;
     m.add_function(wrap_pyfunction!(bond_constant, m)?)?;
     m.add_function(wrap_pyfunction!(critical_stretch, m)?)?;
     m.add_function(wrap_pyfunction!(lattice_modulus_ratio, m)?)?;

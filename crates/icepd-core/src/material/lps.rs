@@ -104,6 +104,9 @@ pub fn dilatation_with(
         *out = if p.model == Model::Lps && m[i] > 0.0 {
             let th = match kernel {
                 super::Kernel::Portable => theta_row(i, cur, fam, p, m[i]),
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: Avx2 is only chosen when the processor reports avx2 and fma.
+                super::Kernel::Avx2 => 3.0 * unsafe { super::lps_avx2::theta_sum(i, cur, fam, p) } / m[i],
                 // SAFETY: Avx512 is only chosen when the processor reports avx512f.
                 #[cfg(target_arch = "x86_64")]
                 super::Kernel::Avx512 => 3.0 * unsafe { super::lps_simd::theta_sum(i, cur, fam, p) } / m[i],

@@ -1,15 +1,22 @@
 //! Material models: one file per formulation, and the force evaluation that dispatches to them.
-//! PMB rows use the AVX-512 kernel where the processor has it; LPS rows use `lps.rs`.
+//! Rows use the AVX-512 kernels where the processor has them, else the AVX2 ones where it has
+//! those, else the portable ones (`pmb.rs`, `lps.rs`).
 
 pub mod failure;
 pub mod lps;
 #[cfg(target_arch = "x86_64")]
+pub mod lps_avx2;
+#[cfg(target_arch = "x86_64")]
 pub mod lps_simd;
 pub mod pmb;
+#[cfg(target_arch = "x86_64")]
+pub mod pmb_avx2;
 #[cfg(target_arch = "x86_64")]
 pub mod pmb_simd;
 #[cfg(target_arch = "x86_64")]
 pub mod simd;
+#[cfg(target_arch = "x86_64")]
+pub mod simd_avx2;
 
 use crate::neighbors::{split_mut, Families, BLOCK};
 use crate::record::Rec;
@@ -64,7 +71,7 @@ pub struct Inputs<'a> {
 /// Internal force density of every particle (physics.md §1–2), writing `force[i]`; bonds whose
 /// stretch passes a critical value still act in this call and are dead from the next call on.
 /// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
-/// Uses the AVX-512 kernel where the processor has it (detected at run time), else the portable one.
+/// Uses the widest kernel the processor has (detected at run time, `Kernel::detect`).
 pub fn forces(
     cur: &[Rec],
     scale: &[f64],
@@ -77,23 +84,59 @@ pub fn forces(
     forces_with(cur, scale, lps, fam, body, params, force, Kernel::detect())
 }
 
-/// Which implementation of the PMB row kernel to use.
+/// Which implementation of the row kernels to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kernel {
     Portable,
+    /// AVX2 and FMA (`pmb_avx2.rs`, `lps_avx2.rs`).
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
     #[cfg(target_arch = "x86_64")]
     Avx512,
 }
 
 impl Kernel {
+    /// The widest kernel this processor runs; `ICEPD_KERNEL=portable` or `avx2` asks for a narrower
+    /// one (to compare them; `ICEPD_PORTABLE` set also means portable).
     pub fn detect() -> Kernel {
+        let asked = std::env::var("ICEPD_KERNEL").ok();
+        let portable = std::env::var_os("ICEPD_PORTABLE").is_some() || asked.as_deref() == Some("portable");
+        let avail = Kernel::available();
+        if portable {
+            return Kernel::Portable;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if asked.as_deref() == Some("avx2") && avail.contains(&Kernel::Avx2) {
+            return Kernel::Avx2;
+        }
+        *avail.last().unwrap()
+    }
+
+    /// The kernels this processor runs, narrowest first.
+    pub fn available() -> Vec<Kernel> {
+        #[allow(unused_mut)]
+        let mut v = vec![Kernel::Portable];
         #[cfg(target_arch = "x86_64")]
         {
-            if std::env::var_os("ICEPD_PORTABLE").is_none() && std::is_x86_feature_detected!("avx512f") {
-                return Kernel::Avx512;
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                v.push(Kernel::Avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                v.push(Kernel::Avx512);
             }
         }
-        Kernel::Portable
+        v
+    }
+
+    /// The name `icepd bench` and `performance.md` report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Portable => "portable",
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => "avx2",
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => "avx512",
+        }
     }
 }
 
@@ -118,6 +161,12 @@ pub fn forces_with(
         match kernel {
             Kernel::Portable if lps_block(&inp, blk) => lps::block_portable(&inp, blk * BLOCK, alive, fblk),
             Kernel::Portable => pmb::block_portable(&inp, blk * BLOCK, alive, fblk),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY (both): Avx2 is only chosen when the processor reports avx2 and fma.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 if lps_block(&inp, blk) => unsafe { lps_avx2::block_avx2(&inp, blk * BLOCK, alive, fblk) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { pmb_avx2::block_avx2(&inp, blk * BLOCK, alive, fblk) },
             // SAFETY (both): Avx512 is only chosen when the processor reports avx512f.
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512 if lps_block(&inp, blk) => unsafe { lps_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
