@@ -97,19 +97,21 @@ pub enum Kernel {
 
 impl Kernel {
     /// The widest kernel this processor runs; `ICEPD_KERNEL=portable` or `avx2` asks for a narrower
-    /// one (to compare them; `ICEPD_PORTABLE` set also means portable).
+    /// one (to compare them; `ICEPD_PORTABLE` set also means portable). Found once per process.
     pub fn detect() -> Kernel {
-        let asked = std::env::var("ICEPD_KERNEL").ok();
-        let portable = std::env::var_os("ICEPD_PORTABLE").is_some() || asked.as_deref() == Some("portable");
-        let avail = Kernel::available();
-        if portable {
-            return Kernel::Portable;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if asked.as_deref() == Some("avx2") && avail.contains(&Kernel::Avx2) {
-            return Kernel::Avx2;
-        }
-        *avail.last().unwrap()
+        static CHOSEN: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| {
+            let asked = std::env::var("ICEPD_KERNEL").ok();
+            if std::env::var_os("ICEPD_PORTABLE").is_some() || asked.as_deref() == Some("portable") {
+                return Kernel::Portable;
+            }
+            let avail = Kernel::available();
+            #[cfg(target_arch = "x86_64")]
+            if asked.as_deref() == Some("avx2") && avail.contains(&Kernel::Avx2) {
+                return Kernel::Avx2;
+            }
+            *avail.last().unwrap()
+        })
     }
 
     /// The kernels this processor runs, narrowest first.
