@@ -39,12 +39,12 @@ pub struct Binned {
 
 impl Binned {
     /// Bin `cur` in cells at least `h` wide, coarser where the box would otherwise hold more than
-    /// about `n / per_cell` cells (fragments spread far).
-    pub fn bin(&mut self, cur: &[Rec], h: f64, per_cell: f64) {
+    /// about `per_particle · n` cells (fragments spread far).
+    pub fn bin(&mut self, cur: &[Rec], h: f64, per_particle: f64) {
         let n = cur.len();
         let (lo, hi) = bounds(cur);
         let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
-        self.h = h.max((vol_box / (per_cell * n.max(1) as f64)).cbrt());
+        self.h = h.max((vol_box / (per_particle * n.max(1) as f64)).cbrt());
         self.lo = lo;
         self.dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / self.h).floor() as usize + 1);
         let mut cell = std::mem::take(&mut self.cell);
