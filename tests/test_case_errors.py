@@ -51,6 +51,9 @@ CORPUS = [
     ("force as number", lambda s: s.replace("force = [0.0, 0.0, -50.0]", "force = -50.0"), "loads[0].force"),
     ("duplicate names", lambda s: s.replace('name = "push"', 'name = "top"'), "loads[0].name"),
     ("structure overlapping a body", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,0.003], normal = [0,0,1] } }\n", "structures.wall.shape"),
+    ("structure pressed into a body", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,0.0002], normal = [0,0,1] } }\n", "structures.wall.shape"),
+    ("structure stiffness misspelt auto", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,-1], normal = [0,0,1] } }\ncontact_stiffness = 'automatic'\n", "structures.wall.contact_stiffness"),
+    ("load region selects nothing", lambda s: s.replace("center = [0.05, 0.02, 0.003]", "center = [5.0, 2.0, 3.0]"), "loads[0].region"),
     ("structure plane with zero normal", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,-1], normal = [0,0,0] } }\n", "structures.wall.shape.plane.normal"),
     ("structure unknown key", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,-1], normal = [0,0,1] } }\ncolour = 1\n", "structures.wall.colour"),
     ("structure negative friction", lambda s: s + "\n[structures.wall]\nshape = { plane = { point = [0,0,-1], normal = [0,0,1] } }\nfriction = -0.1\n", "structures.wall.friction"),
@@ -80,6 +83,10 @@ def test_malformed_case(tmp_path, desc, mutate, key):
         assert f" {key}: " in lines[0], lines[0]
     assert "Traceback" not in err
     assert not out.exists(), "no run folder for an invalid case"
+    # `icepd check` refuses it as well, with the same line (it builds no model, but makes the
+    # checks the build makes)
+    rc, so, err2 = run_cli("check", p)
+    assert (rc, err2) == (2, err), (desc, err2)
 
 
 def test_table_and_points_files(tmp_path):

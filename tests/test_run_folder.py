@@ -118,6 +118,34 @@ def test_non_empty_out_is_refused(small_case, tmp_path):
     assert rc == 2 and "not empty" in err and len(err.strip().splitlines()) == 1
 
 
+def test_overwrite_with_a_refused_case_leaves_nothing_complete(small_case, tmp_path):
+    """--overwrite asked for the previous run to go: a refused case (exit 2) must not leave it
+    looking like the new case's run (case-format.md); files that are not a run's stay."""
+    out = tmp_path / "run"
+    assert run_cli("run", small_case, "--out", out, "--quiet")[0] == 0
+    (out / "notes.txt").write_text("mine")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(small_case.read_text().replace("density = 900.0", "density = -1"))
+    rc, _, err = run_cli("run", bad, "--out", out, "--overwrite", "--quiet")
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
+def test_resolved_case_reruns_identically(small_case, tmp_path):
+    """DIR/case.toml writes the defaults in (ν, velocities, contact switches) and, run again,
+    gives the same history bit for bit."""
+    import tomllib
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert run_cli("run", small_case, "--out", a, "--quiet")[0] == 0
+    resolved = tomllib.loads((a / "case.toml").read_text())
+    assert resolved["materials"]["ice"]["poissons_ratio"] == 0.25
+    assert resolved["bodies"]["plate"]["velocity"] == [0.0, 0.0, 0.0]
+    assert resolved["contact"] == {"short_range": True, "short_range_factor": 15.0, "reference_factor": 0.9}
+    rc, _, err = run_cli("run", a / "case.toml", "--out", b, "--quiet")
+    assert rc == 0, err
+    assert (a / "history.csv").read_bytes() == (b / "history.csv").read_bytes()
+
+
 def test_check_json_keys(small_case):
     rc, so, se = run_cli("check", small_case, "--json")
     assert rc == 0, se

@@ -671,6 +671,8 @@ def _structure(v, name, s, k):
             ("shape",))
     shape = _structure_shape(v, s["shape"], f"{k}.shape")
     stiff = s.get("contact_stiffness", "auto")
+    if isinstance(stiff, str) and stiff != "auto":
+        v.err(f"{k}.contact_stiffness", f"must be \"auto\" or a penalty stiffness per particle in N/m, got {stiff!r}")
     stiffness = None if stiff == "auto" else v.number(stiff, f"{k}.contact_stiffness", positive=True)
     friction = v.number(s.get("friction", 0.0), f"{k}.friction", nonneg=True)
     if "pivot" in s:

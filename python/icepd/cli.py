@@ -16,6 +16,22 @@ def _threads(n):
 
 
 def cmd_run(a):
+    from pathlib import Path
+
+    from .errors import CaseError
+    from .run import clear_outputs
+
+    try:
+        return _run(a)
+    except CaseError:
+        # --overwrite asked for the previous run to go: an invalid case must not leave it looking
+        # like this case's (case-format.md, exit 2)
+        if a.overwrite and not a.resume and a.out and Path(a.out).is_dir():
+            clear_outputs(Path(a.out))
+        raise
+
+
+def _run(a):
     from .case import load
     from .run import run
 

@@ -191,10 +191,44 @@ def time_step(case: Case, stable_dt: float):
     return dt, steps
 
 
+def select(case: Case, region: Shape, body_name, key, x0, body, index):
+    """The particles of body `body_name` (reference positions `x0`, body ids `body`, `index` the
+    bodies' ids by name) inside `region`; an error if none."""
+    sel = np.flatnonzero(_core.contains(region.kind, region.params, x0) & (body == index[body_name]))
+    if len(sel) == 0:
+        raise CaseError(case.path.name, f"{key}.region", f"selects no particle of body {body_name!r}")
+    return sel.astype(np.uint32)
+
+
+def start_checks(case: Case, infos, pts, ids):
+    """The checks `build` makes on where things start, for `icepd check`, which builds no model:
+    every boundary, load and watched region selects particles, and no particle starts inside a
+    structure or pressed into it."""
+    index = {i.name: i.index for i in infos}
+    for item in case.boundaries + case.loads:
+        select(case, item.region, item.body, item.key, pts, ids, index)
+    for w in case.max_displacement:
+        if w.region is not None:
+            select(case, w.region, w.body, w.key, pts, ids, index)
+    radius = np.array([0.5 * i.spacing for i in infos])[ids]
+    for name, s in case.structures.items():
+        verts = tris = None
+        if s.shape.kind == "mesh":
+            verts, tris = s.shape.points
+        try:
+            why = _core.structure_refusal(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity,
+                                          s.pivot, s.time.kind, s.time.a, s.time.b, verts, tris, pts, radius.tolist())
+        except ValueError as e:
+            why = str(e)
+        if why:
+            raise CaseError(case.path.name, f"{s.key}.shape", why)
+
+
 def survey(case: Case, threads: int = 0):
     """What `icepd check` reports, without building bonds."""
     infos = derived(case)
     pts, vols, ids = body_points(case, infos)
+    start_checks(case, infos, pts, ids)
     body_bonds, stable, nbytes, auto_k, auto_dt = _core.survey(pts, vols, ids, core_params(infos), threads)
     for info, nb in zip(infos, body_bonds):
         info.bonds = int(nb)
@@ -242,17 +276,10 @@ def build(case: Case, threads: int = 0) -> Model:
         if any(b.velocity):
             sim.set_velocity(np.flatnonzero(body == index[name]).astype(np.uint32).tolist(), b.velocity)
 
-    def select(region: Shape, body_name, key):
-        mask = _core.contains(region.kind, region.params, x0) & (body == index[body_name])
-        sel = np.flatnonzero(mask).astype(np.uint32)
-        if len(sel) == 0:
-            raise CaseError(case.path.name, f"{key}.region", f"selects no particle of body {body_name!r}")
-        return sel
-
     named = []
     max_speed = max([math.hypot(*b.velocity) for b in case.bodies.values()] + [0.0])
     for bc in case.boundaries:
-        sel = select(bc.region, bc.body, bc.key)
+        sel = select(case, bc.region, bc.body, bc.key, x0, body, index)
         k = sim.add_constraint(sel.tolist(), bc.mask, bc.velocity, bc.time.kind, bc.time.a, bc.time.b)
         if bc.name:
             named.append((bc.name, k))
@@ -264,7 +291,7 @@ def build(case: Case, threads: int = 0) -> Model:
             sim.add_buoyancy(index[name], b.floating[0], b.floating[1], float(z.max() - z.min()) + b.spacing)
     vol = sim.volumes()
     for ld in case.loads:
-        sel = select(ld.region, ld.body, ld.key)
+        sel = select(case, ld.region, ld.body, ld.key, x0, body, index)
         sim.add_load(sel.tolist(), ld.force, float(vol[sel].sum()), ld.time.kind, ld.time.a, ld.time.b)
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
     max_speed = max([max_speed] + [structure_speed(s) for s in case.structures.values()])

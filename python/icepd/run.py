@@ -45,13 +45,42 @@ def _stride(every, dt, steps, default_rows):
 
 
 def resolved_case(model: Model) -> dict:
-    raw = {k: v for k, v in model.case.raw.items()}
-    raw["time"] = dict(raw["time"], dt=model.dt, safety=model.case.safety, end=model.case.end)
+    """The case as run, for DIR/case.toml: the file's keys with the defaults it left out written in
+    (the time step, output strides, ν of PMB, initial and structure motion, contact switches)."""
+    case = model.case
+    raw = {k: v for k, v in case.raw.items()}
+    raw["time"] = dict(raw["time"], dt=model.dt, safety=case.safety, end=case.end)
     out = dict(raw.get("output", {}))
-    out["history_every"] = _stride(model.case.history_every, model.dt, model.steps, 200) * model.dt
-    out["fields"] = model.case.fields
+    out["history_every"] = _stride(case.history_every, model.dt, model.steps, 200) * model.dt
+    out["fields"] = case.fields
     raw["output"] = out
+    raw["materials"] = {name: dict(raw["materials"][name], poissons_ratio=m.poissons_ratio)
+                        for name, m in case.materials.items()}
+    raw["bodies"] = {name: dict(raw["bodies"][name], velocity=list(b.velocity)) for name, b in case.bodies.items()}
+    if case.structures:
+        raw["structures"] = {
+            name: dict(raw["structures"][name], velocity=list(s.velocity), angular_velocity=list(s.angular_velocity),
+                       pivot=list(s.pivot), friction=s.friction,
+                       contact_stiffness="auto" if s.stiffness is None else s.stiffness)
+            for name, s in case.structures.items()}
+    c = case.contact
+    raw["contact"] = dict(raw.get("contact", {}), short_range=c.short_range, short_range_factor=c.short_range_factor,
+                          reference_factor=c.reference_factor)
     return raw
+
+
+RUN_OUTPUTS = ("history.csv", "line_load.csv", "fragments.csv", "summary.json", "case.toml", "frames", "plots",
+               "checkpoints")
+
+
+def clear_outputs(out: Path):
+    """Remove a previous run's outputs from `out` (what `--overwrite` replaces); other files stay."""
+    for p in RUN_OUTPUTS:
+        q = out / p
+        if q.is_dir():
+            shutil.rmtree(q)
+        elif q.exists():
+            q.unlink()
 
 
 def prepare_folder(out: Path, overwrite: bool, case: Case):
@@ -59,12 +88,7 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
-        for p in ("history.csv", "line_load.csv", "fragments.csv", "summary.json", "case.toml", "frames", "plots", "checkpoints"):
-            q = out / p
-            if q.is_dir():
-                shutil.rmtree(q)
-            elif q.exists():
-                q.unlink()
+        clear_outputs(out)
     (out / "frames").mkdir(parents=True, exist_ok=True)
     (out / "plots").mkdir(parents=True, exist_ok=True)
 

@@ -232,17 +232,6 @@ impl StructureContact {
         }
     }
 
-    /// Particles that start inside structure `k` (at time `t`).
-    pub fn inside(&self, k: usize, cur: &[Rec], t: f64) -> Vec<u32> {
-        let s = &self.structures[k];
-        let pose = s.pose(t);
-        (0..cur.len())
-            .into_par_iter()
-            .filter(|&i| s.contains(&pose, [cur[i][0], cur[i][1], cur[i][2]]))
-            .map(|i| i as u32)
-            .collect()
-    }
-
     pub fn candidates(&self) -> usize {
         self.candidates.iter().map(|c| c.len()).sum()
     }

@@ -333,7 +333,7 @@ impl Simulation {
 
     /// Add a structure; the stable step shrinks to account for its penalty springs
     /// (`Δt < sqrt(2 ρ / (c Σ β V_j/|ξ| + k/V))`, physics.md §3 with the contact spring added).
-    /// Fails if particles start inside it.
+    /// Fails if particles start inside it, or pressed into it (`StartOverlap::refusal`).
     pub fn add_structure(&mut self, s: Structure) -> Result<usize, Error> {
         if s.stiffness.len() != self.bodies.len() {
             return Err(Error::Invalid("one contact stiffness per body is needed".into()));
@@ -348,15 +348,13 @@ impl Simulation {
         let name = s.name.clone();
         self.contact.push(s);
         let k = self.contact.structures.len() - 1;
-        let inside = self.contact.inside(k, &self.cur, self.time());
-        if let Some(&i) = inside.first() {
+        let cur: Vec<[f64; 3]> = self.cur.iter().map(|c| [c[0], c[1], c[2]]).collect();
+        let radius = |i: usize| self.contact_radius[self.body[i] as usize];
+        let meet = self.contact.structures[k].start_overlap(self.time(), &cur, radius);
+        if let Some(why) = meet.refusal(&name, &self.x0) {
             self.contact.structures.pop();
             self.contact.resultant.pop();
-            let p = self.x0[i as usize];
-            return Err(Error::Invalid(format!(
-                "{} particle(s) start inside structure {name:?} (the first at ({:.4e}, {:.4e}, {:.4e}) m); move the structure or the body apart",
-                inside.len(), p[0], p[1], p[2]
-            )));
+            return Err(Error::Invalid(why));
         }
         self.initialised = false;
         Ok(k)

@@ -8,6 +8,7 @@
 use crate::time_fn::TimeFn;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+use rayon::prelude::*;
 
 pub type V3 = [f64; 3];
 
@@ -283,9 +284,9 @@ impl Structure {
         self.reach + norm(sub(self.place_origin, self.pivot))
     }
 
-    /// Signed distance, normal and closest point of `y` when it lies within `max_dist` of the surface
-    /// (or inside it, when `max_dist` is infinite). `None` further away.
-    pub fn proximity(&self, pose: &Pose, y: V3, max_dist: f64) -> Option<Proximity> {
+    /// `y` in the shape's own frame, its closest surface point there and whether it lies inside,
+    /// when it lies within `max_dist` of the surface (or inside it, when `max_dist` is infinite).
+    fn local_projection(&self, pose: &Pose, y: V3, max_dist: f64) -> Option<(V3, V3, bool)> {
         let x_ref = add(pose.rot.apply_inverse(sub(y, self.pivot_at(pose))), self.pivot);
         let l = self.place_rot.apply_inverse(sub(x_ref, self.place_origin));
         let proj = if max_dist.is_finite() {
@@ -293,13 +294,26 @@ impl Structure {
         } else {
             self.shape.project_local_point(vec(l), false)
         };
-        let p = [proj.point.x, proj.point.y, proj.point.z];
+        let mut p = [proj.point.x, proj.point.y, proj.point.z];
+        if !p.iter().all(|c| c.is_finite()) {
+            // a point where the closest surface point is not unique (a sphere's centre): any of them
+            let nudged = [l[0] + 1e-9 * (1.0 + l[0].abs()), l[1], l[2]];
+            let q = self.shape.project_local_point(vec(nudged), false);
+            p = [q.point.x, q.point.y, q.point.z];
+        }
+        Some((l, p, proj.is_inside))
+    }
+
+    /// Signed distance, normal and closest point of `y` when it lies within `max_dist` of the surface
+    /// (or inside it, when `max_dist` is infinite). `None` further away.
+    pub fn proximity(&self, pose: &Pose, y: V3, max_dist: f64) -> Option<Proximity> {
+        let (l, p, is_inside) = self.local_projection(pose, y, max_dist)?;
         let d = sub(l, p);
         let dist = norm(d);
         if !(dist > 0.0) {
             return None; // on the surface exactly: no defined normal, and no penetration to resist
         }
-        let (sd, n_local) = if proj.is_inside { (-dist, scale(d, -1.0 / dist)) } else { (dist, scale(d, 1.0 / dist)) };
+        let (sd, n_local) = if is_inside { (-dist, scale(d, -1.0 / dist)) } else { (dist, scale(d, 1.0 / dist)) };
         let to_world = |v: V3| pose.rot.apply(self.place_rot.apply(v));
         let point_ref = add(self.place_rot.apply(p), self.place_origin);
         let point = add(add(pose.rot.apply(sub(point_ref, self.pivot)), self.pivot), pose.shift);
@@ -309,6 +323,79 @@ impl Structure {
     /// Whether `y` (world, at `pose`) lies inside the structure.
     pub fn contains(&self, pose: &Pose, y: V3) -> bool {
         self.proximity(pose, y, f64::INFINITY).is_some_and(|p| p.distance < 0.0)
+    }
+
+    /// How the particles (centres `cur`, contact radii `radius(i)`) meet the structure at time `t`:
+    /// those whose centre lies inside it, and those outside but closer than their radius (pressed
+    /// into it at the start, by `radius − distance`), with the deepest such overlap as a share of
+    /// the radius.
+    pub fn start_overlap(&self, t: f64, cur: &[[f64; 3]], radius: impl Fn(usize) -> f64 + Sync) -> StartOverlap {
+        let pose = self.pose(t);
+        let found: Vec<(u32, f64, f64)> = (0..cur.len())
+            .into_par_iter()
+            .filter_map(|i| {
+                let r = radius(i);
+                let Some((l, p, inside)) = self.local_projection(&pose, cur[i], r) else {
+                    // farther than r from the surface: inside (deep) or clear of it
+                    return self.contains(&pose, cur[i]).then_some((i as u32, f64::INFINITY, r));
+                };
+                let dist = norm(sub(l, p));
+                // a centre on the surface exactly overlaps by its whole radius
+                (inside || dist < r).then_some((
+                    i as u32,
+                    if inside && dist > 0.0 { f64::INFINITY } else { 1.0 - dist / r },
+                    r,
+                ))
+            })
+            .collect();
+        let inside: Vec<u32> = found.iter().filter(|f| f.1.is_infinite()).map(|f| f.0).collect();
+        let pressed: Vec<(u32, f64, f64)> = found.into_iter().filter(|f| f.1.is_finite()).collect();
+        StartOverlap { inside, pressed }
+    }
+}
+
+/// Particles that meet a structure at the start (`Structure::start_overlap`).
+pub struct StartOverlap {
+    /// Centres inside the structure.
+    pub inside: Vec<u32>,
+    /// Centres outside, closer than the particle's radius: index, overlap as a share of it, radius.
+    pub pressed: Vec<(u32, f64, f64)>,
+}
+
+impl StartOverlap {
+    /// Overlaps up to this share of the radius are accepted: a body placed touching a structure, with
+    /// the numbers rounded (three_point_bending.toml's indenter overlaps by 0.01%). Deeper ones
+    /// start with the stiff penalty spring loaded and fling particles off: a 20% overlap shattered
+    /// a resting 40 mm ice block within 10 µs.
+    pub const ACCEPTED: f64 = 1e-3;
+
+    /// Why the structure `name` cannot start where it is, if it cannot; `x0` gives the reference
+    /// positions for the message.
+    pub fn refusal(&self, name: &str, x0: &[[f64; 3]]) -> Option<String> {
+        let at = |i: u32| {
+            let p = x0[i as usize];
+            format!("({:.4e}, {:.4e}, {:.4e}) m", p[0], p[1], p[2])
+        };
+        if let Some(&i) = self.inside.first() {
+            return Some(format!(
+                "{} particle(s) start inside structure {name:?} (the first at {}); move the structure or the body apart",
+                self.inside.len(),
+                at(i)
+            ));
+        }
+        let deep: Vec<&(u32, f64, f64)> = self.pressed.iter().filter(|p| p.1 > Self::ACCEPTED).collect();
+        let worst = deep.iter().cloned().fold(None, |w: Option<&(u32, f64, f64)>, p| match w {
+            Some(w) if w.1 >= p.1 => Some(w),
+            _ => Some(p),
+        })?;
+        Some(format!(
+            "{} particle(s) start pressed into structure {name:?}, closer to it than their contact radius (the deepest by {:.3e} m, {:.2}% of its radius {:.3e} m, at {}); move the structure or the body apart by that much",
+            deep.len(),
+            worst.1 * worst.2,
+            100.0 * worst.1,
+            worst.2,
+            at(worst.0)
+        ))
     }
 }
 

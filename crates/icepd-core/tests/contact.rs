@@ -119,6 +119,37 @@ fn particles_inside_a_structure_at_the_start_are_refused() {
     assert!(e.to_string().contains("start inside structure \"ball\""), "{e}");
 }
 
+/// A particle exactly at a sphere's centre (where the closest surface point is not unique) is
+/// inside it.
+#[test]
+fn a_particle_at_a_spheres_centre_is_inside() {
+    let pts = lattice(&Shape::Box { min: [0.0; 3], max: [3.0 * DX; 3] }, DX);
+    let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &vec![0; pts.len()], &[ice(1e-3)]).unwrap();
+    let s = structure("ball", Geometry::Sphere { center: [1.5 * DX; 3], radius: 0.3 * DX }, &sim, 1.0, 0.0);
+    let e = sim.add_structure(s).unwrap_err();
+    assert!(e.to_string().starts_with("1 particle(s) start inside structure \"ball\""), "{e}");
+}
+
+/// Particles whose centres start outside a structure but closer than their contact radius are
+/// refused (the penalty spring would start loaded), beyond rounding: a plane touching the bottom
+/// layer, or 0.08% of the radius into it, is accepted; 20% is refused.
+#[test]
+fn particles_pressed_into_a_structure_at_the_start_are_refused() {
+    let at = |z: f64| {
+        let pts = lattice(&Shape::Box { min: [0.0; 3], max: [4.0 * DX; 3] }, DX);
+        let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &vec![0; pts.len()], &[ice(1e-3)]).unwrap();
+        let s = structure("floor", Geometry::Plane { point: [0.0, 0.0, z], normal: [0.0, 0.0, 1.0] }, &sim, 1.0, 0.0);
+        sim.add_structure(s)
+    };
+    assert!(at(0.0).is_ok());
+    assert!(at(0.0004 * 0.5 * DX).is_ok());
+    let e = at(0.2 * 0.5 * DX).unwrap_err().to_string();
+    assert!(
+        e.starts_with("16 particle(s) start pressed into structure \"floor\"") && e.contains("20.00% of its radius"),
+        "{e}"
+    );
+}
+
 /// Two ice spheres of different bodies collide head-on and bounce apart through short-range forces
 /// alone; without them they pass through each other.
 #[test]

@@ -98,6 +98,84 @@ fn lattice_points<'py>(
     array3(py, &pts)
 }
 
+/// A rigid structure from the binding's arguments: shape `kind` with its numbers (and a mesh's
+/// vertices and triangles), motion (velocity, angular velocity, pivot, friction), per-body penalty
+/// stiffness and time function.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn structure(
+    name: String,
+    kind: &str,
+    params: &[f64],
+    (velocity, angular_velocity, pivot, friction): ([f64; 3], [f64; 3], [f64; 3], f64),
+    stiffness: Vec<f64>,
+    (time_kind, time_a, time_b): (&str, Vec<f64>, Vec<f64>),
+    vertices: Option<PyReadonlyArray2<f64>>,
+    triangles: Option<PyReadonlyArray2<u32>>,
+) -> PyResult<Structure> {
+    let p = params;
+    let v3 = |k: usize| [p[k], p[k + 1], p[k + 2]];
+    let need = |n: usize| {
+        if p.len() == n {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!("structure {kind} takes {n} numbers, got {}", p.len())))
+        }
+    };
+    let geometry = match kind {
+        "plane" => need(6).map(|_| Geometry::Plane { point: v3(0), normal: v3(3) })?,
+        "box" => need(6).map(|_| Geometry::Box { min: v3(0), max: v3(3) })?,
+        "cylinder" => need(8).map(|_| Geometry::Cylinder { base: v3(0), axis: v3(3), radius: p[6], length: p[7] })?,
+        "sphere" => need(4).map(|_| Geometry::Sphere { center: v3(0), radius: p[3] })?,
+        "mesh" => {
+            let (Some(v), Some(t)) = (vertices, triangles) else {
+                return Err(PyValueError::new_err("a mesh structure needs vertices and triangles"));
+            };
+            let t = t.as_array();
+            if t.ncols() != 3 {
+                return Err(PyValueError::new_err("triangles must have 3 columns"));
+            }
+            let triangles = t.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+            Geometry::Mesh { vertices: points3(&v)?, triangles }
+        }
+        _ => return Err(PyValueError::new_err(format!("unknown structure shape {kind}"))),
+    };
+    let time = time_fn(time_kind, time_a, time_b)?;
+    Structure::new(name, &geometry, velocity, angular_velocity, pivot, time, friction, stiffness)
+        .map_err(PyValueError::new_err)
+}
+
+/// Why particles (reference centres `points`, contact radii `radius`) cannot start where they are
+/// against a structure (inside it, or pressed into it), or None; the check `add_structure` makes,
+/// for `icepd check`, which builds no model.
+#[pyfunction]
+#[pyo3(signature = (name, kind, params, velocity, angular_velocity, pivot, time_kind, time_a, time_b, vertices, triangles, points, radius))]
+#[allow(clippy::too_many_arguments)]
+fn structure_refusal(
+    py: Python<'_>,
+    name: String,
+    kind: &str,
+    params: Vec<f64>,
+    velocity: [f64; 3],
+    angular_velocity: [f64; 3],
+    pivot: [f64; 3],
+    time_kind: &str,
+    time_a: Vec<f64>,
+    time_b: Vec<f64>,
+    vertices: Option<PyReadonlyArray2<f64>>,
+    triangles: Option<PyReadonlyArray2<u32>>,
+    points: PyReadonlyArray2<f64>,
+    radius: Vec<f64>,
+) -> PyResult<Option<String>> {
+    let pts = points3(&points)?;
+    if radius.len() != pts.len() {
+        return Err(PyValueError::new_err("one radius per point is needed"));
+    }
+    let motion = (velocity, angular_velocity, pivot, 0.0);
+    let s =
+        structure(name.clone(), kind, &params, motion, vec![1.0], (time_kind, time_a, time_b), vertices, triangles)?;
+    Ok(py.detach(|| s.start_overlap(0.0, &pts, |i| radius[i]).refusal(&name, &pts)))
+}
+
 /// Which points lie inside a shape.
 #[pyfunction]
 fn contains<'py>(
@@ -505,38 +583,8 @@ impl Simulation {
         vertices: Option<PyReadonlyArray2<f64>>,
         triangles: Option<PyReadonlyArray2<u32>>,
     ) -> PyResult<usize> {
-        let p = &params;
-        let v3 = |k: usize| [p[k], p[k + 1], p[k + 2]];
-        let need = |n: usize| {
-            if p.len() == n {
-                Ok(())
-            } else {
-                Err(PyValueError::new_err(format!("structure {kind} takes {n} numbers, got {}", p.len())))
-            }
-        };
-        let geometry = match kind {
-            "plane" => need(6).map(|_| Geometry::Plane { point: v3(0), normal: v3(3) })?,
-            "box" => need(6).map(|_| Geometry::Box { min: v3(0), max: v3(3) })?,
-            "cylinder" => {
-                need(8).map(|_| Geometry::Cylinder { base: v3(0), axis: v3(3), radius: p[6], length: p[7] })?
-            }
-            "sphere" => need(4).map(|_| Geometry::Sphere { center: v3(0), radius: p[3] })?,
-            "mesh" => {
-                let (Some(v), Some(t)) = (vertices, triangles) else {
-                    return Err(PyValueError::new_err("a mesh structure needs vertices and triangles"));
-                };
-                let t = t.as_array();
-                if t.ncols() != 3 {
-                    return Err(PyValueError::new_err("triangles must have 3 columns"));
-                }
-                let triangles = t.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-                Geometry::Mesh { vertices: points3(&v)?, triangles }
-            }
-            _ => return Err(PyValueError::new_err(format!("unknown structure shape {kind}"))),
-        };
-        let time = time_fn(time_kind, time_a, time_b)?;
-        let s = Structure::new(name, &geometry, velocity, angular_velocity, pivot, time, friction, stiffness)
-            .map_err(PyValueError::new_err)?;
+        let motion = (velocity, angular_velocity, pivot, friction);
+        let s = structure(name, kind, &params, motion, stiffness, (time_kind, time_a, time_b), vertices, triangles)?;
         let Simulation { sim, pool } = self;
         py.detach(|| pool.install(|| sim.add_structure(s))).map_err(to_py)
     }
@@ -705,6 +753,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lattice_points, m)?)?;
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
+    m.add_function(wrap_pyfunction!(structure_refusal, m)?)?;
     m.add_function(wrap_pyfunction!(bulk_modulus, m)?)?;
     m.add_function(wrap_pyfunction!(kernel, m)?)?;
     m.add_function(wrap_pyfunction!(bond_constant, m)?)?;
