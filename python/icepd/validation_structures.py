@@ -3,7 +3,6 @@ on a rigid plate, its contact-stiffness sensitivity, and three-point bending of 
 from __future__ import annotations
 
 import copy
-import math
 import tomllib
 from pathlib import Path
 
@@ -159,7 +158,9 @@ def _bending_case(quick):
         s["indenter"]["time"] = {"ramp": {"duration": 0.0005}}
         r = 0.0125
         top, bottom = 0.07 - 0.005, 0.005
-        gap = math.sqrt((r + 0.005) ** 2 - 0.005 ** 2)
+        # the three axes lie over lattice columns (x = 0.325, 0.025, 0.625): touching the particle
+        # straight below (or above), its centre r + Δx/2 from the axis
+        gap = r + 0.005
         s["indenter"]["shape"]["cylinder"]["base"][2] = top + gap
         s["support_left"]["shape"]["cylinder"]["base"][2] = bottom - gap
         s["support_right"]["shape"]["cylinder"]["base"][2] = bottom - gap
