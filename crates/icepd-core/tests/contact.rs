@@ -324,8 +324,8 @@ fn body_contact_forces_balance_and_give_the_impulse() {
     let body_momentum = |sim: &Simulation| {
         let mut p = [0.0; 3];
         for i in sim.body_ranges[0].clone() {
-            for c in 0..3 {
-                p[c] += 900.0 * sim.vol[i] * sim.vel[i][c];
+            for (pc, v) in p.iter_mut().zip(sim.vel[i]) {
+                *pc += 900.0 * sim.vol[i] * v;
             }
         }
         p
