@@ -348,9 +348,10 @@ impl Simulation {
         let name = s.name.clone();
         self.contact.push(s);
         let k = self.contact.structures.len() - 1;
-        let cur: Vec<[f64; 3]> = self.cur.iter().map(|c| [c[0], c[1], c[2]]).collect();
+        let (cur, n) = (&self.cur, self.cur.len());
         let radius = |i: usize| self.contact_radius[self.body[i] as usize];
-        let meet = self.contact.structures[k].start_overlap(self.time(), &cur, radius);
+        let meet =
+            self.contact.structures[k].start_overlap(self.time(), n, |i| [cur[i][0], cur[i][1], cur[i][2]], radius);
         if let Some(why) = meet.refusal(&name, &self.x0) {
             self.contact.structures.pop();
             self.contact.resultant.pop();

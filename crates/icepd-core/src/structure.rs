@@ -325,19 +325,24 @@ impl Structure {
         self.proximity(pose, y, f64::INFINITY).is_some_and(|p| p.distance < 0.0)
     }
 
-    /// How the particles (centres `cur`, contact radii `radius(i)`) meet the structure at time `t`:
-    /// those whose centre lies inside it, and those outside but closer than their radius (pressed
-    /// into it at the start, by `radius − distance`), with the deepest such overlap as a share of
-    /// the radius.
-    pub fn start_overlap(&self, t: f64, cur: &[[f64; 3]], radius: impl Fn(usize) -> f64 + Sync) -> StartOverlap {
+    /// How the `n` particles (centres `centre(i)`, contact radii `radius(i)`) meet the structure at
+    /// time `t`: those whose centre lies inside it, and those outside but closer than their radius
+    /// (pressed into it at the start, by `radius − distance`).
+    pub fn start_overlap(
+        &self,
+        t: f64,
+        n: usize,
+        centre: impl Fn(usize) -> V3 + Sync,
+        radius: impl Fn(usize) -> f64 + Sync,
+    ) -> StartOverlap {
         let pose = self.pose(t);
-        let found: Vec<(u32, f64, f64)> = (0..cur.len())
+        let found: Vec<(u32, f64, f64)> = (0..n)
             .into_par_iter()
             .filter_map(|i| {
-                let r = radius(i);
-                let Some((l, p, inside)) = self.local_projection(&pose, cur[i], r) else {
+                let (y, r) = (centre(i), radius(i));
+                let Some((l, p, inside)) = self.local_projection(&pose, y, r) else {
                     // farther than r from the surface: inside (deep) or clear of it
-                    return self.contains(&pose, cur[i]).then_some((i as u32, f64::INFINITY, r));
+                    return self.contains(&pose, y).then_some((i as u32, f64::INFINITY, r));
                 };
                 let dist = norm(sub(l, p));
                 // a centre on the surface exactly overlaps by its whole radius

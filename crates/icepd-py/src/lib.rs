@@ -173,7 +173,7 @@ fn structure_refusal(
     let motion = (velocity, angular_velocity, pivot, 0.0);
     let s =
         structure(name.clone(), kind, &params, motion, vec![1.0], (time_kind, time_a, time_b), vertices, triangles)?;
-    Ok(py.detach(|| s.start_overlap(0.0, &pts, |i| radius[i]).refusal(&name, &pts)))
+    Ok(py.detach(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
 }
 
 /// Which points lie inside a shape.
