@@ -131,3 +131,49 @@ def test_check_reports_the_contact_time_step(tmp_path):
     dt_check = json.loads(so)["dt"]
     run(case, tmp_path / "run")
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["dt"] == pytest.approx(dt_check, rel=1e-12)
+
+
+SLIDE = """
+[time]
+end = 6.0e-3
+DT
+[output]
+history_every = 2.0e-4
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 6.83e9
+critical_stretch = 0.05
+[contact]
+short_range = false
+[bodies.blk]
+material = "ice"
+spacing = 0.005
+horizon = 3.015
+shape = { box = { min = [0.0, 0.0, 0.0], max = [0.04, 0.04, 0.04] } }
+[[boundaries]]
+name = "bot"
+body = "blk"
+region = { box = { min = [-1, -1, -1], max = [1, 1, 0.005] } }
+fixed = ["x", "y", "z"]
+[structures.pad]
+shape = { box = { min = [-0.01, -0.01, 0.0402], max = [0.02, 0.05, 0.06] } }
+velocity = [0.05, 0.0, -0.1]
+friction = 0.3
+"""
+
+
+def test_friction_is_coulomb_on_a_held_block(tmp_path):
+    """A pad pressed onto a block whose base is fixed and dragged across it: the particles under it
+    are held back by their bonds and slide, so the pad feels |F_x| = μ F_z up to the few contacts
+    that stick or sit on the pad's edges (within 10%), whatever the time step (seen by an outside
+    probe: friction had been capped at m |v_t|/Δt, 0.02-0.05 F_z and changing with dt)."""
+    ratios = []
+    for dt in ("", "dt = 4.0e-7"):
+        p = tmp_path / f"slide{len(ratios)}.toml"
+        p.write_text(SLIDE.replace("DT", dt))
+        h = run(p, tmp_path / f"out{len(ratios)}")
+        assert h["pad.fz"][-1] > 1e4  # pressed well in
+        ratios.append(-h["pad.fx"][-1] / h["pad.fz"][-1])
+    assert all(0.27 <= r <= 0.3 + 1e-9 for r in ratios), ratios
+    assert abs(ratios[0] - ratios[1]) < 0.01 * ratios[0], ratios

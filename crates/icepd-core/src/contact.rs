@@ -187,6 +187,7 @@ impl StructureContact {
             let cand = &self.candidates[k];
             let limit = self.depth_limit;
             let fault = std::sync::Mutex::new(None::<(usize, f64)>);
+            let other = &*force;
             cand.par_iter()
                 .with_min_len(256)
                 .map(|&i| {
@@ -206,7 +207,8 @@ impl StructureContact {
                     }
                     let v_rel = sub(p.vel[i], s.velocity_at(pose, q.point));
                     let mass = p.density[b] * p.vol[i];
-                    (contact_force(&q, r, s.stiffness[b], s.friction, v_rel, mass, dt), q.point)
+                    let f_other = scale(other[i], p.vol[i]);
+                    (contact_force(&q, r, s.stiffness[b], s.friction, v_rel, mass, dt, f_other), q.point)
                 })
                 .collect_into_vec(&mut self.buf);
             if let (None, Some((i, depth))) = (&self.penetration, fault.into_inner().unwrap()) {

@@ -405,8 +405,10 @@ impl StartOverlap {
 }
 
 /// The contact force on one particle (N): a penalty `k (r − d)` along the outward normal when the
-/// particle's centre is closer than its radius `r` to the surface, and Coulomb friction opposing the
-/// sliding velocity, capped at the force that stops the sliding in one step (physics.md §9).
+/// particle's centre is closer than its radius `r` to the surface, and Coulomb friction (physics.md
+/// §9): the tangential force that would stop the particle sliding on the surface within the step,
+/// given the tangential part of the other forces on it `f_other` (bonds hold it back or drive it),
+/// at most `μ F_n` (then it slides, against that direction).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn contact_force(
@@ -417,6 +419,7 @@ pub fn contact_force(
     v_rel: V3,
     mass: f64,
     dt: f64,
+    f_other: V3,
 ) -> V3 {
     let pen = radius - prox.distance;
     if !(pen > 0.0) {
@@ -425,11 +428,12 @@ pub fn contact_force(
     let fn_mag = stiffness * pen;
     let mut f = scale(prox.normal, fn_mag);
     if friction > 0.0 {
-        let vt = sub(v_rel, scale(prox.normal, dot(v_rel, prox.normal)));
-        let s = norm(vt);
+        let n = prox.normal;
+        let tangential = |v: V3| sub(v, scale(n, dot(v, n)));
+        let stop = add(scale(tangential(v_rel), mass / dt), tangential(f_other));
+        let s = norm(stop);
         if s > 0.0 {
-            let ft = (friction * fn_mag).min(mass * s / dt);
-            f = sub(f, scale(vt, ft / s));
+            f = sub(f, scale(stop, (friction * fn_mag).min(s) / s));
         }
     }
     f
@@ -533,12 +537,21 @@ mod tests {
     #[test]
     fn penalty_and_friction() {
         let prox = Proximity { distance: 0.3, normal: [0.0, 0.0, 1.0], point: [0.0; 3] };
-        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1.0, 0.0, -1.0], 100.0, 1.0);
+        let none = [0.0; 3];
+        // sliding: μ F_n against the sliding (F_n = 100 · 0.2 = 20)
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1.0, 0.0, -1.0], 100.0, 1.0, none);
         assert!(close(f, [-10.0, 0.0, 20.0], 1e-12));
-        // friction never more than what stops the sliding in one step
-        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1e-3, 0.0, 0.0], 1.0, 1.0);
+        // never more than what stops the sliding in the step
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [1e-3, 0.0, 0.0], 1.0, 1.0, none);
         assert!(close(f, [-1e-3, 0.0, 20.0], 1e-12));
+        // a bond holding the particle back (−x) while the structure drags it (+x relative sliding
+        // −x): the full μ F_n, however slow the sliding
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [-1e-3, 0.0, 0.0], 1.0, 1.0, [-50.0, 0.0, 3.0]);
+        assert!(close(f, [10.0, 0.0, 20.0], 1e-12));
+        // at rest, a small tangential force is held (static), the normal part of f_other aside
+        let f = contact_force(&prox, 0.5, 100.0, 0.5, [0.0; 3], 1.0, 1.0, [0.0, 4.0, -7.0]);
+        assert!(close(f, [0.0, -4.0, 20.0], 1e-12));
         let far = Proximity { distance: 0.6, ..prox };
-        assert_eq!(contact_force(&far, 0.5, 100.0, 0.5, [1.0, 0.0, 0.0], 1.0, 1.0), [0.0; 3]);
+        assert_eq!(contact_force(&far, 0.5, 100.0, 0.5, [1.0, 0.0, 0.0], 1.0, 1.0, none), [0.0; 3]);
     }
 }
