@@ -117,3 +117,19 @@ def test_subprocess_error_is_one_line(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "icepd", "check", str(p)], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert proc.stderr.strip() == "error: bad.toml: materials.ice.density: must be positive, got -1"
+
+
+def test_dt_refusal_tells_the_numbers_apart(tmp_path):
+    """A dt a hair above the stable estimate: the message shows both with enough digits to differ,
+    and its advice lies below the estimate (an outside probe saw '1.52e-06 exceeds 1.52e-06')."""
+    import json
+    import re
+    p = tmp_path / "ok.toml"
+    p.write_text(SMALL)
+    stable = json.loads(run_cli("check", p, "--json")[1])["stable_dt"]
+    p.write_text(SMALL.replace("end = 4.0e-5", f"end = 4.0e-5\ndt = {stable * (1 + 3e-5)!r}"))
+    rc, _, err = run_cli("check", p)
+    m = re.search(r"time\.dt: (\S+) s exceeds the stable estimate (\S+) s .*use dt <= (\S+) or", err)
+    assert rc == 2 and m, err
+    given, shown, advice = (float(x) for x in m.groups())
+    assert given != shown and advice <= stable, err

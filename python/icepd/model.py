@@ -181,9 +181,15 @@ def time_step(case: Case, stable_dt: float):
     """The time step to use and the number of steps (case-format.md [time])."""
     if case.dt is not None:
         if case.dt > stable_dt:
+            # enough digits to tell the two apart, and advice rounded down (so it is below the estimate)
+            digits = 4
+            while f"{case.dt:.{digits}g}" == f"{stable_dt:.{digits}g}" and digits < 17:
+                digits += 1
+            e = math.floor(math.log10(stable_dt)) - digits + 1
+            advice = math.floor(stable_dt / 10 ** e) * 10 ** e
             raise CaseError(case.path.name, "time.dt",
-                            f"{case.dt:.4g} s exceeds the stable estimate {stable_dt:.4g} s (physics.md §3); "
-                            f"use dt <= {stable_dt:.4g} or omit dt for automatic (safety x estimate)")
+                            f"{case.dt:.{digits}g} s exceeds the stable estimate {stable_dt:.{digits}g} s (physics.md §3); "
+                            f"use dt <= {advice:.{digits}g} or omit dt for automatic (safety x estimate)")
         dt = case.dt
     else:
         dt = case.safety * stable_dt
