@@ -24,6 +24,17 @@ def test_reuse_resume_and_redo(tmp_path):
     (out / "summary.json").write_text(json.dumps(s))
     s3 = ensure_run(case, out, progress=False)
     assert s3["status"] == "completed" and (out / "history.csv").read_bytes() == ref
+    # a run made by another build of icepd (same version, other code) is not taken for this one's,
+    # completed or cut off
+    s = json.loads((out / "summary.json").read_text())
+    s["icepd_build"] = "another"
+    (out / "summary.json").write_text(json.dumps(s))
+    for m in (out / "checkpoints").glob("ckpt_*.json"):
+        m.write_text(json.dumps(dict(json.loads(m.read_text()), icepd_build="another")))
+    stamp = (out / "history.csv").stat().st_mtime_ns
+    s5 = ensure_run(case, out, progress=False)
+    assert (out / "history.csv").stat().st_mtime_ns != stamp and s5["icepd_build"] == s1["icepd_build"] != "another"
+    assert s5["steps"] == s1["steps"] and (out / "history.csv").read_bytes() == ref
     # another case (a different modulus) in the same folder is run afresh
     raw = dict(case.raw)
     raw["materials"] = {"ice": dict(case.raw["materials"]["ice"], youngs_modulus=8.0e9)}

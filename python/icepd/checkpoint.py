@@ -39,6 +39,18 @@ def fingerprint(case) -> str:
     return h.hexdigest()
 
 
+def build() -> str:
+    """What identifies this icepd's code, beyond its version: a hash of the engine library and of the
+    package's Python files. `ensure_run` reuses or resumes only runs made by the same build."""
+    if not hasattr(build, "id"):
+        from . import _core
+        h = hashlib.sha256(Path(_core.__file__).read_bytes())
+        for f in sorted(Path(__file__).parent.glob("*.py")):
+            h.update(f.name.encode() + f.read_bytes())
+        build.id = h.hexdigest()[:16]
+    return build.id
+
+
 def _sha256(path):
     h = hashlib.sha256()
     with open(path, "rb") as fh:
@@ -62,7 +74,7 @@ def write(folder, sim, case_fp, history_rows, frames, wall_seconds=None):
             fh.flush()
             os.fsync(fh.fileno())
     meta = {"step": step, "time": float(sim.time), "sha256": _sha256(data), "case": case_fp,
-            "icepd_version": __version__, "history_rows": history_rows, "frames": frames,
+            "icepd_version": __version__, "icepd_build": build(), "history_rows": history_rows, "frames": frames,
             "written": time.strftime("%Y-%m-%dT%H:%M:%S"), "wall_seconds": wall_seconds}
     write_json(data.with_suffix(".json"), meta)
     for old in sorted(folder.glob("ckpt_*.json"))[:-KEEP]:

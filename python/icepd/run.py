@@ -118,6 +118,7 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "interfaces": model.interfaces,
         "fragments": getattr(model, "fragment_stats", None),
         "icepd_version": __version__,
+        "icepd_build": checkpoint.build(),
     }
 
 
@@ -304,8 +305,9 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
 
 def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict:
     """A finished run of `case` in `out`: reuse it if the folder holds one of the same case (by
-    fingerprint and end time), resume it from its newest checkpoint if it was cut off, or start it.
-    Returns the summary. For validations whose runs take long: finished work is never redone."""
+    fingerprint and end time) made by this build of icepd, resume it from its newest checkpoint if it
+    was cut off (by this build), or start it. Returns the summary. For validations whose runs take
+    long: finished work is never redone, and work of another build is never taken for this one's."""
     import json
 
     out = Path(out)
@@ -317,11 +319,16 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
         header = hist.open().readline().strip().split(",") if hist.exists() else []
         # the same case, to the same end, written with the columns this icepd writes for it
         if (s.get("status") == "completed" and s.get("fingerprint") == checkpoint.fingerprint(case)
+                and s.get("icepd_build") == checkpoint.build()
                 and case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
                 and header == columns(case)):
             return s
     ck = out / "checkpoints"
-    resume = ck.is_dir() and any(ck.glob("*.json"))
+    metas = sorted(ck.glob("ckpt_*.json")) if ck.is_dir() else []
+    try:
+        resume = bool(metas) and json.loads(metas[-1].read_text()).get("icepd_build") == checkpoint.build()
+    except (OSError, ValueError):
+        resume = False  # unreadable: start afresh
     try:
         run(case, out, threads=threads, progress=progress, overwrite=not resume, resume=resume)
     except CaseError:
