@@ -206,6 +206,11 @@ def select(case: Case, region: Shape, body_name, key, x0, body, index):
     return sel.astype(np.uint32)
 
 
+def mesh_arrays(s):
+    """A structure's mesh vertices and triangles, or (None, None) for a primitive."""
+    return s.shape.points if s.shape.kind == "mesh" else (None, None)
+
+
 def start_checks(case: Case, infos, pts, ids):
     """The checks `build` makes on where things start, for `icepd check`, which builds no model:
     every boundary, load and watched region selects particles, and no particle starts inside a
@@ -218,9 +223,7 @@ def start_checks(case: Case, infos, pts, ids):
             select(case, w.region, w.body, w.key, pts, ids, index)
     radius = np.array([0.5 * i.spacing for i in infos])[ids]
     for name, s in case.structures.items():
-        verts = tris = None
-        if s.shape.kind == "mesh":
-            verts, tris = s.shape.points
+        verts, tris = mesh_arrays(s)
         try:
             why = _core.structure_refusal(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity,
                                           s.pivot, s.time.kind, s.time.a, s.time.b, verts, tris, pts, radius.tolist())
@@ -343,9 +346,7 @@ def add_structures(case: Case, sim):
     used = {}
     for name, s in case.structures.items():
         k = list(auto) if s.stiffness is None else [s.stiffness] * len(auto)
-        verts = tris = None
-        if s.shape.kind == "mesh":
-            verts, tris = s.shape.points
+        verts, tris = mesh_arrays(s)
         try:
             sim.add_structure(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity, s.pivot,
                               s.friction, k, s.time.kind, s.time.a, s.time.b, verts, tris)

@@ -340,10 +340,7 @@ impl Structure {
             .into_par_iter()
             .filter_map(|i| {
                 let (y, r) = (centre(i), radius(i));
-                let Some((l, p, inside)) = self.local_projection(&pose, y, r) else {
-                    // farther than r from the surface: inside (deep) or clear of it
-                    return self.contains(&pose, y).then_some((i as u32, f64::INFINITY, r));
-                };
+                let (l, p, inside) = self.local_projection(&pose, y, f64::INFINITY)?;
                 let dist = norm(sub(l, p));
                 // a centre on the surface exactly overlaps by its whole radius
                 (inside || dist < r).then_some((
