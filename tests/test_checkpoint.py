@@ -119,6 +119,12 @@ def test_sigint_checkpoints_and_resume_completes(reference, tmp_path):
     assert p.returncode == 130, p.stderr.read()
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "interrupted" and "--resume" in s["message"]
+    # the state it stopped in is the last frame (the resume removes it again: assert_same_run)
+    import re
+    import xml.etree.ElementTree as ET
+    last = list(ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet"))[-1]
+    t_stop = float(re.search(r"\(t = ([0-9.e+-]+) s\)", s["message"]).group(1))
+    assert float(last.get("timestep")) == pytest.approx(t_stop, rel=1e-5)
     assert run_cli("run", case, "--out", out, "--quiet", "--resume")[0] == 0
     assert_same_run(ref, out)
 

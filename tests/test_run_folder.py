@@ -108,6 +108,11 @@ force = [1.0e12, 0.0, 0.0]
     h = read(out / "history.csv")
     assert len(h["time"]) >= 1
     assert (out / "plots" / "history.png").is_file()
+    # no frame_every (final frame only): the state it failed in is written as that frame
+    import xml.etree.ElementTree as ET
+    sets = list(ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet"))
+    assert len(sets) == 1 and (out / "frames" / sets[0].get("file")).is_file()
+    assert float(sets[0].get("timestep")) > 0
 
 
 def test_non_empty_out_is_refused(small_case, tmp_path):

@@ -289,6 +289,13 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
             if lines:
                 lines.close()
             if out and status != "running":
+                if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
+                    # the state it stopped in, to look at (a resume continues from the checkpoint and
+                    # removes this frame again)
+                    try:
+                        frames.write(sim)
+                    except Exception as e:
+                        message += f" (last frame failed: {e})"
                 try:
                     write_all(out / "plots", hist.arrays(), sim, case.title, model)
                     if lines:
