@@ -366,7 +366,7 @@ def _propeller_figure(res, hists, path, case):
                 b.set_xscale("log")
         b.set_title(f"ν = {nu:g}: broken-off pieces, cumulative mass", fontsize=8)
         b.set_xlabel("equivalent diameter (m)", fontsize=8)
-        b.tick_params(labelsize=7)
+        b.tick_params(which="both", labelsize=7)  # a log axis within one decade labels its minor ticks
         b.grid(alpha=0.3)
     fig.suptitle(case.title, fontsize=10)
     fig.tight_layout()
