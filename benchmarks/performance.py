@@ -30,10 +30,12 @@ def contact_section(contact_rows):
          "0.1 ms (crushing and fragmentation from the first step), structure contact and short-range forces on.",
          "Share of step time spent in contact (penalty and friction, short-range pairs, list rebuilds);",
          "issue 4 asks under 25%.", "",
-         "| threads | bond-updates/s | contact share of step time (runs) |", "|---:|---:|---|"]
+         "| threads | bond-updates/s | contact share of step time (runs) | contact ns per particle and step (runs) |",
+         "|---:|---:|---|---|"]
     for t, rs in sorted(contact_rows.items()):
         rate = statistics.median(r["bond_updates_per_second"] for r in rs)
-        L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " |")
+        L.append(f"| {t} | {rate:.3e} | " + ", ".join(f"{100 * r['contact_share']:.0f}%" for r in rs) + " | "
+                 + ", ".join(f"{r['contact_ns_per_particle_step']:.0f}" for r in rs) + " |")
     ab = Path("benchmarks/contact_share_ab.txt")
     if ab.exists():  # changes to the contact lists timed side by side with the build before each
         blocks = []

@@ -85,7 +85,9 @@ def contact_bench(threads, quick=False):
     wall = time.perf_counter() - t0
     return {"model": "pmb", "case": "impact_90mps", "particles": sim.particles, "bonds": sim.bonds, "threads": threads,
             "steps": steps, "bond_updates_per_second": sim.bonds * steps / wall,
-            "bytes_per_particle": sim.bytes / sim.particles, "contact_share": sim.contact_seconds / wall}
+            "bytes_per_particle": sim.bytes / sim.particles, "contact_share": sim.contact_seconds / wall,
+            # machine-comparable: contact seconds per particle and step (the share also depends on the bond kernel)
+            "contact_ns_per_particle_step": 1e9 * sim.contact_seconds / (sim.particles * steps)}
 
 
 def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
@@ -112,5 +114,6 @@ def bench(quick=False, threads=None, progress=True, models=("pmb", "lps")):
         out.append(rec)
         if progress:
             print(f"impact  {rec['particles']:>9,} particles  {t} threads  {rec['bond_updates_per_second']:.3e} "
-                  f"bond-updates/s  contact {100 * rec['contact_share']:.1f}% of step time", file=sys.stdout, flush=True)
+                  f"bond-updates/s  contact {100 * rec['contact_share']:.1f}% of step time "
+                  f"({rec['contact_ns_per_particle_step']:.0f} ns per particle and step)", file=sys.stdout, flush=True)
     return out
