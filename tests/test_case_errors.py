@@ -133,3 +133,39 @@ def test_dt_refusal_tells_the_numbers_apart(tmp_path):
     assert rc == 2 and m, err
     given, shown, advice = (float(x) for x in m.groups())
     assert given != shown and advice <= stable, err
+
+
+def test_coincident_points_and_bondless_bodies_are_refused(tmp_path):
+    """An outside probe: a points file with a repeated row gave a traceback (zero-length bond, dt 0),
+    and a body of one particle an infinite dt (the run then 'failed' at t = inf). Both are now case
+    errors naming the key; a single particle with time.dt given runs."""
+    rows = [f"{i*0.002+0.001},{j*0.002+0.001},0.001,8e-9\n" for i in range(10) for j in range(10)]
+    (tmp_path / "dup.csv").write_text("x,y,z,volume\n" + "".join(rows) + rows[7])
+    (tmp_path / "one.csv").write_text("0.001,0.001,0.001,8e-9\n")
+    box = "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }"
+    plain = "\n".join(line for line in SMALL.split("[[boundaries]]")[0].splitlines() if not line.startswith("holes"))
+    (tmp_path / "dup.toml").write_text(plain.replace(box, 'shape = { points = "dup.csv" }'))
+    rc, _, err = run_cli("check", tmp_path / "dup.toml")
+    assert rc == 2 and "bodies.plate.shape.points: dup.csv: points 8 and 101 (data rows) coincide" in err, err
+    (tmp_path / "one.toml").write_text(plain.replace(box, 'shape = { points = "one.csv" }'))
+    rc, _, err = run_cli("run", tmp_path / "one.toml", "--out", tmp_path / "r1", "--quiet")
+    assert rc == 2 and "time.dt: no bond sets a stable time step" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "r1").exists()
+    (tmp_path / "one_dt.toml").write_text(plain.replace(box, 'shape = { points = "one.csv" }')
+                                          .replace("end = 4.0e-5", "end = 4.0e-5\ndt = 1.0e-6"))
+    rc, _, err = run_cli("run", tmp_path / "one_dt.toml", "--out", tmp_path / "r2", "--quiet")
+    assert rc == 0, err
+
+
+def test_a_header_naming_columns_out_of_order_is_refused(tmp_path):
+    """Columns are read by position: a points file whose header names them in another order was read
+    silently with volume as x (an outside probe); now refused, a matching header still accepted."""
+    rows = "".join(f"{i*0.002+0.001},{j*0.002+0.001},0.001,8e-9\n" for i in range(10) for j in range(10))
+    box = "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }"
+    plain = "\n".join(line for line in SMALL.split("[[boundaries]]")[0].splitlines() if not line.startswith("holes"))
+    (tmp_path / "case.toml").write_text(plain.replace(box, 'shape = { points = "p.csv" }'))
+    (tmp_path / "p.csv").write_text("volume,z,y,x\n" + rows)
+    rc, _, err = run_cli("check", tmp_path / "case.toml")
+    assert rc == 2 and "p.csv: its header volume,z,y,x does not name the columns x,y,z,volume" in err, err
+    (tmp_path / "p.csv").write_text(" X, y,z ,Volume\n" + rows)
+    assert run_cli("check", tmp_path / "case.toml")[0] == 0

@@ -155,3 +155,31 @@ def test_checkpoint_of_another_case_is_refused(reference, tmp_path):
 def test_resume_without_checkpoint_is_a_clear_error(small_case, tmp_path):
     rc, so, err = run_cli("run", small_case, "--out", tmp_path / "nothing", "--quiet", "--resume")
     assert rc == 2 and "no valid checkpoint" in err
+
+
+def test_resume_to_a_later_end_extends_a_finished_run(reference, tmp_path):
+    """time.end may change on --resume (case-format.md): a finished run resumed with a later end
+    goes on from its newest checkpoint and ends as a run made to that end at once (an outside
+    probe saw 'already complete; nothing to resume'); an end before the finished run's, or before
+    the checkpoint of a cut-off one, is refused with one line naming time.end."""
+    import shutil
+    case, ref = reference
+    out = tmp_path / "run"
+    shutil.copytree(ref, out)
+    longer = tmp_path / "longer.toml"
+    longer.write_text(CASE.replace("end = 2.0e-4", "end = 3.0e-4"))
+    direct = tmp_path / "direct"
+    assert run_cli("run", longer, "--out", direct, "--quiet")[0] == 0
+    rc, so, err = run_cli("run", longer, "--out", out, "--quiet", "--resume")
+    assert rc == 0 and "nothing to resume" not in so, err
+    assert_same_run(direct, out)
+    shorter = tmp_path / "shorter.toml"
+    shorter.write_text(CASE.replace("end = 2.0e-4", "end = 5.0e-5"))
+    rc, _, err = run_cli("run", shorter, "--out", out, "--quiet", "--resume")
+    assert rc == 2 and " time.end: " in err and len(err.strip().splitlines()) == 1, err
+    # a cut-off run whose newest checkpoint lies past the shorter end
+    s = json.loads((out / "summary.json").read_text())
+    (out / "summary.json").write_text(json.dumps(dict(s, status="interrupted")))
+    rc, _, err = run_cli("run", shorter, "--out", out, "--quiet", "--resume")
+    assert rc == 2 and " time.end: " in err and "before the checkpoint" in err, err
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"  # left as it was

@@ -275,12 +275,17 @@ def test_a_failing_variant_is_tabulated_and_the_others_still_run(tmp_path):
     (("--set", "time.end=1e-5,2e-5", "--set", "time.dt=1e-7", "--zip"), "--zip needs the same number"),
     (("--set", "time.end"), "expected KEY=V1,V2"),
     (("--set", "boundaries.name=\"a\""), "looked up in a list"),
+    # an outside probe: these ran a variant first, or merged two variants into one folder
+    (("--set", "time.end=1e-5,2e-5", "--quantity", "nothere:mean"), "no history column 'nothere'"),
+    (("--set", 'title="a/b","a_b"'), "both make the folder 'title=a_b'"),
+    (("--set", "time.end=1e-5,2e-5", "--set", "time.end=3e-5"), "--set time.end: given more than once"),
 ])
 def test_sweep_errors_are_one_line(tmp_path, extra, needle):
     p = tmp_path / "bar.toml"
     p.write_text(SWEEP)
     rc, out, err = run_cli("sweep", p, *extra, "--out", tmp_path / "sw", "--quiet")
     assert rc == 2 and err.count("\n") == 1 and needle in err, err
+    assert not (tmp_path / "sw").exists(), "refused before any variant ran"
 
 
 IMPULSE = """

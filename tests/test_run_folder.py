@@ -151,6 +151,30 @@ def test_resolved_case_reruns_identically(small_case, tmp_path):
     assert (a / "history.csv").read_bytes() == (b / "history.csv").read_bytes()
 
 
+def test_resolved_case_with_files_reruns_from_elsewhere(tmp_path):
+    """DIR/case.toml names the table file the case names from the run folder (an outside probe: it
+    kept the case's relative path, so it could not be run); run from another working directory
+    it gives the same history."""
+    from conftest import SMALL
+    import tomllib
+    (tmp_path / "cases" / "tab").mkdir(parents=True)
+    (tmp_path / "cases" / "tab" / "f.csv").write_text("t,factor\n0,0\n1e-5,1\n2e-5,0\n")
+    case = tmp_path / "cases" / "tab.toml"
+    case.write_text(SMALL.replace("half_sine = { duration = 2.0e-5 }", 'table = "tab/f.csv"'))
+    a, b = tmp_path / "runs" / "a", tmp_path / "b"
+    assert run_cli("run", case, "--out", a, "--quiet")[0] == 0
+    named = tomllib.loads((a / "case.toml").read_text())["loads"][0]["time"]["table"]
+    assert named == "../../cases/tab/f.csv"
+    import os
+    from pathlib import Path
+    import icepd
+    env = dict(os.environ, PYTHONPATH=str(Path(icepd.__file__).resolve().parents[1]))  # the icepd under test
+    proc = subprocess.run([sys.executable, "-m", "icepd", "run", str(a / "case.toml"), "--out", str(b), "--quiet"],
+                          capture_output=True, text=True, timeout=120, cwd="/", env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert (a / "history.csv").read_bytes() == (b / "history.csv").read_bytes()
+
+
 def test_check_json_keys(small_case):
     rc, so, se = run_cli("check", small_case, "--json")
     assert rc == 0, se

@@ -297,7 +297,12 @@ def _numeric_rows(v, path, key, ncols, names):
         try:
             [float(c) for c in rows[0]]
         except ValueError:
-            rows = rows[1:]  # header
+            # a header: columns are read by position, so one naming them otherwise is refused
+            header, expected = [c.strip().lower() for c in rows[0]], names.split(",")
+            if header != expected and any(h in expected for h in header):
+                v.err(key, f"{path.name}: its header {','.join(header)} does not name the columns {names} in "
+                           "this order (they are read by position)")
+            rows = rows[1:]
     if not rows:
         v.err(key, f"{path.name} has no data rows (columns {names})")
     out = []
@@ -320,6 +325,12 @@ def _read_points(v, path, key):
     rows = np.array(_numeric_rows(v, path, key, 4, "x,y,z,volume"))
     if (rows[:, 3] <= 0).any():
         v.err(key, f"{path.name}: every volume must be positive")
+    _, first, counts = np.unique(rows[:, :3], axis=0, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        at = rows[first[np.argmax(counts > 1)], :3]
+        same = np.flatnonzero((rows[:, :3] == at).all(axis=1))
+        v.err(key, f"{path.name}: points {same[0] + 1} and {same[1] + 1} (data rows) coincide at "
+                   f"({at[0]:g}, {at[1]:g}, {at[2]:g}); particles need distinct positions")
     return rows
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -33,6 +34,7 @@ def cmd_run(a):
 
 def _run(a):
     from .case import load
+    from .errors import CaseError
     from .run import run
 
     case = load(a.case)
@@ -41,9 +43,18 @@ def _run(a):
         from pathlib import Path
 
         sp = Path(a.out) / "summary.json"
-        if sp.is_file() and json.loads(sp.read_text()).get("status") == "completed":
-            print(f"{a.out} is already complete; nothing to resume")
-            return 0
+        done = json.loads(sp.read_text()) if sp.is_file() else {}
+        if done.get("status") == "completed":
+            # a later time.end extends the finished run from its newest checkpoint; an earlier one
+            # cannot be had from it
+            steps = math.ceil(case.end / done["dt"] - 1e-9) if done.get("dt") else None
+            if steps is None or steps == done.get("steps"):
+                print(f"{a.out} is already complete; nothing to resume")
+                return 0
+            if steps < done.get("steps", 0):
+                raise CaseError(case.path.name, "time.end",
+                                f"{case.end:g} s ends before the finished run in {a.out} (t = {done['end_time']:.6g} s); "
+                                "start afresh with --overwrite")
     res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite,
               resume=a.resume)
     s = res.summary

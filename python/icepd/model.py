@@ -179,6 +179,10 @@ def core_params(infos):
 
 def time_step(case: Case, stable_dt: float):
     """The time step to use and the number of steps (case-format.md [time])."""
+    if case.dt is None and not (0.0 < stable_dt < math.inf):
+        # no bond sets a stable step (bodies of single particles)
+        raise CaseError(case.path.name, "time.dt", "no bond sets a stable time step (is every body a single particle?); "
+                                                   "give time.dt")
     if case.dt is not None:
         if case.dt > stable_dt:
             # enough digits to tell the two apart, and advice rounded down (so it is below the estimate)

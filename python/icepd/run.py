@@ -6,6 +6,7 @@ final summary come last. Nothing is created before the case has been validated a
 """
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import sys
@@ -44,11 +45,29 @@ def _stride(every, dt, steps, default_rows):
     return max(1, round(every / dt))
 
 
-def resolved_case(model: Model) -> dict:
+def _files_from(node, src: Path, dst: Path):
+    """`node` with the files it names (points, table and mesh files, relative to folder `src`) named
+    relative to folder `dst` instead."""
+    if isinstance(node, list):
+        return [_files_from(x, src, dst) for x in node]
+    if not isinstance(node, dict):
+        return node
+    out = {}
+    for k, v in node.items():
+        if isinstance(v, str) and k in ("points", "table", "file"):
+            v = os.path.relpath((src / v).resolve(), dst.resolve())
+        out[k] = _files_from(v, src, dst)
+    return out
+
+
+def resolved_case(model: Model, folder=None) -> dict:
     """The case as run, for DIR/case.toml: the file's keys with the defaults it left out written in
-    (the time step, output strides, ν of PMB, initial and structure motion, contact switches)."""
+    (the time step, output strides, ν of PMB, initial and structure motion, contact switches), and
+    with `folder` the files it names (meshes, tables, points) named from there."""
     case = model.case
     raw = {k: v for k, v in case.raw.items()}
+    if folder is not None:
+        raw = _files_from(raw, Path(case.path).parent, Path(folder))
     raw["time"] = dict(raw["time"], dt=model.dt, safety=case.safety, end=case.end)
     out = dict(raw.get("output", {}))
     out["history_every"] = _stride(case.history_every, model.dt, model.steps, 200) * model.dt
@@ -172,6 +191,11 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                                      warn=lambda m: print(m, file=sys.stderr))
         if restored is None:
             raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from")
+        if restored[1]["step"] > model.steps:
+            raise CaseError(case.path.name, "time.end",
+                            f"{case.end:g} s ends before the checkpoint it would resume from (step "
+                            f"{restored[1]['step']}, t = {restored[1]['step'] * model.dt:.6g} s); give a later end, or "
+                            "start afresh with --overwrite")
     elif out is not None:
         prepare_folder(out, overwrite, case)
     cols = columns(model)
@@ -226,7 +250,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         last_ckpt_wall = time.perf_counter()
 
     if out:
-        write_text(out / "case.toml", tomli_w.dumps(resolved_case(model)))
+        write_text(out / "case.toml", tomli_w.dumps(resolved_case(model, out)))
         write_summary()
     bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
     if not restored:

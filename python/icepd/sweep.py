@@ -147,7 +147,10 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         case_path = Path(case_path)
         base = load(case_path)  # the unchanged case must be valid too
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    keys = [p.key for p in params]
+    for k in keys:
+        if keys.count(k) > 1:
+            raise CaseError(case_path.name, None, f"--set {k}: given more than once (list its values in one --set)")
     combos = variants(params, zipped, case_path.name)
     cases = []
     for combo in combos:
@@ -155,6 +158,20 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         for p, v in zip(params, combo):
             set_key(raw, p.key, v, case_path.name)
         cases.append((combo, from_dict(raw, case_path)))  # validated before any variant runs
+    for _, case in cases:  # and so are the quantities: history's columns follow from the case
+        have = history.columns(case)
+        for q in quantities or []:
+            if q.column not in have:
+                raise CaseError(case_path.name, None, f"--quantity {q.label}: no history column {q.column!r} "
+                                f"(have: {', '.join(have)})")
+    seen = {}
+    for combo, _ in cases:  # distinct variants must not share a folder
+        name = folder_name(params, combo)
+        if name in seen and seen[name] != combo:
+            raise CaseError(case_path.name, None, f"--set: variants {seen[name]} and {combo} both make the folder "
+                                                  f"{name!r}; give values that differ in their folder names")
+        seen[name] = combo
+    out.mkdir(parents=True, exist_ok=True)
     rows, qs = [], quantities
     for n, (combo, case) in enumerate(cases):
         folder = out / folder_name(params, combo)
