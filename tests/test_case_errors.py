@@ -10,6 +10,11 @@ from conftest import SMALL, run_cli
 CORPUS = [
     ("unknown top-level key", lambda s: "bogus = 1\n" + s, "bogus"),
     ("unknown material key", lambda s: s.replace("density = 900.0", "density = 900.0\ncolour = 'blue'"), "materials.ice.colour"),
+    ("unknown key beside a region's shape", lambda s: s.replace("radius = 0.004 } }", "radius = 0.004 }, foo = 1 }"),
+     "loads[0].region.foo"),
+    ("unknown key beside a time function", lambda s: s.replace("half_sine = { duration = 2.0e-5 }",
+                                                               "half_sine = { duration = 2.0e-5 }, scale = 2"),
+     "loads[0].time.scale"),
     ("density as string", lambda s: s.replace("density = 900.0", "density = '900'"), "materials.ice.density"),
     ("negative modulus", lambda s: s.replace("youngs_modulus = 7.0e9", "youngs_modulus = -7.0e9"), "materials.ice.youngs_modulus"),
     ("missing modulus", lambda s: s.replace("youngs_modulus = 7.0e9", ""), "materials.ice.youngs_modulus"),

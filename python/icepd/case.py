@@ -234,6 +234,8 @@ class _V:
     def file_path(self, v, key):
         name = self.string(v, key)
         p = (self.dir / name).resolve()
+        if p.is_dir():
+            self.err(key, f"{name} is a folder, not a file")
         if not p.is_file():
             self.err(key, f"file not found: {name} (looked in {self.dir})")
         return p
@@ -241,7 +243,9 @@ class _V:
     def shape(self, v, key, allow_points=True):
         kinds = ("box", "cylinder", "sphere") + (("points",) if allow_points else ())
         if not isinstance(v, dict) or len(v) != 1:
-            self.err(key, f"must be a table with exactly one of {', '.join(kinds)}")
+            extra = sorted(set(v) - set(kinds)) if isinstance(v, dict) and set(v) & set(kinds) else []
+            self.err(f"{key}.{extra[0]}" if extra else key, "unknown key" if extra else
+                     f"must be a table with exactly one of {', '.join(kinds)}")
         (kind, spec), = v.items()
         if kind not in kinds:
             self.err(f"{key}.{kind}", f"unknown shape (allowed: {', '.join(kinds)})")
@@ -270,7 +274,10 @@ class _V:
         if v == "constant":
             return TimeFunction("constant")
         if not isinstance(v, dict) or len(v) != 1:
-            self.err(key, 'must be "constant" or a table with one of ramp, half_sine, table')
+            kinds = {"ramp", "half_sine", "table"}
+            extra = sorted(set(v) - kinds) if isinstance(v, dict) and set(v) & kinds else []
+            self.err(f"{key}.{extra[0]}" if extra else key, "unknown key" if extra else
+                     'must be "constant" or a table with one of ramp, half_sine, table')
         (kind, spec), = v.items()
         k = f"{key}.{kind}"
         if kind in ("ramp", "half_sine"):
