@@ -190,7 +190,9 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         restored = checkpoint.latest(out / "checkpoints", fp, case.path.name,
                                      warn=lambda m: print(m, file=sys.stderr))
         if restored is None:
-            raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from")
+            raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from "
+                                                  "(a run writes them every output.checkpoint_every, and every "
+                                                  "output.checkpoint_wall_seconds of wall-clock time)")
         if restored[1]["step"] > model.steps:
             raise CaseError(case.path.name, "time.end",
                             f"{case.end:g} s ends before the checkpoint it would resume from (step "
