@@ -174,3 +174,53 @@ def test_a_header_naming_columns_out_of_order_is_refused(tmp_path):
     assert rc == 2 and "p.csv: its header volume,z,y,x does not name the columns x,y,z,volume" in err, err
     (tmp_path / "p.csv").write_text(" X, y,z ,Volume\n" + rows)
     assert run_cli("check", tmp_path / "case.toml")[0] == 0
+
+
+TWO = """
+[time]
+end = 1.0e-5
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 7.0e9
+fracture_energy = 10.0
+[bodies.a]
+material = "ice"
+spacing = 0.002
+horizon = 3.015
+shape = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.01] } }
+[bodies.b]
+material = "ice"
+spacing = 0.002
+horizon = 3.015
+shape = { box = { min = [0.0, 0.0, ZMIN], max = [0.02, 0.02, 0.02] } }
+"""
+
+
+@pytest.mark.parametrize("zmin,refused", [(0.01, False), (0.0105, False), (0.009, True), (0.0, True)])
+def test_bodies_placed_overlapping_are_refused(tmp_path, zmin, refused):
+    """An outside probe: bodies placed overlapping ran, one inside the other (the contact distance
+    follows where pairs were placed, so nothing pushed them apart). A particle inside another body's
+    shape is refused; touching or apart is accepted."""
+    p = tmp_path / "two.toml"
+    p.write_text(TWO.replace("ZMIN", repr(zmin)))
+    rc, _, err = run_cli("check", p)
+    if refused:
+        assert rc == 2 and "bodies.a.shape: overlaps body 'b'" in err and len(err.strip().splitlines()) == 1, err
+    else:
+        assert rc == 0, err
+
+
+def test_points_bodies_placed_on_each_other_are_refused(tmp_path):
+    """Points bodies have no shape to test: particles of two bodies nearer than half the distance of
+    particles placed touching are refused."""
+    rows = [f"{i*0.002+0.001},{j*0.002+0.001},0.001,8e-9\n" for i in range(10) for j in range(10)]
+    (tmp_path / "a.csv").write_text("".join(rows))
+    (tmp_path / "b.csv").write_text("".join(r.replace(",0.001,8e-9", ",0.0015,8e-9") for r in rows))
+    text = TWO.replace('shape = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.01] } }', 'shape = { points = "a.csv" }')
+    text = text.replace('shape = { box = { min = [0.0, 0.0, ZMIN], max = [0.02, 0.02, 0.02] } }', 'shape = { points = "b.csv" }')
+    (tmp_path / "p.toml").write_text(text)
+    rc, _, err = run_cli("check", tmp_path / "p.toml")
+    assert rc == 2 and "bodies.b: overlaps body 'a': a particle of each 0.0005 m apart" in err, err
+    (tmp_path / "b.csv").write_text("".join(r.replace(",0.001,8e-9", ",0.003,8e-9") for r in rows))
+    assert run_cli("check", tmp_path / "p.toml")[0] == 0

@@ -215,10 +215,48 @@ def mesh_arrays(s):
     return s.shape.points if s.shape.kind == "mesh" else (None, None)
 
 
+# Particles of two bodies placed closer than this share of r_i + r_j (touching: 1) overlap: the
+# contact distance of a pair follows where it was placed (physics.md §4), so overlapping bodies would
+# sit inside each other, pushed apart by nothing.
+OVERLAP = 0.5
+
+
+def overlap_check(case: Case, infos, pts, ids):
+    """Refuse bodies placed overlapping (case-format.md [bodies]): a particle inside another body's
+    shape (and none of its holes), or particles of two bodies nearer than OVERLAP (r_i + r_j)."""
+    if len(infos) < 2:
+        return
+    for b in infos:
+        shape = case.bodies[b.name].shape
+        if shape.kind == "points":
+            continue
+        others = np.flatnonzero(ids != b.index)
+        inside = _core.contains(shape.kind, shape.params, pts[others])
+        for h in case.bodies[b.name].holes:
+            inside &= ~_core.contains(h.kind, h.params, pts[others])
+        if inside.any():
+            k = others[np.argmax(inside)]
+            p = pts[k]
+            raise CaseError(case.path.name, f"bodies.{b.name}.shape",
+                            f"overlaps body {infos[ids[k]].name!r}: its particle at ({p[0]:.4g}, {p[1]:.4g}, "
+                            f"{p[2]:.4g}) m lies inside this shape; place the bodies touching or apart")
+    radius = [0.5 * i.spacing for i in infos]
+    hit = _core.closest_across_bodies(pts, ids.astype(np.uint16).tolist(), radius, OVERLAP)
+    if hit:
+        i, j, d = hit
+        a, b = infos[ids[i]], infos[ids[j]]
+        p = pts[i]
+        raise CaseError(case.path.name, f"bodies.{b.name}",
+                        f"overlaps body {a.name!r}: a particle of each {d:.3g} m apart near ({p[0]:.4g}, {p[1]:.4g}, "
+                        f"{p[2]:.4g}) m, under half the {radius[a.index] + radius[b.index]:.3g} m of particles placed "
+                        "touching; place the bodies touching or apart")
+
+
 def start_checks(case: Case, infos, pts, ids):
     """The checks `build` makes on where things start, for `icepd check`, which builds no model:
     every boundary, load and watched region selects particles, and no particle starts inside a
     structure or pressed into it."""
+    overlap_check(case, infos, pts, ids)
     index = {i.name: i.index for i in infos}
     for item in case.boundaries + case.loads:
         select(case, item.region, item.body, item.key, pts, ids, index)
@@ -270,6 +308,7 @@ def build(case: Case, threads: int = 0) -> Model:
     """Build the engine model; raises CaseError for regions that select nothing or a bad dt."""
     infos = derived(case)
     pts, vols, ids = body_points(case, infos)
+    overlap_check(case, infos, pts, ids)
     try:
         sim = _core.Simulation(pts, vols, ids, core_params(infos), threads)
     except ValueError as e:

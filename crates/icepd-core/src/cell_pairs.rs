@@ -219,3 +219,55 @@ unsafe fn scan_avx2(runs: &[(usize, usize)], soa: Soa, ids: &[u32], p: &Rec, pr:
     }
     hits.set_len(k);
 }
+
+/// The closest pair of particles of different bodies among those closer than `reach(i) + reach(j)`
+/// (all reaches at most `max_reach`), as (i, j, distance) with i < j, ties to the lowest (i, j); None
+/// if there is none. `icepd` refuses bodies placed overlapping with it.
+pub fn closest_across_bodies(
+    cur: &[Rec],
+    body: &[u16],
+    reach: impl Fn(usize) -> f64 + Sync,
+    max_reach: f64,
+) -> Option<(usize, usize, f64)> {
+    let d2 = |i: usize, j: usize| (0..3).map(|k| (cur[j][k] - cur[i][k]).powi(2)).sum::<f64>();
+    let row = |i: usize, partners: &[u32], out: &mut Vec<(u32, u32)>| {
+        let best = partners
+            .iter()
+            .map(|&j| j as usize)
+            .filter(|&j| j > i && body[j] != body[i])
+            .min_by(|&a, &b| d2(i, a).total_cmp(&d2(i, b)).then(a.cmp(&b)));
+        if let Some(j) = best {
+            out.push((i as u32, j as u32));
+        }
+    };
+    let (mut rows, mut ends) = (Vec::new(), Vec::new());
+    CellPairs::default().rows(cur, reach, max_reach, row, &mut rows, &mut ends);
+    rows.iter()
+        .flatten()
+        .map(|&(i, j)| (i as usize, j as usize))
+        .min_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))))
+        .map(|(i, j)| (i, j, d2(i, j).sqrt()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::closest_across_bodies;
+    use crate::record::Rec;
+
+    /// Two bodies of four points each, one point of body 1 pushed towards body 0: the closest pair
+    /// across bodies is found, pairs within a body never count, and beyond the reach there is none.
+    #[test]
+    fn finds_the_closest_pair_across_bodies() {
+        let mut p: Vec<[f64; 3]> = (0..4).map(|k| [k as f64, 0.0, 0.0]).collect();
+        p.extend((0..4).map(|k| [k as f64, 1.5, 0.0]));
+        p[6][1] = 0.4; // body 1's third point, 0.4 from body 0's third
+        let cur: Vec<Rec> = p.iter().map(|c| Rec([c[0], c[1], c[2], 1.0])).collect();
+        let body = [0, 0, 0, 0, 1, 1, 1, 1];
+        let (i, j, d) = closest_across_bodies(&cur, &body, |_| 0.6, 0.6).unwrap();
+        assert_eq!((i, j), (2, 6));
+        assert!((d - 0.4).abs() < 1e-12);
+        assert!(closest_across_bodies(&cur, &body, |_| 0.15, 0.15).is_none());
+        // one body only: nothing across
+        assert!(closest_across_bodies(&cur, &[0; 8], |_| 0.6, 0.6).is_none());
+    }
+}

@@ -176,6 +176,28 @@ fn structure_refusal(
     Ok(py.detach(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
 }
 
+/// The closest pair of particles of different bodies placed nearer than `factor (r_i + r_j)` (r the
+/// contact radius per body), as (i, j, distance), or None: bodies placed overlapping.
+#[pyfunction]
+fn closest_across_bodies(
+    py: Python<'_>,
+    points: PyReadonlyArray2<f64>,
+    body: Vec<u16>,
+    radius: Vec<f64>,
+    factor: f64,
+) -> PyResult<Option<(usize, usize, f64)>> {
+    let pts = points3(&points)?;
+    if body.len() != pts.len() || body.iter().any(|&b| b as usize >= radius.len()) {
+        return Err(PyValueError::new_err("one body id per point, each with a radius, is needed"));
+    }
+    let cur: Vec<icepd_core::record::Rec> =
+        pts.iter().map(|p| icepd_core::record::Rec([p[0], p[1], p[2], 0.0])).collect();
+    let most = factor * radius.iter().cloned().fold(0.0, f64::max);
+    Ok(py.detach(|| {
+        icepd_core::cell_pairs::closest_across_bodies(&cur, &body, |i| factor * radius[body[i] as usize], most)
+    }))
+}
+
 /// Which points lie inside a shape.
 #[pyfunction]
 fn contains<'py>(
@@ -754,6 +776,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
     m.add_function(wrap_pyfunction!(structure_refusal, m)?)?;
+    m.add_function(wrap_pyfunction!(closest_across_bodies, m)?)?;
     m.add_function(wrap_pyfunction!(bulk_modulus, m)?)?;
     m.add_function(wrap_pyfunction!(kernel, m)?)?;
     m.add_function(wrap_pyfunction!(bond_constant, m)?)?;
