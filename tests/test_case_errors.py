@@ -10,6 +10,10 @@ from conftest import SMALL, run_cli
 CORPUS = [
     ("unknown top-level key", lambda s: "bogus = 1\n" + s, "bogus"),
     ("unknown material key", lambda s: s.replace("density = 900.0", "density = 900.0\ncolour = 'blue'"), "materials.ice.colour"),
+    ("a field listed twice", lambda s: s.replace("frame_every = 2.0e-5", 'frame_every = 2.0e-5\nfields = ["damage", "damage"]'),
+     "output.fields[1]"),
+    ("a fixed component listed twice", lambda s: s.replace('fixed = ["x", "y", "z"]', 'fixed = ["x", "x"]'),
+     "boundaries[1].fixed[1]"),
     ("unknown key beside a region's shape", lambda s: s.replace("radius = 0.004 } }", "radius = 0.004 }, foo = 1 }"),
      "loads[0].region.foo"),
     ("unknown key beside a time function", lambda s: s.replace("half_sine = { duration = 2.0e-5 }",

@@ -409,6 +409,8 @@ def from_dict(raw: dict, path=None) -> Case:
         v.err("output.fields", f"must be a list of strings, got {_kind(fields)}")
     for i, f in enumerate(fields):
         v.string(f, f"output.fields[{i}]", FIELDS)
+        if f in fields[:i]:
+            v.err(f"output.fields[{i}]", f"{f!r} is listed twice")
 
     mats = {}
     mt = raw["materials"]
@@ -475,6 +477,8 @@ def from_dict(raw: dict, path=None) -> Case:
                 v.err(f"{k}.fixed", 'must be a non-empty list of components, e.g. ["x", "y", "z"]')
             for j, c in enumerate(fx):
                 v.string(c, f"{k}.fixed[{j}]", COMPONENTS)
+                if c in fx[:j]:
+                    v.err(f"{k}.fixed[{j}]", f"{c!r} is listed twice")
             mask, vel = [c in fx for c in COMPONENTS], [0.0, 0.0, 0.0]
         else:
             vv = b["velocity"]
