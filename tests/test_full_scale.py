@@ -279,6 +279,7 @@ def test_a_failing_variant_is_tabulated_and_the_others_still_run(tmp_path):
     (("--set", "time.end=1e-5,2e-5", "--quantity", "nothere:mean"), "no history column 'nothere'"),
     (("--set", 'title="a/b","a_b"'), "both make the folder 'title=a_b'"),
     (("--set", "time.end=1e-5,2e-5", "--set", "time.end=3e-5"), "--set time.end: given more than once"),
+    (("--set", "bodies.nope.spacing=1e-3"), "bodies.nope.spacing: the case has no body 'nope'"),
 ])
 def test_sweep_errors_are_one_line(tmp_path, extra, needle):
     p = tmp_path / "bar.toml"

@@ -76,6 +76,11 @@ def set_key(raw: dict, key: str, value, file: str):
             if last:
                 node[name] = value
                 return
+            if n == 1 and parts[0] in ("materials", "bodies", "structures") and name not in node:
+                # a named table of the case: a new one would be a half-made body or material
+                have = ", ".join(node) or "none"
+                kind = {"materials": "material", "bodies": "body", "structures": "structure"}[parts[0]]
+                raise CaseError(file, key, f"the case has no {kind} {name!r} (it has: {have})")
             node = node.setdefault(name, {})
             if not isinstance(node, (dict, list)):
                 raise CaseError(file, key, f"{part!r} is a value, not a table")
