@@ -144,6 +144,11 @@ def test_dt_refusal_tells_the_numbers_apart(tmp_path):
     assert given != shown and advice <= stable, err
 
 
+# the small plate alone (no boundaries, loads or holes), its box shape to be replaced
+ONE_BODY = "\n".join(line for line in SMALL.split("[[boundaries]]")[0].splitlines() if not line.startswith("holes"))
+BOX = "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }"
+
+
 def test_coincident_points_and_bondless_bodies_are_refused(tmp_path):
     """An outside probe: a points file with a repeated row gave a traceback (zero-length bond, dt 0),
     and a body of one particle an infinite dt (the run then 'failed' at t = inf). Both are now case
@@ -151,8 +156,7 @@ def test_coincident_points_and_bondless_bodies_are_refused(tmp_path):
     rows = [f"{i*0.002+0.001},{j*0.002+0.001},0.001,8e-9\n" for i in range(10) for j in range(10)]
     (tmp_path / "dup.csv").write_text("x,y,z,volume\n" + "".join(rows) + rows[7])
     (tmp_path / "one.csv").write_text("0.001,0.001,0.001,8e-9\n")
-    box = "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }"
-    plain = "\n".join(line for line in SMALL.split("[[boundaries]]")[0].splitlines() if not line.startswith("holes"))
+    box, plain = BOX, ONE_BODY
     (tmp_path / "dup.toml").write_text(plain.replace(box, 'shape = { points = "dup.csv" }'))
     rc, _, err = run_cli("check", tmp_path / "dup.toml")
     assert rc == 2 and "bodies.plate.shape.points: dup.csv: points 8 and 101 (data rows) coincide" in err, err
@@ -170,8 +174,7 @@ def test_a_header_naming_columns_out_of_order_is_refused(tmp_path):
     """Columns are read by position: a points file whose header names them in another order was read
     silently with volume as x (an outside probe); now refused, a matching header still accepted."""
     rows = "".join(f"{i*0.002+0.001},{j*0.002+0.001},0.001,8e-9\n" for i in range(10) for j in range(10))
-    box = "shape = { box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.04, 0.006] } }"
-    plain = "\n".join(line for line in SMALL.split("[[boundaries]]")[0].splitlines() if not line.startswith("holes"))
+    box, plain = BOX, ONE_BODY
     (tmp_path / "case.toml").write_text(plain.replace(box, 'shape = { points = "p.csv" }'))
     (tmp_path / "p.csv").write_text("volume,z,y,x\n" + rows)
     rc, _, err = run_cli("check", tmp_path / "case.toml")

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 
@@ -34,7 +33,7 @@ def cmd_run(a):
 
 def _run(a):
     from .case import load
-    from .errors import CaseError
+    from .model import step_count
     from .run import run
 
     case = load(a.case)
@@ -44,17 +43,10 @@ def _run(a):
 
         sp = Path(a.out) / "summary.json"
         done = json.loads(sp.read_text()) if sp.is_file() else {}
-        if done.get("status") == "completed":
-            # a later time.end extends the finished run from its newest checkpoint; an earlier one
-            # cannot be had from it
-            steps = math.ceil(case.end / done["dt"] - 1e-9) if done.get("dt") else None
-            if steps is None or steps == done.get("steps"):
-                print(f"{a.out} is already complete; nothing to resume")
-                return 0
-            if steps < done.get("steps", 0):
-                raise CaseError(case.path.name, "time.end",
-                                f"{case.end:g} s ends before the finished run in {a.out} (t = {done['end_time']:.6g} s); "
-                                "start afresh with --overwrite")
+        # another time.end goes on from the newest checkpoint (run() refuses one before it)
+        if done.get("status") == "completed" and step_count(case.end, done.get("dt") or 0.0) == done.get("steps"):
+            print(f"{a.out} is already complete; nothing to resume")
+            return 0
     res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite,
               resume=a.resume)
     s = res.summary

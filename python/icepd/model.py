@@ -197,8 +197,12 @@ def time_step(case: Case, stable_dt: float):
         dt = case.dt
     else:
         dt = case.safety * stable_dt
-    steps = max(1, math.ceil(case.end / dt - 1e-9))
-    return dt, steps
+    return dt, step_count(case.end, dt)
+
+
+def step_count(end: float, dt: float):
+    """Steps of `dt` to reach `end` (None without a step)."""
+    return max(1, math.ceil(end / dt - 1e-9)) if dt > 0 else None
 
 
 def select(case: Case, region: Shape, body_name, key, x0, body, index):

@@ -169,9 +169,8 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
             if q.column not in have:
                 raise CaseError(case_path.name, None, f"--quantity {q.label}: no history column {q.column!r} "
                                 f"(have: {', '.join(have)})")
-    seen = {}
-    for combo, _ in cases:  # distinct variants must not share a folder
-        name = folder_name(params, combo)
+    seen, folders = {}, [folder_name(params, combo) for combo, _ in cases]
+    for (combo, _), name in zip(cases, folders):  # distinct variants must not share a folder
         if name in seen and seen[name] != combo:
             raise CaseError(case_path.name, None, f"--set: variants {seen[name]} and {combo} both make the folder "
                                                   f"{name!r}; give values that differ in their folder names")
@@ -179,7 +178,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
     out.mkdir(parents=True, exist_ok=True)
     rows, qs = [], quantities
     for n, (combo, case) in enumerate(cases):
-        folder = out / folder_name(params, combo)
+        folder = out / folders[n]
         if progress:
             print(f"[{n + 1}/{len(cases)}] {folder.name}", flush=True)
         row = {p.key: v for p, v in zip(params, combo)}
