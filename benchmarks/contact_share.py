@@ -1,10 +1,13 @@
 """Where the impact case's step time goes: the share in contact, in short-range list rebuilds, the
 rebuild counts and pair counts, for one impact velocity and thread count.
 
-    python benchmarks/contact_share.py [--velocity 90] [--threads 1] [--no-short-range]
+    python benchmarks/contact_share.py [--velocity 90] [--threads 1] [--no-short-range] [--stages N]
 
 The case is `icepd bench`'s contact-heavy one (seed 003's ice cylinder on a rigid plate, the first
-0.1 ms); this prints one line, for comparing variants side by side on the same machine.
+0.1 ms); this prints one line, for comparing variants side by side on the same machine. With
+`--stages N` it first prints the run in N equal stages of steps: the mean damage at each stage's end,
+its seconds, its contact seconds and share, and the contact and the rest in ns per particle and step
+(the share climbs as the bonds break, since broken bonds cost the bond pass nothing).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ def main():
     ap.add_argument("--velocity", type=float, default=90.0)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--no-short-range", action="store_true")
+    ap.add_argument("--stages", type=int, default=1)
     a = ap.parse_args()
     raw = copy.deepcopy(ICE_CYLINDER)
     raw["time"]["end"] = 1.0e-4
@@ -29,9 +33,20 @@ def main():
     raw.setdefault("contact", {})["short_range"] = not a.no_short_range
     m = build(from_dict(raw), a.threads)
     sim = m.sim
-    t0 = time.perf_counter()
-    sim.advance(m.steps)
-    wall = time.perf_counter() - t0
+    wall, done, n = 0.0, 0, sim.particles
+    if a.stages > 1:
+        print("steps      damage  seconds  contact s  share  contact ns/(particle step)  rest ns/(particle step)")
+    for s in range(a.stages):
+        k = (s + 1) * m.steps // a.stages - done
+        c0, t0 = sim.contact_seconds, time.perf_counter()
+        sim.advance(k)
+        w = time.perf_counter() - t0
+        c = sim.contact_seconds - c0
+        if a.stages > 1:
+            ns = 1e9 / (k * n)
+            print(f"{done + 1:4d}-{done + k:<4d}  {sim.damage().mean():.3f}  {w:7.3f}  {c:9.3f}  {100 * c / w:4.0f}%  "
+                  f"{c * ns:26.0f}  {(w - c) * ns:23.0f}")
+        wall, done = wall + w, done + k
     cands, rebuilds, pairs, sr_rebuilds, sr_seconds = sim.contact_stats()
     print(f"v0 {a.velocity:g} m/s, {a.threads} thread(s), short-range {'off' if a.no_short_range else 'on'}: "
           f"{m.steps} steps in {wall:.2f} s; contact {100 * sim.contact_seconds / wall:.1f}% of step time, "
