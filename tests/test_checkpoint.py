@@ -152,6 +152,34 @@ def test_checkpoint_of_another_case_is_refused(reference, tmp_path):
     assert rc == 2 and "another case" in err and len(err.strip().splitlines()) == 1
 
 
+def test_a_new_title_still_resumes(reference, tmp_path):
+    """The title is shown in plots and the summary only, so a resume with another title goes on
+    (it was refused as another case); checkpoints written before the title was left out of the
+    fingerprint still resume."""
+    from icepd import checkpoint
+    from icepd.case import load as load_case
+    case, ref = reference
+    out = tmp_path / "run"
+    assert interrupted(case, out, 1).returncode == 130
+    renamed = tmp_path / "renamed.toml"
+    renamed.write_text(CASE.replace('title = "small"', 'title = "renamed"'))
+    new, old = checkpoint.accepted(load_case(renamed))
+    assert new == checkpoint.fingerprint(load_case(case)) and old != checkpoint.fingerprint(load_case(case), True)
+    # the older form, as an earlier icepd wrote it for the original title
+    for mp in (out / "checkpoints").glob("ckpt_*.json"):
+        meta = json.loads(mp.read_text())
+        mp.write_text(json.dumps(dict(meta, case=checkpoint.fingerprint(load_case(case), with_title=True))))
+    rc, so, err = run_cli("run", case, "--out", out, "--quiet", "--resume")
+    assert rc == 0, err
+    assert_same_run(ref, out)
+    out2 = tmp_path / "run2"
+    assert interrupted(case, out2, 1).returncode == 130
+    rc, so, err = run_cli("run", renamed, "--out", out2, "--quiet", "--resume")
+    assert rc == 0, err
+    assert (out2 / "history.csv").read_bytes() == (ref / "history.csv").read_bytes()
+    assert json.loads((out2 / "summary.json").read_text())["title"] == "renamed"
+
+
 def test_resume_without_checkpoint_is_a_clear_error(small_case, tmp_path):
     rc, so, err = run_cli("run", small_case, "--out", tmp_path / "nothing", "--quiet", "--resume")
     assert rc == 2 and "no valid checkpoint" in err

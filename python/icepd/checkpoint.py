@@ -24,10 +24,11 @@ from .errors import CaseError
 KEEP = 2
 
 
-def fingerprint(case) -> str:
-    """What identifies a case's physics: everything except [output] and time.end (a run may be
-    resumed with a later end), plus the contents of the points and table files it reads."""
-    raw = {k: v for k, v in case.raw.items() if k != "output"}
+def fingerprint(case, with_title=False) -> str:
+    """What identifies a case's physics: everything except [output], the title and time.end (a run
+    may be resumed with a later end), plus the contents of the points and table files it reads.
+    `with_title` gives the form written before the title was left out (`accepted`)."""
+    raw = {k: v for k, v in case.raw.items() if k != "output" and (with_title or k != "title")}
     raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "end"}
     h = hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode())
     for b in case.bodies.values():
@@ -37,6 +38,12 @@ def fingerprint(case) -> str:
         if item.time.kind == "table":
             h.update(repr((item.time.a, item.time.b)).encode())
     return h.hexdigest()
+
+
+def accepted(case) -> tuple:
+    """The fingerprints a checkpoint or a finished run of this case may carry: this one, and the
+    older form with the title (runs made before the title was left out)."""
+    return fingerprint(case), fingerprint(case, with_title=True)
 
 
 def build() -> str:
@@ -83,9 +90,10 @@ def write(folder, sim, case_fp, history_rows, frames, wall_seconds=None):
     return time.perf_counter() - t0
 
 
-def latest(folder, case_fp, case_name, warn=print):
-    """The newest valid checkpoint as (meta, state). A checkpoint of another case or version is
-    refused; a corrupted or truncated one is skipped for the one before it."""
+def latest(folder, case_fps, case_name, warn=print):
+    """The newest valid checkpoint as (meta, state), if it carries one of `case_fps` (`accepted`). A
+    checkpoint of another case or version is refused; a corrupted or truncated one is skipped for the
+    one before it."""
     folder = Path(folder)
     metas = sorted(folder.glob("ckpt_*.json"), reverse=True) if folder.is_dir() else []
     for mp in metas:
@@ -97,7 +105,7 @@ def latest(folder, case_fp, case_name, warn=print):
         if meta.get("icepd_version") != __version__:
             raise CaseError(case_name, None, f"checkpoint {mp.name} was written by icepd {meta.get('icepd_version')}, "
                                              f"this is {__version__}; resume with that version or start afresh")
-        if meta.get("case") != case_fp:
+        if meta.get("case") not in case_fps:
             raise CaseError(case_name, None, f"checkpoint {mp.name} belongs to another case (its materials, bodies, "
                                              "boundaries, loads or time step differ); start afresh in a new --out")
         data = mp.with_suffix(".npz")

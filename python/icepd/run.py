@@ -187,7 +187,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     fp = checkpoint.fingerprint(case)
     restored = None
     if resume:
-        restored = checkpoint.latest(out / "checkpoints", fp, case.path.name,
+        restored = checkpoint.latest(out / "checkpoints", checkpoint.accepted(case), case.path.name,
                                      warn=lambda m: print(m, file=sys.stderr))
         if restored is None:
             raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from "
@@ -351,7 +351,7 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
         hist = out / "history.csv"
         header = hist.open().readline().strip().split(",") if hist.exists() else []
         # the same case, to the same end, written with the columns this icepd writes for it
-        if (s.get("status") == "completed" and s.get("fingerprint") == checkpoint.fingerprint(case)
+        if (s.get("status") == "completed" and s.get("fingerprint") in checkpoint.accepted(case)
                 and s.get("icepd_build") == checkpoint.build()
                 and case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
                 and header == columns(case)):
