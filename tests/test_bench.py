@@ -1,12 +1,13 @@
-"""`icepd bench`'s contact-heavy case: what it reports is consistent (the share of step time in
-contact, and the machine-comparable seconds per particle and step, come from the same timings)."""
+"""`icepd bench`'s contact-heavy case: it is seed 003's cylinder at 90 m/s, and its contact timer
+covers the short-range pairs (not only the structure's penalty)."""
 from icepd.bench import contact_bench
 
 
-def test_contact_bench_reports_consistent_figures():
+def test_contact_bench_times_the_short_range_pairs():
     r = contact_bench(1, quick=True)
-    assert r["case"] == "impact_90mps" and r["threads"] == 1 and r["steps"] == 150
-    assert 0.0 < r["contact_share"] < 1.0
-    contact = r["contact_ns_per_particle_step"] * 1e-9 * r["particles"] * r["steps"]
-    wall = r["bonds"] * r["steps"] / r["bond_updates_per_second"]
-    assert abs(contact / wall - r["contact_share"]) < 1e-9 * r["contact_share"]
+    # D = 18 mm, H = 42 mm at Δx = 0.72 mm (validation_structures.ICE_CYLINDER)
+    assert r["case"] == "impact_90mps" and r["particles"] == 28362 and r["steps"] == 150
+    # the fragments' short-range pairs take a large part of these first steps; timing only the
+    # structure's penalty gives about 8% (benchmarks/contact_share.py --no-short-range)
+    assert 0.12 < r["contact_share"] < 0.9, r["contact_share"]
+    assert 50 < r["contact_ns_per_particle_step"] < 5000, r["contact_ns_per_particle_step"]

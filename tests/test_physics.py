@@ -59,5 +59,8 @@ def test_energy_failure_runs_and_breaks_bonds(tmp_path):
     assert rc == 0, err
     import json
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert s["bodies"]["plate"]["critical_bond_energy"] > 0 and s["bodies"]["plate"]["critical_stretch"] is None
+    # w_c = G0 / (Δx⁴ Σ_cross n_z β): the crossing sum is 56.337583 at δ = 3.015 Δx (an independent
+    # numpy sum over the lattice offsets, failure.rs), G0 = 10 J/m², Δx = 2 mm
+    wc = s["bodies"]["plate"]["critical_bond_energy"]
+    assert wc == pytest.approx(10.0 / (56.337583 * 0.002 ** 4), rel=1e-6) and s["bodies"]["plate"]["critical_stretch"] is None
     assert s["peaks"]["broken_bond_fraction"] > 0

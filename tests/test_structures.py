@@ -78,14 +78,13 @@ def test_threads_give_identical_history_with_contact(tmp_path):
 
 
 def test_resume_with_contact_is_bit_identical(tmp_path):
-    """Checkpoint mid-impact, resume in a new process state: same history as the straight run."""
-    from icepd import checkpoint
+    """The state mid-impact (contact lists, structure pose and impulses) set into a fresh model on
+    another thread count goes on exactly as the model it came from (the run-folder path, kill -9
+    and --resume, is covered in test_checkpoint.py)."""
     from icepd.case import load
     from icepd.model import build
 
     case = write(tmp_path, PLANE)
-    ref = tmp_path / "ref"
-    run(case, ref)
     c = load(case)
     m = build(c, 2)
     half = m.steps // 2
@@ -97,7 +96,7 @@ def test_resume_with_contact_is_bit_identical(tmp_path):
     m.sim.advance(m.steps - half)
     assert np.array_equal(m.sim.positions(), m2.sim.positions())
     assert m.sim.structure_resultants() == m2.sim.structure_resultants()
-    assert checkpoint  # the run-folder path (kill -9, --resume) is covered in test_checkpoint.py
+    assert any(abs(x) > 0 for r in m.sim.structure_resultants() for x in r), "the sphere should touch the plate"
 
 
 @pytest.mark.parametrize("defect,message", [

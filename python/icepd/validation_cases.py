@@ -49,6 +49,19 @@ def critical_stretch(quick=False, threads=0):
     return setup, checks, "", {}
 
 
+def lattice_poisson(m):
+    """The axial Poisson's ratio C12/(C11 + C12) of a bulk PMB particle on a simple cubic lattice with a
+    horizon of m spacings and the β factor (docs/theory.md §2: C_ijkl ∝ Σ β |ξ| n_i n_j n_k n_l over the
+    lattice offsets; 0.269 at 3.015)."""
+    r = math.ceil(m)
+    o = np.array([(a, b, c) for a in range(-r, r + 1) for b in range(-r, r + 1) for c in range(-r, r + 1)
+                  if 0 < a * a + b * b + c * c <= m * m], float)
+    xi = np.linalg.norm(o, axis=1)
+    w, n = xi * np.clip(m + 0.5 - xi, 0.0, 1.0), o / xi[:, None]
+    c11, c12 = (w * n[:, 0] ** 4).sum(), (w * n[:, 0] ** 2 * n[:, 1] ** 2).sum()
+    return float(c12 / (c11 + c12))
+
+
 def _interior(x, lo, hi, margin):
     return np.all((x > np.array(lo) + margin) & (x < np.array(hi) - margin), axis=1)
 
@@ -103,8 +116,10 @@ def elastic_modulus(quick=False, threads=0):
         ke = sim.observe()["kinetic_energy"]
         res[model] = (e_int, eps, _section_modulus(sim, x, size), ke, sim.particles)
         checks.append(Check(f"E (interior), {model.upper()} ν = {nu}", e_int, E, 0.03, "input (analytical)", unit="Pa"))
-        checks.append(Check(f"lateral/axial strain −ε_y/ε_x, {model.upper()}", -eps[1] / eps[0], nu, 0.10,
-                            "input ν" + (" (the cubic lattice PMB family predicts 0.269)" if model == "pmb" else "")))
+        # PMB's ν is the lattice family's, not the continuum's 0.25; LPS's is the input
+        ref, src = ((lattice_poisson(3.015), "the cubic lattice PMB family's C12/(C11 + C12) (continuum: 0.25)")
+                    if model == "pmb" else (nu, "input ν"))
+        checks.append(Check(f"lateral/axial strain −ε_y/ε_x, {model.upper()}", -eps[1] / eps[0], ref, 0.02, src))
     sim_c, x_c = _bar(size, dx, bcs, None, 0.25, rate, threads, corrected=True)
     e_bar_corrected = _section_modulus(sim_c, x_c, size)
     e_bar = res["pmb"][2]

@@ -37,14 +37,14 @@ mod tests {
     use super::*;
 
     fn sheet() -> Buoyancy {
-        Buoyancy { range: 0..1, water_density: 1025.0, ice_density: 900.0, gravity: 9.81, thickness: 1.0 }
+        Buoyancy { range: 0..1, water_density: 1025.0, ice_density: 900.0, gravity: 9.81, thickness: 0.5 }
     }
 
     #[test]
     fn floats_at_rest_and_restores_like_a_winkler_foundation() {
         let b = sheet();
         assert_eq!(b.density(0.0), 0.0);
-        let k = 1025.0 * 9.81; // ρ_w g / H
+        let k = 1025.0 * 9.81 / 0.5; // ρ_w g / H
         assert!((b.density(-0.01) - 0.01 * k).abs() < 1e-9 * k);
         assert!((b.density(0.01) + 0.01 * k).abs() < 1e-9 * k);
     }
@@ -52,7 +52,9 @@ mod tests {
     #[test]
     fn lifted_clear_weighs_and_pushed_under_floats_up() {
         let b = sheet();
-        assert!((b.density(0.9) + 900.0 * 9.81).abs() < 1e-9); // d0 = 0.878 m
-        assert!((b.density(-0.5) - 125.0 * 9.81).abs() < 1e-9);
+        assert!((b.density(0.45) + 900.0 * 9.81).abs() < 1e-9); // d0 = 0.439 m
+        assert!((b.density(-0.25) - 125.0 * 9.81).abs() < 1e-9);
+        // half lifted out of its draught: half the Winkler force of the whole draught
+        assert!((b.density(0.5 * 0.439_024_390_243_9) + 0.5 * 900.0 * 9.81).abs() < 1e-6);
     }
 }

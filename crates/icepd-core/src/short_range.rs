@@ -523,12 +523,13 @@ mod tests {
     /// body keep physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
     #[test]
     fn reference_factor_applies_across_bodies_only() {
-        let sr = ShortRange::new(vec![2.0, 2.0], vec![0.5e-3, 0.5e-3], &[3e-3, 3e-3], 1.0, 0.1e-3);
+        let sr = ShortRange::new(vec![2.0, 6.0], vec![0.5e-3, 0.5e-3], &[3e-3, 3e-3], 1.0, 0.1e-3);
         let x0 = [[0.0; 3], [1.0e-3, 0.0, 0.0]];
         let same = sr.distance(0, 1, &x0, &[0, 0]);
         let across = sr.distance(0, 1, &x0, &[0, 1]);
         assert!((same - 0.9e-3).abs() < 1e-15, "{same}");
         assert!((across - 1.0e-3).abs() < 1e-15, "{across}");
-        assert_eq!(sr.stiffness_between(0, 1), 2.0); // series value of equal stiffnesses
+        assert_eq!(sr.stiffness_between(0, 1), 3.0); // series value 2·2·6/(2 + 6)
+        assert_eq!((sr.stiffness_between(0, 0), sr.stiffness_between(1, 1)), (2.0, 6.0));
     }
 }

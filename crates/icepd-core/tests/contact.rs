@@ -57,10 +57,29 @@ fn newtons_third_law_with_friction() {
     let mut p0 = observe::momentum(&sim);
     let mut f0 = sim.contact.resultant[0];
     let mut peak = 0.0f64;
+    // the plate's normal, and the tangential part of the sphere's velocity along it
+    let n = [0.2f64, 0.0, 1.0].map(|x| x / 1.04f64.sqrt());
+    let v = [3.0, 1.0, -20.0];
+    let v_t: Vec<f64> = (0..3).map(|k| v[k] - (v[0] * n[0] + v[2] * n[2]) * n[k]).collect();
+    let (mut most_friction, mut first) = (0.0f64, None);
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     for _ in 0..400 {
         sim.advance(1).unwrap();
         let p1 = observe::momentum(&sim);
         let f1 = sim.contact.resultant[0];
+        // Coulomb: the tangential resultant is at most μ times the normal one (each particle's is)
+        let f_n = f1[0] * n[0] + f1[2] * n[2];
+        let f_t: Vec<f64> = (0..3).map(|k| f1[k] - f_n * n[k]).collect();
+        let t = norm(&f_t);
+        assert!(t <= 0.4 * f_n.abs() * (1.0 + 1e-9) + 1e-9, "tangential {t} N over μ |F_n| = {}", 0.4 * f_n.abs());
+        // the plate is dragged along the sliding direction
+        if f_n.abs() > 1.0 {
+            // the first steps of contact slide at μ, the plate dragged along the sliding direction
+            // (later the tangential force reverses: the sphere's tangential elastic rebound)
+            let along = (0..3).map(|k| f_t[k] * v_t[k]).sum::<f64>() / (t * norm(&v_t));
+            first.get_or_insert((t / f_n.abs(), along));
+            most_friction = most_friction.max(t / f_n.abs());
+        }
         for k in 0..3 {
             let dp = p1[k] - p0[k];
             let impulse = -0.5 * sim.dt * (f0[k] + f1[k]);
@@ -72,8 +91,9 @@ fn newtons_third_law_with_friction() {
         f0 = f1;
     }
     assert!(peak > 100.0, "the sphere never pressed on the plate (peak {peak} N)");
-    // friction acted: the plate felt a tangential force along +x (the particles slid that way)
-    assert!(sim.contact.rebuilds > 1);
+    let (ratio, along) = first.expect("no contact");
+    assert!((ratio - 0.4).abs() < 1e-3 && along > 0.999, "first contact: |F_t|/|F_n| {ratio}, cos to sliding {along}");
+    assert!(most_friction > 0.39, "friction hardly acted: |F_t|/|F_n| at most {most_friction}");
 }
 
 /// A fast impactor never passes through a plate one spacing thick.
@@ -186,6 +206,44 @@ fn short_range_forces_keep_bodies_apart() {
     }
     let (a, b, _, _) = run(false);
     assert!(a > b, "without short-range forces the spheres should pass through each other ({a}, {b})");
+}
+
+/// The repulsion law of physics.md §4 worked by hand for one particle of each of two bodies (E =
+/// 7 and 1.8 GPa, Δx = 1 mm): `f_i = k_ab (r − d)/r (y_j − y_i) V_j`, `k = 15 c/δ` per body, the series
+/// value `2 k_a k_b/(k_a + k_b)` across, `d = min(0.9 |x_j − x_i|, 1.35 (r_i + r_j))`: placed 1.2 mm
+/// apart and pushed to 1.0 mm the reference cap gives d = 1.08 mm; placed 2 mm apart and pushed to
+/// 1.2 mm the radius cap gives d = 1.35 mm; pushed only to 1.1 mm (1.2 placed) they do not touch.
+#[test]
+fn repulsion_law_by_hand() {
+    let (dx, v) = (1e-3, 1e-9);
+    let (a, b) = (common::pmb_body(7e9, 900.0, dx, 1e-2), common::pmb_body(1.8e9, 900.0, dx, 1e-2));
+    let k = |bp: &BodyParams| 15.0 * bp.bond.c / bp.bond.horizon;
+    let kab = 2.0 * k(&a) * k(&b) / (k(&a) + k(&b));
+    for (placed, pushed, d) in
+        [(1.2e-3, 1.0e-3, Some(1.08e-3)), (2.0e-3, 1.2e-3, Some(1.35e-3)), (1.2e-3, 1.1e-3, None)]
+    {
+        let pts = [[0.0, 0.0, 0.0], [placed, 0.0, 0.0]];
+        let mut sim = Simulation::new(&pts, &[v, v], &[0, 1], &[a, b]).unwrap();
+        sim.enable_short_range(15.0, 0.9);
+        sim.dt = 1e-9;
+        // move body 1's particle (wherever the Morton order put it) to `pushed` along x
+        let j = (0..2).find(|&i| sim.body[i] == 1).unwrap();
+        sim.cur[j][0] = pushed;
+        sim.advance(0).unwrap();
+        let i = 1 - j;
+        let expect = d.map_or(0.0, |d| kab * (pushed - d) / pushed * pushed * v);
+        for (p, f, sign) in [(i, sim.force[i][0], 1.0), (j, sim.force[j][0], -1.0)] {
+            assert!(
+                (f - sign * expect).abs() <= 1e-12 * expect.abs().max(1.0),
+                "particle {p}: {f} vs {}",
+                sign * expect
+            );
+            assert_eq!((sim.force[p][1], sim.force[p][2]), (0.0, 0.0));
+        }
+        if d.is_some() {
+            assert!(expect < 0.0, "body 0's particle is pushed away from body 1's (−x)");
+        }
+    }
 }
 
 /// Contact results do not depend on the thread count.

@@ -9,9 +9,13 @@ use icepd_core::shape::Shape;
 use icepd_core::simulation::{BodyParams, Simulation};
 
 fn block(n: usize, s0: f64) -> Simulation {
+    block_with(n, common::pmb_body(7e9, 900.0, 1e-3, s0))
+}
+
+/// A cube of n³ particles 1 mm apart, of body `bp`, at half the stable step.
+fn block_with(n: usize, bp: BodyParams) -> Simulation {
     let dx = 1e-3;
     let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
-    let bp = common::pmb_body(7e9, 900.0, dx, s0);
     let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
     sim.dt = 0.5 * sim.stable_dt;
     sim
@@ -32,11 +36,20 @@ fn shake(sim: &mut Simulation, amp: f64) {
 
 #[test]
 fn simd_and_portable_kernels_agree() {
-    kernels_agree(14);
-    // 52³ particles: 4.5 MB of records, above simd::PREFETCH_ABOVE, so the prefetching path runs
+    // a processor with AVX2 and FMA compares at least the AVX2 kernel with the portable one (the
+    // AVX-512 ones only run where the processor has AVX-512F)
     #[cfg(target_arch = "x86_64")]
-    assert!(52usize.pow(3) * 32 > icepd_core::material::simd::PREFETCH_ABOVE);
-    kernels_agree(52);
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        assert!(Kernel::available().contains(&Kernel::Avx2));
+    }
+    kernels_agree(14);
+    // 52³ particles: 4.5 MB of records, above simd::PREFETCH_ABOVE, so the AVX-512 kernel's
+    // prefetching path runs (the other kernels have none)
+    #[cfg(target_arch = "x86_64")]
+    if Kernel::available().contains(&Kernel::Avx512) {
+        assert!(52usize.pow(3) * 32 > icepd_core::material::simd::PREFETCH_ABOVE);
+        kernels_agree(52);
+    }
 }
 
 fn kernels_agree(side: usize) {
@@ -89,6 +102,47 @@ fn thread_count_does_not_change_results() {
     assert_eq!(a.3.to_bits(), b.3.to_bits());
 }
 
+/// LPS too (the dilatation pass before the force pass): 1 and 2 threads give bit-identical
+/// positions, broken bonds and energies, with bonds breaking.
+#[test]
+fn thread_count_does_not_change_lps_results() {
+    let (e, nu, dx) = (7e9, 0.33, 1e-3);
+    let (k, g) = (e / (3.0 * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)));
+    let d = 3.015 * dx;
+    let bond = BondParams {
+        model: Model::Lps,
+        c: pmb::bond_constant((k + 4.0 * g / 3.0) / 1.8, d),
+        bulk: k,
+        shear: g,
+        inverse_length: false,
+        horizon: d,
+        spacing: dx,
+        s0: 4e-4,
+        s0c: f64::INFINITY,
+        wc: f64::INFINITY,
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = block_with(12, BodyParams { density: 900.0, bond, surface_correction: false });
+            shake(&mut sim, 2.0);
+            sim.advance(30).unwrap();
+            (
+                sim.cur.clone(),
+                sim.fam.alive.clone(),
+                observe::strain_energy(&sim),
+                observe::kinetic_energy(&sim),
+                sim.fam.alive_bonds() < sim.fam.bonds,
+            )
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.4, "no bond broke: the test would not see a thread-dependent failure order");
+    assert!(a.0 == b.0 && a.1 == b.1);
+    assert_eq!(a.2.to_bits(), b.2.to_bits());
+    assert_eq!(a.3.to_bits(), b.3.to_bits());
+}
+
 #[test]
 fn momentum_is_conserved_with_fracture() {
     let mut sim = block(10, 2e-4);
@@ -103,19 +157,24 @@ fn momentum_is_conserved_with_fracture() {
     }
 }
 
+/// Gives every particle the velocity that carries every bond to stretch `s` within one step (a
+/// homogeneous dilatation about the centre; negative `s` compresses).
+fn dilate(sim: &mut Simulation, s: f64) {
+    let c = sim.x0.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|x| x / sim.len() as f64);
+    for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
+        for k in 0..3 {
+            v[k] = s / sim.dt * (x[k] - c[k]);
+        }
+    }
+}
+
 #[test]
 fn critical_stretch_vectors() {
     // a homogeneous dilatation that brings every bond to f·s0 in one step breaks them iff f > 1
     for (f, expect_all) in [(0.99, false), (1.01, true)] {
         let s0 = 5.0e-4;
         let mut sim = block(8, s0);
-        let c =
-            sim.x0.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|x| x / sim.len() as f64);
-        for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
-            for k in 0..3 {
-                v[k] = f * s0 / sim.dt * (x[k] - c[k]);
-            }
-        }
+        dilate(&mut sim, f * s0);
         sim.advance(1).unwrap();
         let alive = sim.fam.alive_bonds();
         if expect_all {
@@ -123,6 +182,51 @@ fn critical_stretch_vectors() {
         } else {
             assert_eq!(alive, sim.fam.bonds);
         }
+    }
+}
+
+/// The compressive criterion (physics.md §2, `s < −s0c`): a homogeneous compression to f·s0c in one
+/// step breaks every bond iff f > 1; the tensile s0 is out of reach.
+#[test]
+fn compressive_critical_stretch_vectors() {
+    for (f, expect_all) in [(0.99, false), (1.01, true)] {
+        let s0c = 2.0e-3;
+        let mut bp = common::pmb_body(7e9, 900.0, 1e-3, 1.0);
+        bp.bond.s0c = s0c;
+        let mut sim = block_with(8, bp);
+        dilate(&mut sim, -f * s0c);
+        sim.advance(1).unwrap();
+        assert_eq!(sim.fam.alive_bonds(), if expect_all { 0 } else { sim.fam.bonds }, "f = {f}");
+    }
+}
+
+/// The energy criterion (failure.rs: a stretched bond breaks when `½ c s² |ξ| > w_c`): under one
+/// homogeneous stretch s the long bonds break and the short ones hold, the cut at
+/// `|ξ| = 2 w_c/(c s²)`, put at 1.9 Δx (between the √3 Δx and 2 Δx shells); compressed bonds never
+/// break by energy.
+#[test]
+fn energy_criterion_cuts_at_the_bond_length_it_implies() {
+    let (dx, s) = (1e-3, 1.0e-3);
+    let mut bp = common::pmb_body(7e9, 900.0, dx, 1.0);
+    bp.bond.wc = 0.5 * bp.bond.c * s * s * 1.9 * dx;
+    for sign in [1.0, -1.0] {
+        let mut sim = block_with(8, bp);
+        dilate(&mut sim, sign * s);
+        sim.advance(1).unwrap();
+        let (mut held, mut real) = (0u64, 0u64);
+        for i in 0..sim.len() {
+            let first = sim.fam.group_start[i] as usize * icepd_core::neighbors::GROUP;
+            for slot in first..first + sim.fam.real_len(i) {
+                let short = (sim.fam.len[slot] as f64) < 1.9 * dx;
+                let expect = sign < 0.0 || short;
+                assert_eq!(sim.fam.is_alive(slot), expect, "bond of length {} (sign {sign})", sim.fam.len[slot]);
+                held += expect as u64;
+                real += 1;
+            }
+        }
+        assert_eq!(real, sim.fam.bonds);
+        // the cut falls inside the family: some bonds of each kind
+        assert!(held > 0 && (sign < 0.0 || held < real), "{held} of {real}");
     }
 }
 
