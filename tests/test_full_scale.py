@@ -244,7 +244,7 @@ def test_sweep_runs_each_value_tabulates_and_reuses_finished_variants(tmp_path):
     assert lines[0] == "loads[0].force[0],folder,status,grip.fx:final,grip.fx:peak,wall_seconds"
     assert all(x.split(",")[2] == "completed" for x in lines[1:])
     a, b = [float(x.split(",")[4]) for x in lines[1:]]
-    assert b == pytest.approx(2 * a, rel=5e-3)  # small strain: twice the load, twice the reaction (to 0.5%: the peak falls on a sampled row)
+    assert b == pytest.approx(2 * a, rel=5e-3)  # small strain: twice the load, twice the reaction (to 0.5%)
     first = (out / "force[0]=10.0" / "summary.json").stat().st_mtime_ns
     rc, stdout, err = run_cli(*args)
     assert rc == 0
