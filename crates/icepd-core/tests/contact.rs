@@ -303,6 +303,79 @@ fn skins_change_nothing() {
     assert!(a == b && ra == rb);
 }
 
+/// The same for a rotating structure (the lists' travel bound of rotation arcs, |Δθ| r): a paddle
+/// spinning about a pivot off its centre sweeps through a resting ice block; kept lists and lists
+/// rebuilt at every step give bit-identical positions and resultants (forces and moments).
+#[test]
+fn skins_change_nothing_for_a_rotating_structure() {
+    let run = |rebuild_every_step: bool| {
+        let pts = lattice(&Shape::Box { min: [-0.004, 0.0015, -0.003], max: [0.004, 0.0095, 0.003] }, DX);
+        let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &vec![0; pts.len()], &[ice(5e-4)]).unwrap();
+        let k = sim.auto_contact_stiffness();
+        // a paddle along +x from the pivot at the origin, just under the block (particles from y = 2
+        // mm), spinning about z at 5000 rad/s (tip 40 m/s) up into it
+        let g = Geometry::Box { min: [0.0005, 0.0, -0.002], max: [0.008, 0.0012, 0.002] };
+        let paddle =
+            Structure::new("paddle".into(), &g, [0.0; 3], [0.0, 0.0, 5000.0], [0.0; 3], TimeFn::Constant, 0.3, k)
+                .unwrap();
+        sim.add_structure(paddle).unwrap();
+        sim.enable_short_range(15.0, 0.9);
+        sim.dt = 0.7 * sim.stable_dt;
+        let mut history = Vec::new();
+        for _ in 0..400 {
+            if rebuild_every_step {
+                sim.invalidate_contact();
+            }
+            sim.advance(1).unwrap();
+            history.push(sim.contact.resultant.clone());
+        }
+        (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), history, sim.contact.rebuilds)
+    };
+    let (a, ra, kept) = run(false);
+    let (b, rb, all) = run(true);
+    assert!(kept < all / 2, "lists were rebuilt too often to test anything ({kept} of {all})");
+    assert!(ra.iter().filter(|r| r[0][5] != 0.0).count() > 20, "the paddle hardly touched the ice");
+    assert!(a == b && ra == rb);
+}
+
+/// Each structure's moment about its pivot is `Σ (p − pivot) × F` over the contact points p (the
+/// closest surface points), worked by hand: two particles (10 mm apart, so unbonded) pressed 0.1 and
+/// 0.2 mm into a frictionless plane z = 0, the pivot off the plane.
+#[test]
+fn moments_about_the_pivot_by_hand() {
+    let (xa, xb) = ([0.003, -0.002, 0.0], [-0.007, 0.004, 0.0]);
+    let pts = [[xa[0], xa[1], 0.0005], [xb[0], xb[1], 0.0005]];
+    let mut sim = Simulation::new(&pts, &[1e-9, 1e-9], &[0, 0], &[ice(1e-2)]).unwrap();
+    assert_eq!(sim.fam.bonds, 0);
+    let k = vec![2.0e5]; // N/m (particles without bonds have no automatic stiffness)
+    let pivot = [0.01, -0.02, 0.005];
+    let plane = Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] };
+    let s =
+        Structure::new("plane".into(), &plane, [0.0; 3], [0.0; 3], pivot, TimeFn::Constant, 0.0, k.clone()).unwrap();
+    sim.add_structure(s).unwrap();
+    sim.dt = 1e-9;
+    let r = 0.5 * DX;
+    for c in sim.cur.iter_mut() {
+        let pen = if (c[0] - xa[0]).abs() < 1e-12 { 1e-4 } else { 2e-4 };
+        c[2] = r - pen;
+    }
+    sim.advance(0).unwrap();
+    let mut expect = [0.0; 6];
+    for (p, pen) in [(xa, 1e-4), (xb, 2e-4)] {
+        let fz = -k[0] * pen; // on the plane: the particle is pushed up
+        let d = [p[0] - pivot[0], p[1] - pivot[1], p[2] - pivot[2]];
+        expect[2] += fz;
+        // (d × (0, 0, fz))
+        expect[3] += d[1] * fz;
+        expect[4] -= d[0] * fz;
+    }
+    let got = sim.contact.resultant[0];
+    for a in 0..6 {
+        assert!((got[a] - expect[a]).abs() <= 1e-12 * expect[2].abs(), "component {a}: {} vs {}", got[a], expect[a]);
+    }
+    assert!(expect[2] < 0.0 && expect[3] != 0.0 && expect[4] != 0.0);
+}
+
 /// A freshly built pair list holds exactly the pairs a brute-force search over all pairs finds:
 /// closer than `1.35 (r_i + r_j) + w` and joined by no intact bond, in a fragmenting impact (intact,
 /// partly and fully broken particles) and across two bodies.
