@@ -231,3 +231,39 @@ def test_points_bodies_placed_on_each_other_are_refused(tmp_path):
     assert rc == 2 and "bodies.b: overlaps body 'a': a particle of each 0.0005 m apart" in err, err
     (tmp_path / "b.csv").write_text("".join(r.replace(",0.001,8e-9", ",0.003,8e-9") for r in rows))
     assert run_cli("check", tmp_path / "p.toml")[0] == 0
+
+
+@pytest.mark.parametrize("args,says", [
+    (("--out", "{file}"), "is a file, not a folder"),
+    (("--out", "{file}/sub"), "is a file, not a folder"),
+    (("--out", "{tmp}/run", "--threads", "0"), "not a thread count"),
+    (("--out", "{tmp}/run", "--threads", "-3"), "not a thread count"),
+    (("--out", "{tmp}/run", "--threads", "two"), "not a thread count"),
+])
+def test_bad_command_line_arguments_are_one_line(tmp_path, small_case, args, says):
+    """An --out that is a file, or a thread count below 1, is refused in one line (exit 2) before
+    anything is built: it was a traceback (exit 1) from the folder's creation or the thread pool."""
+    f = tmp_path / "afile.txt"
+    f.write_text("keep me")
+    for cmd in (("run", small_case), ("sweep", small_case, "--set", "time.end=1e-6")):
+        rc, so, err = run_cli(*cmd, *[a.format(file=f, tmp=tmp_path) for a in args], "--quiet")
+        assert rc == 2 and says in err and len(err.strip().splitlines()) == 1, (cmd, err)
+    assert f.read_text() == "keep me" and not (tmp_path / "run").exists()
+
+
+def test_boundaries_prescribing_one_component_differently_are_refused(tmp_path):
+    """A particle fixed in x by one boundary and driven in x by another followed the later one
+    silently (an outside probe): refused now, naming both; boundaries that agree may overlap."""
+    # between SMALL's own top and bottom boundaries
+    fixed = ('[[boundaries]]\nname = "{n}"\nbody = "plate"\n'
+             'region = {{ box = {{ min = [-1, 0.01, -1], max = [{x}, 0.03, 1] }} }}\n')
+    base = SMALL + fixed.format(n="a", x=0.004) + 'fixed = ["x"]\n' + fixed.format(n="b", x=0.002)
+    for extra, refused in (('velocity = { x = -1.0 }\n', True), ('fixed = ["x", "y"]\n', False),
+                           ('velocity = { y = -1.0 }\n', False)):
+        p = tmp_path / "bc.toml"
+        p.write_text(base + extra)
+        rc, _, err = run_cli("check", p)
+        if refused:
+            assert rc == 2 and "prescribes x on" in err and "('a')" in err and len(err.strip().splitlines()) == 1, err
+        else:
+            assert rc == 0, err

@@ -15,6 +15,25 @@ def _threads(n):
     return 0 if n is None else n
 
 
+class _Parser(argparse.ArgumentParser):
+    """Bad command-line arguments are one line too (exit 2), pointing at --help for the usage."""
+
+    def error(self, message):
+        print(f"error: {self.prog}: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def _count(text):
+    """A --threads value: a whole number of at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a thread count (a whole number, at least 1)")
+    return n
+
+
 def cmd_run(a):
     from pathlib import Path
 
@@ -149,13 +168,13 @@ def cmd_validate(a):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="icepd", description="Peridynamics for ice fracture and ice-structure interaction")
+    p = _Parser(prog="icepd", description="Peridynamics for ice fracture and ice-structure interaction")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="cmd")
     r = sub.add_parser("run", help="run a case into a run folder")
     r.add_argument("case")
     r.add_argument("--out", required=True, help="run folder to write")
-    r.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    r.add_argument("--threads", type=_count, help="worker threads (default: all cores)")
     r.add_argument("--overwrite", action="store_true", help="replace the outputs of a previous run in --out")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--resume", action="store_true", help="continue from the newest valid checkpoint in --out")
@@ -168,7 +187,7 @@ def main(argv=None):
                    help="history column and statistic (mean, max, min, peak, final, rms; default mean)")
     w.add_argument("--window", help="T0,T1: statistics over this time window only (s)")
     w.add_argument("--out", required=True, help="folder for the variants' run folders and the table")
-    w.add_argument("--threads", type=int)
+    w.add_argument("--threads", type=_count)
     w.add_argument("--quiet", action="store_true")
     g = sub.add_parser("geometry", help="write a generated hull or propeller as STL (docs/geometry.md)")
     gs = g.add_subparsers(dest="kind", required=True)
@@ -186,16 +205,16 @@ def main(argv=None):
     c = sub.add_parser("check", help="validate a case and print its size, time step and cost")
     c.add_argument("case")
     c.add_argument("--json", action="store_true")
-    c.add_argument("--threads", type=int)
+    c.add_argument("--threads", type=_count)
     b = sub.add_parser("bench", help="time the PMB step on standard ice blocks")
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="the smallest block only")
-    b.add_argument("--threads", type=int, nargs="*", help="thread counts (default: 1 and all cores)")
+    b.add_argument("--threads", type=_count, nargs="*", help="thread counts (default: 1 and all cores)")
     v = sub.add_parser("validate", help="run registered validation cases and write docs/validation.md")
     v.add_argument("names", nargs="*", help="cases to run (default: all)")
     v.add_argument("--quick", action="store_true", help="coarse variants that fit in CI")
     v.add_argument("--output", default=None, help="markdown file to write (default docs/validation.md for full runs)")
-    v.add_argument("--threads", type=int)
+    v.add_argument("--threads", type=_count)
     a = p.parse_args(argv)
     if a.version:
         from . import __version__

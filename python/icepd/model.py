@@ -214,6 +214,32 @@ def select(case: Case, region: Shape, body_name, key, x0, body, index):
     return sel.astype(np.uint32)
 
 
+def boundary_selections(case: Case, x0, body, index):
+    """Each boundary's particles (`select`), refusing a particle whose component two boundaries
+    prescribe differently (a fixed component and a prescribed velocity, or two velocities or time
+    functions): only one of them could act. Two that agree (fixed edges meeting at a corner) may
+    overlap; each reports the reaction of all its particles."""
+    sels = [select(case, bc.region, bc.body, bc.key, x0, body, index) for bc in case.boundaries]
+    for c, axis in enumerate("xyz"):
+        owner = np.full(len(x0), -1)
+        for k, (bc, sel) in enumerate(zip(case.boundaries, sels)):
+            if not bc.mask[c]:
+                continue
+            for o in np.unique(owner[sel][owner[sel] >= 0]):
+                a = case.boundaries[o]
+                same = (a.velocity[c] == bc.velocity[c] == 0.0
+                        or (a.velocity[c] == bc.velocity[c]
+                            and (a.time.kind, a.time.a, a.time.b) == (bc.time.kind, bc.time.a, bc.time.b)))
+                if not same:
+                    n = int(np.count_nonzero(owner[sel] == o))
+                    what = lambda b: (f"{b.key} ({b.name!r})" if b.name else b.key)  # noqa: E731
+                    raise CaseError(case.path.name, bc.key,
+                                    f"prescribes {axis} on {n} particles that {what(a)} also prescribes, differently; "
+                                    f"a particle's component can follow one prescription (make the regions disjoint)")
+            owner[sel] = k
+    return sels
+
+
 def mesh_arrays(s):
     """A structure's mesh vertices and triangles, or (None, None) for a primitive."""
     return s.shape.points if s.shape.kind == "mesh" else (None, None)
@@ -262,7 +288,8 @@ def start_checks(case: Case, infos, pts, ids):
     structure or pressed into it."""
     overlap_check(case, infos, pts, ids)
     index = {i.name: i.index for i in infos}
-    for item in case.boundaries + case.loads:
+    boundary_selections(case, pts, ids, index)
+    for item in case.loads:
         select(case, item.region, item.body, item.key, pts, ids, index)
     for w in case.max_displacement:
         if w.region is not None:
@@ -310,6 +337,8 @@ survey.interfaces = {}
 
 def build(case: Case, threads: int = 0) -> Model:
     """Build the engine model; raises CaseError for regions that select nothing or a bad dt."""
+    if not (isinstance(threads, int) and threads >= 0):
+        raise ValueError(f"threads must be a whole number, 0 for all cores, not {threads!r}")
     infos = derived(case)
     pts, vols, ids = body_points(case, infos)
     overlap_check(case, infos, pts, ids)
@@ -334,8 +363,7 @@ def build(case: Case, threads: int = 0) -> Model:
 
     named = []
     max_speed = max([math.hypot(*b.velocity) for b in case.bodies.values()] + [0.0])
-    for bc in case.boundaries:
-        sel = select(case, bc.region, bc.body, bc.key, x0, body, index)
+    for bc, sel in zip(case.boundaries, boundary_selections(case, x0, body, index)):
         k = sim.add_constraint(sel.tolist(), bc.mask, bc.velocity, bc.time.kind, bc.time.a, bc.time.b)
         if bc.name:
             named.append((bc.name, k))

@@ -102,14 +102,33 @@ def clear_outputs(out: Path):
             q.unlink()
 
 
+def check_out(out: Path, name):
+    """Refuse an --out that cannot become a folder (an existing file, or a path through one) before
+    anything is built or written."""
+    p = out
+    while not p.exists() and p.parent != p:
+        p = p.parent
+    if p.exists() and not p.is_dir():
+        raise CaseError(name, "--out", f"{p} is a file, not a folder; give a folder for the run")
+
+
+def make_folder(out: Path, name):
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CaseError(name, "--out", f"cannot make the folder {out}: {e.strerror or e}") from None
+
+
 def prepare_folder(out: Path, overwrite: bool, case: Case):
+    check_out(out, case.path.name)
     if out.exists() and any(out.iterdir()):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
         clear_outputs(out)
-    (out / "frames").mkdir(parents=True, exist_ok=True)
-    (out / "plots").mkdir(parents=True, exist_ok=True)
+    make_folder(out, case.path.name)
+    make_folder(out / "frames", case.path.name)
+    make_folder(out / "plots", case.path.name)
 
 
 def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=None):
@@ -181,6 +200,8 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     out = Path(out) if out is not None else None
     if resume and out is None:
         raise CaseError(case.path.name, None, "--resume needs the run folder (--out) to continue")
+    if out is not None:
+        check_out(out, case.path.name)
     model = build(case, threads)
     model.threads = threads
     sim = model.sim

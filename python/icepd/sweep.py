@@ -144,7 +144,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
     from . import history
     from .case import Case, from_dict, load
     from .errors import SimulationFailed
-    from .run import ensure_run
+    from .run import check_out, ensure_run, make_folder
 
     if isinstance(case_path, Case):  # a case built in Python (validations)
         base, case_path = case_path, case_path.path
@@ -152,6 +152,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
         case_path = Path(case_path)
         base = load(case_path)  # the unchanged case must be valid too
     out = Path(out)
+    check_out(out, case_path.name)
     keys = [p.key for p in params]
     for k in keys:
         if keys.count(k) > 1:
@@ -175,7 +176,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
             raise CaseError(case_path.name, None, f"--set: variants {seen[name]} and {combo} both make the folder "
                                                   f"{name!r}; give values that differ in their folder names")
         seen[name] = combo
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out, case_path.name)
     rows, qs = [], quantities
     for n, (combo, case) in enumerate(cases):
         folder = out / folders[n]
