@@ -267,3 +267,13 @@ def test_boundaries_prescribing_one_component_differently_are_refused(tmp_path):
             assert rc == 2 and "prescribes x on" in err and "('a')" in err and len(err.strip().splitlines()) == 1, err
         else:
             assert rc == 0, err
+
+
+def test_a_run_no_machine_could_finish_is_refused(tmp_path):
+    """time.end = 1e10 s (4.8e16 steps) or a density of 1e-300 (dt 7e-159 s) passed `check` and ran
+    forever: more than 1e12 steps is refused, naming time.end and the numbers."""
+    for old, new in (("end = 4.0e-5", "end = 1.0e10"), ("density = 900.0", "density = 1.0e-300")):
+        p = tmp_path / "long.toml"
+        p.write_text(SMALL.replace(old, new))
+        rc, _, err = run_cli("check", p)
+        assert rc == 2 and "time.end:" in err and "steps of" in err and len(err.strip().splitlines()) == 1, err

@@ -266,3 +266,42 @@ def test_check_text_for_every_failure_model(tmp_path, edit, shows):
     rc, so, se = run_cli("check", p)
     assert rc == 0 and "Traceback" not in se, se
     assert shows in so, so
+
+
+def test_frame_zero_holds_the_initial_forces(tmp_path):
+    """Frame 0's force field is the initial state's (an outside probe found it all zeros): a free
+    block under a constant 9 N load spread over its 1000 particles (1 mm³ each) feels 9e6 N/m³."""
+    p = tmp_path / "load.toml"
+    p.write_text("""
+[time]
+end = 2.0e-6
+[output]
+frame_every = 1.0e-6
+fields = ["force"]
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 7.0e9
+critical_stretch = 1.0
+[bodies.block]
+material = "ice"
+spacing = 0.001
+horizon = 3.015
+shape = { box = { min = [0, 0, 0], max = [0.01, 0.01, 0.01] } }
+[[loads]]
+body = "block"
+region = { box = { min = [-1, -1, -1], max = [1, 1, 1] } }
+force = [9.0, 0.0, 0.0]
+""")
+    out = tmp_path / "run"
+    assert run_cli("run", p, "--out", out, "--quiet")[0] == 0
+    first = [d.get("file") for d in ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet")][0]
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(str(out / "frames" / first))
+    r.Update()
+    f = vtk_to_numpy(r.GetOutput().GetPointData().GetArray("force"))
+    assert f.shape == (1000, 3)
+    # the bond forces of the undeformed lattice are not quite zero (lengths are kept in f32,
+    # performance-notes.md item 4: ~1e4 N/m³ per particle) but cancel between the two ends of each bond
+    assert f[:, 0].mean() == pytest.approx(9.0e6, rel=1e-6)
+    assert np.allclose(f[:, 0], 9.0e6, rtol=0.02) and np.abs(f[:, 1:]).max() < 0.02 * 9.0e6

@@ -197,7 +197,16 @@ def time_step(case: Case, stable_dt: float):
         dt = case.dt
     else:
         dt = case.safety * stable_dt
-    return dt, step_count(case.end, dt)
+    steps = step_count(case.end, dt)
+    if steps > MAX_STEPS:
+        raise CaseError(case.path.name, "time.end",
+                        f"{case.end:g} s takes {steps:.3g} steps of {dt:.3g} s, more than the {MAX_STEPS:.0e} a run "
+                        "can finish; check time.end and the materials' density and modulus (they set the step)")
+    return dt, steps
+
+
+# A run of more steps could not finish (a trillion steps at a microsecond each is eleven days).
+MAX_STEPS = 10**12
 
 
 def step_count(end: float, dt: float):

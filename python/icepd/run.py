@@ -277,6 +277,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         write_summary()
     bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
     if not restored:
+        sim.advance(0)  # the forces (and reactions) of the initial state, for row 0 and frame 0
         add_row()
         if frames and case.frame_every is not None:
             frames.write(sim)

@@ -49,8 +49,9 @@ pub struct InterfaceSpec {
 pub struct Calibration {
     pub tensile_bonds: u64,
     pub shear_bonds: u64,
-    /// Interface area (m²): the first body's particle volume in the slab one spacing deep below the
-    /// plane, divided by the spacing.
+    /// Interface area (m²) over which the bodies face each other: the first body's particle volume in
+    /// the slab one spacing deep below the plane that lies over the second body, divided by the
+    /// spacing (`facing_area`).
     pub area: f64,
     /// Position of the plane along the unit normal (pointing from the first body to the second).
     pub offset: f64,
@@ -85,6 +86,45 @@ pub struct Interface {
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The area over which the two bodies face each other across the plane (`n · x = offset`): the volume
+/// of the first body's particles in the slab one spacing deep below it whose place on the plane lies
+/// over the second body's layer above it (within the half-diagonal `Δx_B/√2` of one of its
+/// particles, so that the second body's cells tile its footprint), divided by the spacing. Where
+/// the first body overhangs the second, its particles beyond the edge do not count, though their
+/// diagonal bonds reach across (seed 000's ice on a larger skin counts its whole layer either way).
+fn facing_area(
+    x0: &[[f64; 3]],
+    vols: &[f64],
+    (ra, rb): (std::ops::Range<usize>, std::ops::Range<usize>),
+    n: [f64; 3],
+    offset: f64,
+    (dx_a, dx_b): (f64, f64),
+    along: [f64; 3],
+) -> f64 {
+    // in-plane coordinates along a lattice axis projected on the plane and across it
+    let e1 = along.map(|c| c / dot(along, along).sqrt());
+    let e2 = [n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0]];
+    let uv = |x: [f64; 3]| (dot(e1, x), dot(e2, x));
+    let cell = |(u, v): (f64, f64)| ((u / dx_b).floor() as i64, (v / dx_b).floor() as i64);
+    let mut layer: std::collections::HashMap<(i64, i64), Vec<(f64, f64)>> = std::collections::HashMap::new();
+    for j in rb.filter(|&j| dot(n, x0[j]) <= offset + dx_b) {
+        let p = uv(x0[j]);
+        layer.entry(cell(p)).or_default().push(p);
+    }
+    let reach2 = 0.5 * dx_b * dx_b * (1.0 + 1e-9);
+    let over = |p: (f64, f64)| {
+        let (cu, cv) = cell(p);
+        (cu - 1..=cu + 1).any(|a| {
+            (cv - 1..=cv + 1).any(|b| {
+                layer
+                    .get(&(a, b))
+                    .is_some_and(|v| v.iter().any(|q| (q.0 - p.0).powi(2) + (q.1 - p.1).powi(2) <= reach2))
+            })
+        })
+    };
+    ra.filter(|&i| dot(n, x0[i]) >= offset - dx_a && over(uv(x0[i]))).map(|i| vols[i]).sum::<f64>() / dx_a
 }
 
 /// The bond constant, horizon and spacing of a body as the interface needs them.
@@ -198,11 +238,7 @@ impl Interface {
             }
         }
         let slip_share = if ks > 0.0 { kslip / ks } else { 0.0 };
-        let mut slab = vec![false; x0.len()];
-        for b in &bonds {
-            slab[b.i as usize] = dot(n, x0[b.i as usize]) >= offset - spacing;
-        }
-        let area = ra.clone().filter(|&i| slab[i]).map(|i| vols[i]).sum::<f64>() / spacing;
+        let area = facing_area(x0, vols, (ra.clone(), rb.clone()), n, offset, (spacing, sides[1].spacing), slip);
         let (kt, ks) = (kt / area, ks / area);
         let share = match spec.shear_calibration {
             ShearCalibration::Slip => slip_share,

@@ -469,7 +469,8 @@ impl Simulation {
             for c in &self.constraints {
                 c.set_velocity(t1, &mut self.vel);
             }
-            if (s + 1) % CHECK_EVERY == 0 || s + 1 == steps {
+            // a penetration stops the run at its own step (the state kept is the one it names)
+            if (s + 1) % CHECK_EVERY == 0 || s + 1 == steps || self.contact.penetration.is_some() {
                 self.check_stability()?;
             }
         }

@@ -123,9 +123,11 @@ fn too_soft_contact_is_an_error_not_a_leak() {
     sim.dt = 0.7 * sim.stable_dt;
     let steps = (2.0 * 0.0095 / 400.0 / sim.dt) as u64;
     match sim.advance(steps) {
-        Err(Error::Penetration { structure, depth, .. }) => {
+        Err(Error::Penetration { structure, depth, step, .. }) => {
             assert_eq!(structure, "plate");
             assert!(depth > 0.25 * DX);
+            // the run stops at the step it names, so the state kept is that step's
+            assert_eq!(step, sim.step, "stopped {} steps after the penetration", sim.step - step);
         }
         other => panic!("expected a penetration error, got {other:?}"),
     }

@@ -37,6 +37,32 @@ fn spec(tensile: Strength, shear: Strength) -> InterfaceSpec {
     }
 }
 
+/// Ice (`a` columns wide in x, 6 in y, 3 layers) on a substrate (`b` wide, 4 layers), both from x = 0
+/// and a further `shift` columns along x for the ice.
+fn offset_stack(a: usize, b: usize, shift: usize) -> Simulation {
+    let x = |k: usize| k as f64 * DX;
+    let ice = lattice(&Shape::Box { min: [x(shift), 0.0, x(4)], max: [x(shift + a), x(6), x(7)] }, DX);
+    let sub = lattice(&Shape::Box { min: [0.0; 3], max: [x(b), x(6), x(4)] }, DX);
+    let pts: Vec<[f64; 3]> = ice.iter().chain(&sub).copied().collect();
+    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= ice.len()) as u16).collect();
+    let vols = vec![DX * DX * DX; pts.len()];
+    Simulation::new(&pts, &vols, &ids, &[material(9e9, 900.0), material(70e9, 2700.0)]).unwrap()
+}
+
+/// The area is where the bodies face each other (an outside probe found ice overhanging its
+/// substrate counted up to a horizon beyond the edge, so its critical stretches came out √1.4 too
+/// large): ice 10 wide on a substrate 5 wide, ice 5 wide on 10, and ice 10 wide shifted 5 along
+/// a substrate 10 wide all face over 5 × 6 cells.
+#[test]
+fn the_area_is_where_the_bodies_face_each_other() {
+    for (a, b, shift) in [(10, 5, 0), (5, 10, 0), (10, 10, 5)] {
+        let mut sim = offset_stack(a, b, shift);
+        let cal = sim.add_interface(&spec(Strength::Energy(1.0), Strength::Energy(0.4))).unwrap();
+        assert!((cal.area - 30.0 * DX * DX).abs() < 1e-12, "ice {a} on {b} shifted {shift}: {}", cal.area);
+        assert_eq!(cal.tensile_bonds, 6 * 30, "ice {a} on {b} shifted {shift}");
+    }
+}
+
 /// With δ = 3.015 Δx a column crossing a lattice plane holds vertical bonds of 1, 2 and 3 spacings:
 /// 1 + 2 + 3 = 6 tensile bonds per column when both sides have three layers or more; the area is
 /// n² Δx²; the calibrated stretches solve the two energy sums exactly.
