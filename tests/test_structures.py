@@ -176,3 +176,26 @@ def test_friction_is_coulomb_on_a_held_block(tmp_path):
         ratios.append(-h["pad.fx"][-1] / h["pad.fz"][-1])
     assert all(0.27 <= r <= 0.3 + 1e-9 for r in ratios), ratios
     assert abs(ratios[0] - ratios[1]) < 0.01 * ratios[0], ratios
+
+
+@pytest.mark.parametrize("second,message", [
+    ("overlapping", "start inside structure"),
+    ("nested", "start inside structure"),
+    ("cavity", "encloses a negative volume"),
+])
+def test_mesh_of_several_parts_is_their_union(tmp_path, second, message):
+    """A mesh of several closed parts is the union of their solids (an outside probe found ice
+    placed inside one of two intersecting or nested cubes accepted: the inside test followed the
+    nearest part's normal); a part wound inward (a cavity) is refused."""
+    case = write(tmp_path, MESH)
+    plate = trimesh.creation.box(extents=[0.08, 0.08, 0.02])
+    if second == "overlapping":  # a block rising from the plate around the ice's foot
+        extra = trimesh.creation.box(extents=[0.03, 0.03, 0.02], transform=trimesh.transformations.translation_matrix([0, 0, 0.01]))
+    elif second == "nested":  # a big box around the whole ice cylinder, the plate inside it
+        extra = trimesh.creation.box(extents=[0.1, 0.1, 0.1])
+    else:  # a void inside the plate
+        extra = trimesh.creation.box(extents=[0.02, 0.02, 0.01])
+        extra.invert()
+    trimesh.util.concatenate([plate, extra]).export(tmp_path / "plate.stl")
+    rc, so, err = run_cli("check", case)
+    assert rc == 2 and message in err and len(err.strip().splitlines()) == 1, err

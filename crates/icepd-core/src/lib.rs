@@ -23,6 +23,7 @@ pub mod neighbors;
 pub mod observe;
 pub mod record;
 pub mod shape;
+pub mod shells;
 pub mod short_range;
 pub mod simulation;
 pub mod skin;

@@ -5,9 +5,10 @@
 //! time t it has moved to `x = R(θ(t)) (X − p) + p + T(t)` with `T = v F(t)`, `θ = ω F(t)` and
 //! `F(t) = ∫ f` of its time function (time_fn.rs), so the motion needs no stored state.
 
+use crate::shells::Shells;
 use crate::time_fn::TimeFn;
 use parry3d_f64::math::Vector;
-use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+use parry3d_f64::shape::SharedShape;
 use rayon::prelude::*;
 
 pub type V3 = [f64; 3];
@@ -115,7 +116,7 @@ pub struct Pose {
 
 pub struct Structure {
     pub name: String,
-    shape: SharedShape,
+    shape: Shells,
     /// Reference placement of the shape's local frame.
     place_rot: Rot,
     place_origin: V3,
@@ -163,22 +164,33 @@ fn vec(a: V3) -> Vector {
 }
 
 impl Geometry {
-    /// The parry shape, its placement (rotation, origin) and its reach (or a message why not).
-    fn build(&self) -> Result<(SharedShape, Rot, V3, f64), String> {
+    /// The shells (a primitive, or a mesh's connected parts), their placement (rotation, origin) and
+    /// their reach (or a message why not).
+    fn build(&self) -> Result<(Shells, Rot, V3, f64), String> {
         Ok(match self {
             Geometry::Plane { point, normal } => {
                 let n = norm(*normal);
                 if !(n > 0.0) {
                     return Err("plane normal is zero".into());
                 }
-                (SharedShape::halfspace(vec(scale(*normal, 1.0 / n))), Rot::IDENTITY, *point, f64::INFINITY)
+                (
+                    Shells::one(SharedShape::halfspace(vec(scale(*normal, 1.0 / n)))),
+                    Rot::IDENTITY,
+                    *point,
+                    f64::INFINITY,
+                )
             }
             Geometry::Box { min, max } => {
                 let h = scale(sub(*max, *min), 0.5);
                 if h.iter().any(|&x| !(x > 0.0)) {
                     return Err("box max must exceed min in every component".into());
                 }
-                (SharedShape::cuboid(h[0], h[1], h[2]), Rot::IDENTITY, scale(add(*min, *max), 0.5), norm(h))
+                (
+                    Shells::one(SharedShape::cuboid(h[0], h[1], h[2])),
+                    Rot::IDENTITY,
+                    scale(add(*min, *max), 0.5),
+                    norm(h),
+                )
             }
             Geometry::Cylinder { base, axis, radius, length } => {
                 let a = norm(*axis);
@@ -190,7 +202,7 @@ impl Geometry {
                 // parry's cylinder runs along its local y axis
                 let r0 = Rot::between([0.0, 1.0, 0.0], u);
                 (
-                    SharedShape::cylinder(0.5 * length, *radius),
+                    Shells::one(SharedShape::cylinder(0.5 * length, *radius)),
                     r0,
                     centre,
                     (radius * radius + 0.25 * length * length).sqrt(),
@@ -200,7 +212,7 @@ impl Geometry {
                 if !(*radius > 0.0) {
                     return Err("sphere radius must be positive".into());
                 }
-                (SharedShape::ball(*radius), Rot::IDENTITY, *center, *radius)
+                (Shells::one(SharedShape::ball(*radius)), Rot::IDENTITY, *center, *radius)
             }
             Geometry::Mesh { vertices, triangles } => {
                 if triangles.is_empty() {
@@ -218,11 +230,8 @@ impl Geometry {
                     }
                 }
                 let c = scale(add(lo, hi), 0.5);
-                let verts = vertices.iter().map(|v| vec(sub(*v, c))).collect();
-                let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
-                let s = SharedShape::trimesh_with_flags(verts, triangles.clone(), flags)
-                    .map_err(|e| format!("mesh rejected: {e:?}"))?;
-                (s, Rot::IDENTITY, c, 0.5 * norm(sub(hi, lo)))
+                let verts: Vec<V3> = vertices.iter().map(|v| sub(*v, c)).collect();
+                (Shells::mesh(&verts, triangles)?, Rot::IDENTITY, c, 0.5 * norm(sub(hi, lo)))
             }
         })
     }
@@ -289,19 +298,8 @@ impl Structure {
     fn local_projection(&self, pose: &Pose, y: V3, max_dist: f64) -> Option<(V3, V3, bool)> {
         let x_ref = add(pose.rot.apply_inverse(sub(y, self.pivot_at(pose))), self.pivot);
         let l = self.place_rot.apply_inverse(sub(x_ref, self.place_origin));
-        let proj = if max_dist.is_finite() {
-            self.shape.project_local_point_with_max_dist(vec(l), false, max_dist)?
-        } else {
-            self.shape.project_local_point(vec(l), false)
-        };
-        let mut p = [proj.point.x, proj.point.y, proj.point.z];
-        if !p.iter().all(|c| c.is_finite()) {
-            // a point where the closest surface point is not unique (a sphere's centre): any of them
-            let nudged = [l[0] + 1e-9 * (1.0 + l[0].abs()), l[1], l[2]];
-            let q = self.shape.project_local_point(vec(nudged), false);
-            p = [q.point.x, q.point.y, q.point.z];
-        }
-        Some((l, p, proj.is_inside))
+        let (p, inside) = self.shape.project(l, max_dist)?;
+        Some((l, p, inside))
     }
 
     /// Signed distance, normal and closest point of `y` when it lies within `max_dist` of the surface
