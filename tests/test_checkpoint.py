@@ -180,6 +180,24 @@ def test_a_new_title_still_resumes(reference, tmp_path):
     assert json.loads((out2 / "summary.json").read_text())["title"] == "renamed"
 
 
+def test_checkpoints_of_other_file_contents_or_versions_are_refused(tmp_path):
+    """The fingerprint covers the contents of a table file the case reads (same TOML, other numbers:
+    another case), and a checkpoint of another icepd version is refused; each in one line."""
+    (tmp_path / "f.csv").write_text("t,factor\n0,0\n1e-5,1\n1,1\n")
+    case = tmp_path / "table.toml"
+    case.write_text(CASE.replace("half_sine = { duration = 2.0e-5 }", 'table = "f.csv"'))
+    out = tmp_path / "run"
+    assert interrupted(case, out, 1).returncode == 130
+    (tmp_path / "f.csv").write_text("t,factor\n0,0\n1e-5,2\n1,2\n")
+    rc, so, err = run_cli("run", case, "--out", out, "--quiet", "--resume")
+    assert rc == 2 and "another case" in err and len(err.strip().splitlines()) == 1, err
+    (tmp_path / "f.csv").write_text("t,factor\n0,0\n1e-5,1\n1,1\n")
+    for mp in (out / "checkpoints").glob("ckpt_*.json"):
+        mp.write_text(json.dumps(dict(json.loads(mp.read_text()), icepd_version="0.0.1")))
+    rc, so, err = run_cli("run", case, "--out", out, "--quiet", "--resume")
+    assert rc == 2 and "written by icepd 0.0.1" in err and len(err.strip().splitlines()) == 1, err
+
+
 def test_resume_without_checkpoint_is_a_clear_error(small_case, tmp_path):
     rc, so, err = run_cli("run", small_case, "--out", tmp_path / "nothing", "--quiet", "--resume")
     assert rc == 2 and "no valid checkpoint" in err

@@ -1,0 +1,41 @@
+"""`icepd geometry` from the command line, and the sweep's statistics of a history column."""
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import run_cli
+from icepd.sweep import statistic
+
+
+def test_geometry_writes_a_closed_propeller_and_its_picture(tmp_path):
+    out, pic = tmp_path / "prop.stl", tmp_path / "prop.png"
+    rc, so, err = run_cli("geometry", "propeller", "--diameter", "4.12", "--hub_diameter", "1.24",
+                          "--pitch_ratio", "0.7", "--blades", "4", "--out", out, "--picture", pic)
+    assert rc == 0, err
+    m = trimesh.load(out, force="mesh")
+    assert m.is_watertight and m.is_winding_consistent and m.volume > 0
+    # the blade tips reach the diameter: the extent across the axis (x) is D, to the blade edge thickness
+    lo, hi = m.bounds
+    assert max(hi[1] - lo[1], hi[2] - lo[2]) == pytest.approx(4.12, rel=0.02)
+    assert pic.is_file() and pic.stat().st_size > 10_000
+
+
+def test_geometry_refuses_impossible_parameters_in_one_line(tmp_path):
+    # a hub wider than the propeller
+    rc, so, err = run_cli("geometry", "propeller", "--diameter", "1.0", "--hub_diameter", "2.0",
+                          "--pitch_ratio", "0.7", "--out", tmp_path / "p.stl")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and err.startswith("error: propeller:"), err
+    assert not (tmp_path / "p.stl").exists()
+
+
+def test_statistics_against_numpy():
+    t = np.linspace(0.0, 1.0, 11)
+    y = np.array([0.0, -3.0, 1.0, 2.0, -1.0, 4.0, 0.5, -2.0, 1.5, 0.0, 1.0])
+    w = (0.25, 0.75)  # t = 0.3 .. 0.7
+    inside = y[3:8]
+    assert statistic(t, y, "mean", w) == pytest.approx(inside.mean())
+    assert statistic(t, y, "max", w) == 4.0 and statistic(t, y, "min", w) == -2.0
+    assert statistic(t, y, "peak", None) == 4.0 and statistic(t, -y, "peak", None) == 4.0
+    assert statistic(t, y, "final", w) == -2.0 and statistic(t, y, "final", None) == 1.0
+    assert statistic(t, y, "rms", w) == pytest.approx(np.sqrt(np.mean(inside ** 2)))
+    assert np.isnan(statistic(t, y, "mean", (2.0, 3.0)))  # a window past the run: no value
