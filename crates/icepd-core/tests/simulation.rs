@@ -106,21 +106,7 @@ fn thread_count_does_not_change_results() {
 /// positions, broken bonds and energies, with bonds breaking.
 #[test]
 fn thread_count_does_not_change_lps_results() {
-    let (e, nu, dx) = (7e9, 0.33, 1e-3);
-    let (k, g) = (e / (3.0 * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)));
-    let d = 3.015 * dx;
-    let bond = BondParams {
-        model: Model::Lps,
-        c: pmb::bond_constant((k + 4.0 * g / 3.0) / 1.8, d),
-        bulk: k,
-        shear: g,
-        inverse_length: false,
-        horizon: d,
-        spacing: dx,
-        s0: 4e-4,
-        s0c: f64::INFINITY,
-        wc: f64::INFINITY,
-    };
+    let bond = common::lps_bond(1e-3, 4e-4, false);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
@@ -295,22 +281,7 @@ fn lps_simd_and_portable_kernels_agree() {
     for inverse_length in [false, true] {
         let (n, dx) = (12usize, 1e-3);
         let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
-        let (e, nu) = (7e9, 0.33);
-        let k = e / (3.0 * (1.0 - 2.0 * nu));
-        let g = e / (2.0 * (1.0 + nu));
-        let d = 3.015 * dx;
-        let bond = BondParams {
-            model: Model::Lps,
-            c: pmb::bond_constant((k + 4.0 * g / 3.0) / 1.8, d),
-            bulk: k,
-            shear: g,
-            inverse_length,
-            horizon: d,
-            spacing: dx,
-            s0: 3e-4,
-            s0c: f64::INFINITY,
-            wc: f64::INFINITY,
-        };
+        let bond = common::lps_bond(dx, 3e-4, inverse_length);
         let bp = BodyParams { density: 900.0, bond, surface_correction: false };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
         sim.dt = 0.5 * sim.stable_dt;
