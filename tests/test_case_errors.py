@@ -259,12 +259,17 @@ def test_boundaries_prescribing_one_component_differently_are_refused(tmp_path):
              'region = {{ box = {{ min = [-1, 0.01, -1], max = [{x}, 0.03, 1] }} }}\n')
     base = SMALL + fixed.format(n="a", x=0.004) + 'fixed = ["x"]\n' + fixed.format(n="b", x=0.002)
     for extra, refused in (('velocity = { x = -1.0 }\n', True), ('fixed = ["x", "y"]\n', False),
-                           ('velocity = { y = -1.0 }\n', False)):
+                           ('velocity = { y = -1.0 }\n', False),
+                           # a zero velocity under any time function agrees with fixed
+                           ('velocity = { x = 0.0 }\ntime = { ramp = { duration = 1e-5 } }\n', False),
+                           # a third boundary over both, agreeing with the first and not the second
+                           ('fixed = ["x"]\n' + fixed.format(n="c", x=0.003) + 'velocity = { x = 2.0 }\n', True)):
         p = tmp_path / "bc.toml"
         p.write_text(base + extra)
         rc, _, err = run_cli("check", p)
         if refused:
-            assert rc == 2 and "prescribes x on" in err and "('a')" in err and len(err.strip().splitlines()) == 1, err
+            assert rc == 2 and "prescribes x on" in err and len(err.strip().splitlines()) == 1, err
+            assert "('a')" in err or "('b')" in err, err
         else:
             assert rc == 0, err
 
@@ -272,7 +277,8 @@ def test_boundaries_prescribing_one_component_differently_are_refused(tmp_path):
 def test_a_run_no_machine_could_finish_is_refused(tmp_path):
     """time.end = 1e10 s (4.8e16 steps) or a density of 1e-300 (dt 7e-159 s) passed `check` and ran
     forever: more than 1e12 steps is refused, naming time.end and the numbers."""
-    for old, new in (("end = 4.0e-5", "end = 1.0e10"), ("density = 900.0", "density = 1.0e-300")):
+    for old, new in (("end = 4.0e-5", "end = 1.0e10"), ("density = 900.0", "density = 1.0e-300"),
+                     ("end = 4.0e-5", "end = 1.0e10\ndt = 1.0e-300")):  # end/dt overflows
         p = tmp_path / "long.toml"
         p.write_text(SMALL.replace(old, new))
         rc, _, err = run_cli("check", p)

@@ -197,12 +197,12 @@ def time_step(case: Case, stable_dt: float):
         dt = case.dt
     else:
         dt = case.safety * stable_dt
-    steps = step_count(case.end, dt)
-    if steps > MAX_STEPS:
+    if case.end / dt > MAX_STEPS:  # before the whole count, which may not fit a number (end/dt = inf)
         raise CaseError(case.path.name, "time.end",
-                        f"{case.end:g} s takes {steps:.3g} steps of {dt:.3g} s, more than the {MAX_STEPS:.0e} a run "
-                        "can finish; check time.end and the materials' density and modulus (they set the step)")
-    return dt, steps
+                        f"{case.end:g} s takes {case.end / dt:.3g} steps of {dt:.3g} s, more than the {MAX_STEPS:.0e} a "
+                        "run can finish; check time.end, time.dt and the materials' density and modulus (they set "
+                        "the step)")
+    return dt, step_count(case.end, dt)
 
 
 # A run of more steps could not finish (a trillion steps at a microsecond each is eleven days).

@@ -110,6 +110,8 @@ def check_out(out: Path, name):
         p = p.parent
     if p.exists() and not p.is_dir():
         raise CaseError(name, "--out", f"{p} is a file, not a folder; give a folder for the run")
+    if p.exists() and not os.access(p, os.W_OK | os.X_OK):
+        raise CaseError(name, "--out", f"cannot write in {p}; give a folder you may write to")
 
 
 def make_folder(out: Path, name):

@@ -98,7 +98,8 @@ def eidi(quick=False, threads=0):
                   "1 ms, then the central ice shatters and is thrown off; what stays by 6 ms is ice along the two "
                   "clamped edges, densest at their corner, and a few pieces at the free corner. Seed 000 instead "
                   "sees five main radial cracks from the centre to the four edges and the free corner. The "
-                  "stripping rate rises more slowly after the pulse than the seed's (78% at 6 ms against 86%).")
+                  f"stripping rate rises more slowly after the pulse than the seed's ({100 * strip[-1]:.0f}% at "
+                  f"{1e3 * t[-1]:.3g} ms against 86%).")
     else:
         notes += " " + _resolution_note(out, t, strip)
     return setup, checks, notes, {"figure": fig}

@@ -49,9 +49,8 @@ pub struct InterfaceSpec {
 pub struct Calibration {
     pub tensile_bonds: u64,
     pub shear_bonds: u64,
-    /// Interface area (m²) over which the bodies face each other: the first body's particle volume in
-    /// the slab one spacing deep below the plane that lies over the second body, divided by the
-    /// spacing (`facing_area`).
+    /// Interface area (m²) over which the bodies face each other (`facing_area`): the first body's
+    /// facing layer, each particle's layer area weighted by the share of its cell over the second body.
     pub area: f64,
     /// Position of the plane along the unit normal (pointing from the first body to the second).
     pub offset: f64,
@@ -88,43 +87,48 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The area over which the two bodies face each other across the plane (`n · x = offset`): the volume
-/// of the first body's particles in the slab one spacing deep below it whose place on the plane lies
-/// over the second body's layer above it (within the half-diagonal `Δx_B/√2` of one of its
-/// particles, so that the second body's cells tile its footprint), divided by the spacing. Where
-/// the first body overhangs the second, its particles beyond the edge do not count, though their
-/// diagonal bonds reach across (seed 000's ice on a larger skin counts its whole layer either way).
+/// The area over which the two bodies face each other across the plane: for each particle of the
+/// first body's facing layer (`n · x` within half a spacing of `top_a`, its highest), its layer area
+/// `V/Δx_A` times the share of its square cell (side Δx_A, in the plane) that the cells of the second
+/// body's facing layer (within half a spacing of `low_b`, side Δx_B) cover. Where the first body
+/// overhangs the second, its particles beyond the edge do not count, though their diagonal bonds
+/// reach across; seed 000's ice on a larger skin counts its whole layer. Exact for lattices aligned
+/// with the in-plane axes (`along`, a lattice axis projected on the plane, and `n × along`).
 fn facing_area(
     x0: &[[f64; 3]],
     vols: &[f64],
     (ra, rb): (std::ops::Range<usize>, std::ops::Range<usize>),
     n: [f64; 3],
-    offset: f64,
+    (top_a, low_b): (f64, f64),
     (dx_a, dx_b): (f64, f64),
     along: [f64; 3],
 ) -> f64 {
-    // in-plane coordinates along a lattice axis projected on the plane and across it
     let e1 = along.map(|c| c / dot(along, along).sqrt());
     let e2 = [n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0]];
     let uv = |x: [f64; 3]| (dot(e1, x), dot(e2, x));
     let cell = |(u, v): (f64, f64)| ((u / dx_b).floor() as i64, (v / dx_b).floor() as i64);
     let mut layer: std::collections::HashMap<(i64, i64), Vec<(f64, f64)>> = std::collections::HashMap::new();
-    for j in rb.filter(|&j| dot(n, x0[j]) <= offset + dx_b) {
+    for j in rb.filter(|&j| dot(n, x0[j]) < low_b + 0.5 * dx_b) {
         let p = uv(x0[j]);
         layer.entry(cell(p)).or_default().push(p);
     }
-    let reach2 = 0.5 * dx_b * dx_b * (1.0 + 1e-9);
-    let over = |p: (f64, f64)| {
+    // cells of the second body within (Δx_A + Δx_B)/2 along each axis can overlap a first-body cell
+    let reach = (0.5 * (dx_a + dx_b) / dx_b).ceil() as i64;
+    let overlap =
+        |a: f64, b: f64| ((a + 0.5 * dx_a).min(b + 0.5 * dx_b) - (a - 0.5 * dx_a).max(b - 0.5 * dx_b)).max(0.0);
+    let covered = |p: (f64, f64)| {
         let (cu, cv) = cell(p);
-        (cu - 1..=cu + 1).any(|a| {
-            (cv - 1..=cv + 1).any(|b| {
-                layer
-                    .get(&(a, b))
-                    .is_some_and(|v| v.iter().any(|q| (q.0 - p.0).powi(2) + (q.1 - p.1).powi(2) <= reach2))
-            })
-        })
+        let mut s = 0.0;
+        for a in cu - reach..=cu + reach {
+            for b in cv - reach..=cv + reach {
+                for q in layer.get(&(a, b)).into_iter().flatten() {
+                    s += overlap(p.0, q.0) * overlap(p.1, q.1);
+                }
+            }
+        }
+        (s / (dx_a * dx_a)).min(1.0)
     };
-    ra.filter(|&i| dot(n, x0[i]) >= offset - dx_a && over(uv(x0[i]))).map(|i| vols[i]).sum::<f64>() / dx_a
+    ra.filter(|&i| dot(n, x0[i]) > top_a - 0.5 * dx_a).map(|i| vols[i] * covered(uv(x0[i]))).sum::<f64>() / dx_a
 }
 
 /// The bond constant, horizon and spacing of a body as the interface needs them.
@@ -238,7 +242,11 @@ impl Interface {
             }
         }
         let slip_share = if ks > 0.0 { kslip / ks } else { 0.0 };
-        let area = facing_area(x0, vols, (ra.clone(), rb.clone()), n, offset, (spacing, sides[1].spacing), slip);
+        let area =
+            facing_area(x0, vols, (ra.clone(), rb.clone()), n, (top_a, low_b), (spacing, sides[1].spacing), slip);
+        if !(area > 0.0) {
+            return Err(bad("the bodies' facing layers do not overlap in the plane (no interface area)".into()));
+        }
         let (kt, ks) = (kt / area, ks / area);
         let share = match spec.shear_calibration {
             ShearCalibration::Slip => slip_share,

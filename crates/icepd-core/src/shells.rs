@@ -90,6 +90,9 @@ impl Shells {
         // the nearest surface point found so far of the shells holding `l`, and of the others
         let mut inside: Option<(f64, V3)> = None;
         let mut outside: Option<(f64, V3)> = None;
+        // shells whose box holds `l` but whose surface is farther than max_dist: `l` may lie deep
+        // inside one of them
+        let mut unresolved = Vec::new();
         for (shape, lo, hi) in &self.parts {
             // a shell whose box is farther than max_dist cannot be nearer, nor hold the point
             let gap2: f64 = (0..3).map(|c| (lo[c] - l[c]).max(l[c] - hi[c]).max(0.0).powi(2)).sum();
@@ -99,7 +102,12 @@ impl Shells {
             let proj = if max_dist.is_finite() {
                 match shape.project_local_point_with_max_dist(vec(l), false, max_dist) {
                     Some(p) => p,
-                    None => continue,
+                    None => {
+                        if gap2 == 0.0 {
+                            unresolved.push(shape);
+                        }
+                        continue;
+                    }
                 }
             } else {
                 shape.project_local_point(vec(l), false)
@@ -116,6 +124,10 @@ impl Shells {
             if best.is_none_or(|b| d < b.0) {
                 *best = Some((d, p));
             }
+        }
+        if inside.is_none() && outside.is_some() && unresolved.iter().any(|s| s.contains_local_point(vec(l))) {
+            // deeper than max_dist inside a shell: as for one shell, nothing within reach
+            return None;
         }
         inside.map(|(_, p)| (p, true)).or(outside.map(|(_, p)| (p, false)))
     }
@@ -206,6 +218,13 @@ mod tests {
         let (p, inside) = s.project([3.0, 0.0, 0.0], f64::INFINITY).unwrap();
         assert!(!inside && (p[0] - 2.5).abs() < 1e-12);
         assert!(s.project([3.0, 0.0, 0.0], 0.4).is_none());
+        // with a reach: inside within it, outside within it, and deep inside one cube beside the
+        // other's buried face (nothing within reach, as for a single shell)
+        let (p, inside) = s.project([0.45, 0.0, 0.0], 0.6).unwrap();
+        assert!(inside && (p[0] - 1.0).abs() < 1e-12, "{p:?}");
+        let (p, inside) = s.project([2.7, 0.0, 0.0], 0.4).unwrap();
+        assert!(!inside && (p[0] - 2.5).abs() < 1e-12, "{p:?}");
+        assert!(s.project([0.3, 0.0, 0.0], 0.5).is_none());
         // nested: a small cube inside a big one; a point between them is inside
         let (mut v, mut t) = cube([0.0; 3], 2.0, false, 0);
         let (v2, t2) = cube([0.0; 3], 0.5, false, 8);

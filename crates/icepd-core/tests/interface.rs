@@ -53,6 +53,34 @@ fn offset_stack(a: usize, b: usize, shift: usize) -> Simulation {
 /// substrate counted up to a horizon beyond the edge, so its critical stretches came out √1.4 too
 /// large): ice 10 wide on a substrate 5 wide, ice 5 wide on 10, and ice 10 wide shifted 5 along
 /// a substrate 10 wide all face over 5 × 6 cells.
+/// Ice at `dx_ice` over a substrate at `dx_sub`, boxes touching at z = 0: ice [x0, x0 + wx] × [0, 6 mm]
+/// × [0, 3 dx_ice], substrate [0, 6 mm]² × [−4 dx_sub, 0].
+fn touching(dx_ice: f64, dx_sub: f64, x0: f64, wx: f64) -> Simulation {
+    let ice = lattice(&Shape::Box { min: [x0, 0.0, 0.0], max: [x0 + wx, 6e-3, 3.0 * dx_ice] }, dx_ice);
+    let sub = lattice(&Shape::Box { min: [0.0, 0.0, -4.0 * dx_sub], max: [6e-3, 6e-3, 0.0] }, dx_sub);
+    let pts: Vec<[f64; 3]> = ice.iter().chain(&sub).copied().collect();
+    let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= ice.len()) as u16).collect();
+    let vols: Vec<f64> = ids.iter().map(|&b| if b == 0 { dx_ice.powi(3) } else { dx_sub.powi(3) }).collect();
+    let bodies = [common::pmb_body(9e9, 900.0, dx_ice, 1.0), common::pmb_body(70e9, 2700.0, dx_sub, 1.0)];
+    Simulation::new(&pts, &vols, &ids, &bodies).unwrap()
+}
+
+/// The facing area with other spacings and half-cell shifts (the overlap of the two layers' cells,
+/// exact for aligned lattices): 2 mm ice over a 0.5 mm skin (4 times finer) and 0.5 mm ice over a
+/// 2 mm skin both face over the whole 6 × 6 mm; ice 6 mm wide shifted half a spacing (0.5 mm) along x
+/// faces over 5.5 × 6 mm.
+#[test]
+fn the_facing_area_with_other_spacings_and_shifts() {
+    let mm = 1e-3;
+    for (dx_ice, dx_sub, x0, expect) in
+        [(2.0 * mm, 0.5 * mm, 0.0, 36.0), (0.5 * mm, 2.0 * mm, 0.0, 36.0), (1.0 * mm, 1.0 * mm, 0.5 * mm, 33.0)]
+    {
+        let mut sim = touching(dx_ice, dx_sub, x0, 6.0 * mm);
+        let cal = sim.add_interface(&spec(Strength::Stretch(1e-3), Strength::Stretch(1e-3))).unwrap();
+        assert!((cal.area / (mm * mm) - expect).abs() < 1e-9, "ice {dx_ice} on {dx_sub}, shift {x0}: {}", cal.area);
+    }
+}
+
 #[test]
 fn the_area_is_where_the_bodies_face_each_other() {
     for (a, b, shift) in [(10, 5, 0), (5, 10, 0), (10, 10, 5)] {
