@@ -65,3 +65,22 @@ def run_cli(*args):
         except SystemExit as e:  # argparse
             rc = e.code
     return rc, out.getvalue(), err.getvalue()
+
+
+def read_frame(out, k):
+    """The frame files of run folder `out` (from frames.pvd) and the point arrays of frame `k`
+    (`"points"`: the positions), read with VTK's own reader."""
+    import xml.etree.ElementTree as ET
+
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    files = [d.get("file") for d in ET.parse(Path(out) / "frames" / "frames.pvd").getroot().iter("DataSet")]
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(str(Path(out) / "frames" / files[k]))
+    r.Update()
+    g = r.GetOutput()
+    pd = g.GetPointData()
+    arrays = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i)) for i in range(pd.GetNumberOfArrays())}
+    arrays["points"] = vtk_to_numpy(g.GetPoints().GetData())
+    return files, arrays

@@ -9,10 +9,8 @@ import time
 
 import numpy as np
 import pytest
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
 
-from conftest import SMALL, run_cli
+from conftest import SMALL, read_frame, run_cli
 
 # the small notched plate at 1 mm: ~14k particles, a few seconds, bonds break while it runs
 CASE = (SMALL.replace("spacing = 0.002", "spacing = 0.001").replace("end = 4.0e-5", "end = 2.0e-4")
@@ -20,16 +18,7 @@ CASE = (SMALL.replace("spacing = 0.002", "spacing = 0.001").replace("end = 4.0e-
 
 
 def final_frame(out):
-    import xml.etree.ElementTree as ET
-    files = [d.get("file") for d in ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet")]
-    r = vtk.vtkXMLUnstructuredGridReader()
-    r.SetFileName(str(out / "frames" / files[-1]))
-    r.Update()
-    g = r.GetOutput()
-    pd = g.GetPointData()
-    arrays = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i)) for i in range(pd.GetNumberOfArrays())}
-    arrays["points"] = vtk_to_numpy(g.GetPoints().GetData())
-    return files, arrays
+    return read_frame(out, -1)
 
 
 def start(case, out, *extra):

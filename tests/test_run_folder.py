@@ -9,7 +9,7 @@ import pytest
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
-from conftest import run_cli
+from conftest import read_frame, run_cli
 from icepd.history import read
 
 
@@ -295,11 +295,7 @@ force = [9.0, 0.0, 0.0]
 """)
     out = tmp_path / "run"
     assert run_cli("run", p, "--out", out, "--quiet")[0] == 0
-    first = [d.get("file") for d in ET.parse(out / "frames" / "frames.pvd").getroot().iter("DataSet")][0]
-    r = vtk.vtkXMLUnstructuredGridReader()
-    r.SetFileName(str(out / "frames" / first))
-    r.Update()
-    f = vtk_to_numpy(r.GetOutput().GetPointData().GetArray("force"))
+    f = read_frame(out, 0)[1]["force"]
     assert f.shape == (1000, 3)
     # the bond forces of the undeformed lattice are not quite zero (lengths are kept in f32,
     # performance-notes.md item 4: ~1e4 N/m³ per particle) but cancel between the two ends of each bond

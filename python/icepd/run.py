@@ -122,7 +122,6 @@ def make_folder(out: Path, name):
 
 
 def prepare_folder(out: Path, overwrite: bool, case: Case):
-    check_out(out, case.path.name)
     if out.exists() and any(out.iterdir()):
         if not overwrite:
             raise CaseError(case.path.name, None,

@@ -8,17 +8,12 @@
 //! intersect, the nearest surface may lie inside another shell: the contact normal there is that
 //! shell's, an approximation confined to the seams.)
 
-use crate::structure::{norm, sub, V3};
-use parry3d_f64::math::Vector;
+use crate::structure::{norm, sub, vec, V3};
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 
 pub struct Shells {
     /// Each shell with the box around it (infinite for a primitive), in the shape's local frame.
     parts: Vec<(SharedShape, V3, V3)>,
-}
-
-fn vec(a: V3) -> Vector {
-    Vector::new(a[0], a[1], a[2])
 }
 
 impl Shells {

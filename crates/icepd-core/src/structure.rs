@@ -159,7 +159,7 @@ pub enum Geometry {
     },
 }
 
-fn vec(a: V3) -> Vector {
+pub(crate) fn vec(a: V3) -> Vector {
     Vector::new(a[0], a[1], a[2])
 }
 
