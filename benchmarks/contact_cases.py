@@ -1,5 +1,5 @@
 """Contact time of one case, for comparing builds side by side on the same machine: the impact of
-`icepd bench` (seed 003's ice cylinder at 90 m/s, the first 0.1 ms) or the first steps of a bundled
+`icepd bench` (the Poisson's-ratio study's ice cylinder at 90 m/s, the first 0.1 ms) or the first steps of a bundled
 example, on one thread; prints the step time and the seconds spent in contact.
 
     python benchmarks/contact_cases.py impact

@@ -3,7 +3,7 @@ rebuild counts and pair counts, for one impact velocity and thread count.
 
     python benchmarks/contact_share.py [--velocity 90] [--threads 1] [--no-short-range] [--stages N]
 
-The case is `icepd bench`'s contact-heavy one (seed 003's ice cylinder on a rigid plate, the first
+The case is `icepd bench`'s contact-heavy one (the Poisson's-ratio study's ice cylinder on a rigid plate, the first
 0.1 ms); this prints one line, for comparing variants side by side on the same machine. With
 `--stages N` it first prints the run in N equal stages of steps: the mean damage at each stage's end,
 its seconds, its contact seconds and share, and the contact and the rest in ns per particle and step

@@ -26,7 +26,7 @@ def contact_section(contact_rows):
     """The contact-heavy step: icepd bench's impact case per thread count, and the side-by-side
     comparisons of changes to the contact lists (benchmarks/contact_share_ab.txt, blocks headed '#')."""
     L = ["", "## Contact-heavy step: the ice cylinder impact", "",
-         "Seed 003's ice cylinder (28k particles, Δx = 0.72 mm) hitting the rigid plate at 90 m/s, the first",
+         "The Poisson's-ratio study's ice cylinder (28k particles, Δx = 0.72 mm) hitting the rigid plate at 90 m/s, the first",
          "0.1 ms (crushing and fragmentation from the first step), structure contact and short-range forces on.",
          "Share of step time spent in contact (penalty and friction, short-range pairs, list rebuilds);",
          "issue 4 asks under 25%.", "",
@@ -73,6 +73,68 @@ def widths_section(path="benchmarks/kernel_widths.json"):
         f"{r['model'].upper()} {r['particles']:,}/{r['threads']}: " +
         ", ".join(f"{k} " + " ".join(f"{x:.2e}" for x in v) for k, v in r["runs"].items()) for r in rows)]
     return L
+
+
+def design_notes_section():
+    """Why the kernels look as they do: the LAMMPS baseline, the roofline probe and the list of what
+    mattered, measured while they were designed (static text; other code cites its items by number)."""
+    return DESIGN_NOTES.splitlines() + [""]
+
+
+DESIGN_NOTES = """\
+## Design notes: the baseline and what the PMB step's speed depends on
+
+Measured while icepd's kernels were designed (December 2026, AMD EPYC Zen 4, 2 vCPUs with AVX-512,
+1 MiB L2 per core, 32 MiB L3), on the same simple cubic blocks and with the same counting of
+bond-updates as the tables above; medians of 0.1-s batches on a shared machine, so ±30% is noise
+and only side-by-side ratios count. The sections above are the current measurements; these notes
+record why the kernels look as they do, and other code cites them by item number.
+
+**The baseline.** LAMMPS `peri/pmb` (Debian's LAMMPS 20220106; its build has no OpenMP styles, so
+two cores means two MPI ranks) reached 5.5–5.9e7 bond-updates/s on one rank and 0.9–1.15e8 on two
+on the 50,653-, 195,112- and 804,357-particle blocks (111–118 bonds per particle, the blocks of
+`icepd bench`), with a peak memory of 2.6–2.8 kB per particle above 50k particles. `peri/lps`
+(ν = 0.33) on the same blocks ran at 2.0–2.2e7 on one rank and 3.8–4.3e7 on two: about 2.9x
+slower than its PMB. LAMMPS evaluates every bond from both ends and runs its short-range contact
+loop in every step.
+
+**The ceiling.** A throw-away roofline probe of the f64 PMB step: streaming reads reach about
+26 GB/s on one core and 45–50 GB/s on both. A plain portable Rust loop (rayon, no intrinsics) ran at
+3.5–4.5e8 bond-updates/s on two cores; LLVM did not vectorise it (it does not reassociate
+floating-point sums, and hardware gathers do not pay on Zen 4). Hand-written AVX-512 reached
+1.2–1.5e9 on two cores, about 4.4 cycles per bond: once neighbours sit close in memory the step
+is bound by arithmetic, not by memory bandwidth.
+
+**What mattered**, largest effect first:
+1. *Particle order.* Sorting the particles along a space-filling (Morton, Z-order) curve and
+   building the families in that order was 6–7x faster than random order at 1M particles.
+2. *Explicit SIMD on array-of-structs records.* One 32-byte f64 record `[x, y, z, V]` per particle,
+   eight neighbours' records fetched by contiguous loads and transposed in registers: 2.3x over
+   scalar code, where hardware gathers from separate x, y, z arrays gave only 1.6x.
+3. *Padded rows and alive bits.* Family rows padded to a multiple of the SIMD width with dead
+   self-bonds (about 5% more entries), and one alive bit per bond: a further 1.5–1.7x (no loop
+   tails, no masked loads, an eighth of a byte of state per bond).
+4. *Stored bond lengths.* Keeping `1/|ξ|` (or `|ξ|`) per bond beats recomputing it from reference
+   positions: 1.3–1.6x with the data in cache, 3–5x with shuffled particles. Kept as f32 it shifts
+   stretches by about 6e-8 (docs/theory.md §1 gives the consequences); f64 where that matters.
+5. *Precision of positions.* f32 absolute positions are fast (2.4e9 /s) but not accurate enough:
+   the number of broken bonds drifts. f32 displacements with a stretch computed to f64 accuracy,
+   `s = (2ξ·η + η·η)/(|ξ| (|Y| + |ξ|))`, are accurate but no faster than f64 with stored lengths;
+   they only halve the memory.
+6. *A portable path.* Processors without AVX-512 need their own kernel, chosen at run time by
+   feature detection, and on every kernel the results must not depend on the thread count.
+
+**On a processor with AVX2 only** (2-core AMD EPYC, 2026-12-18): the AVX2 kernel ran `icepd bench`'s
+195k block at 3.2–3.6e8 bond-updates/s on one thread against LAMMPS `peri/pmb` at 3.7–4.4e7 on one
+rank (about 8x), and 5.5e8 on two threads against 8.2e7 on two ranks (6.7x); with the second core
+busy both fall unevenly (one run gave 3.5x), so such comparisons alternate the two on an otherwise
+idle machine and report the range. A stencil probe (neighbours from lattice offsets instead of a
+neighbour list, exact square root and division, no alive test) ran at 3.0–4.0e8 per thread, no
+faster than the list kernel: the step is bound by one square root and one division per directed
+bond. The levers left are evaluating each bond once for both ends (in a fixed order, for
+determinism), a refined reciprocal square root, and less data per bond (what a stencil saves is
+memory: `|ξ|`, `β` and `ω` depend only on the lattice offset).
+"""
 
 
 def only_widths(a):
@@ -181,7 +243,7 @@ def main():
         L += ["", "## LPS beside PMB", "",
               "The same blocks with the state-based model (ν = 0.33, ω = 1): two passes per step (dilatation,",
               "then forces). Time per step relative to PMB on the same block and threads (issue 3 asks ≤ 2.5x);",
-              "LAMMPS's `peri/lps` is about 2.9x slower than its `peri/pmb` (performance-notes.md).", "",
+              "LAMMPS's `peri/lps` is about 2.9x slower than its `peri/pmb` (\"Design notes\" below).", "",
               "| particles | threads | LPS bond-updates/s | PMB bond-updates/s | LPS time per step / PMB |",
               "|---:|---:|---:|---:|---:|"]
         for (n, t), rs in sorted(lps_rows.items()):
@@ -193,6 +255,7 @@ def main():
         L += contact_section(contact_rows)
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
           "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
+    L += design_notes_section()
     if a.memory and Path(a.memory).exists():
         mem = json.loads(Path(a.memory).read_text())
         L += ["## Memory estimate of `icepd check` against the measured peak", "",

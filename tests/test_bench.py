@@ -1,4 +1,4 @@
-"""`icepd bench`'s contact-heavy case: it is seed 003's cylinder at 90 m/s, and its contact timer
+"""`icepd bench`'s contact-heavy case: it is the Poisson's-ratio study's cylinder at 90 m/s, and its contact timer
 covers the short-range pairs (not only the structure's penalty)."""
 from icepd.bench import contact_bench
 

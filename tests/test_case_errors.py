@@ -275,9 +275,10 @@ def test_boundaries_prescribing_one_component_differently_are_refused(tmp_path):
 
 
 def test_a_run_no_machine_could_finish_is_refused(tmp_path):
-    """time.end = 1e10 s (4.8e16 steps) or a density of 1e-300 (dt 7e-159 s) passed `check` and ran
-    forever: more than 1e12 steps is refused, naming time.end and the numbers."""
-    for old, new in (("end = 4.0e-5", "end = 1.0e10"), ("density = 900.0", "density = 1.0e-300"),
+    """time.end = 1e10 s (4.8e16 steps) or a density of 1e-300 (dt 7e-159 s; now refused as a density,
+    test_case_robustness.py, so a given dt of 1e-30 s stands in) passed `check` and ran forever: more
+    than 1e12 steps is refused, naming time.end and the numbers."""
+    for old, new in (("end = 4.0e-5", "end = 1.0e10"), ("end = 4.0e-5", "end = 4.0e-5\ndt = 1.0e-30"),
                      ("end = 4.0e-5", "end = 1.0e10\ndt = 1.0e-300")):  # end/dt overflows
         p = tmp_path / "long.toml"
         p.write_text(SMALL.replace(old, new))

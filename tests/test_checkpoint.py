@@ -152,7 +152,7 @@ def test_a_new_title_still_resumes(reference, tmp_path):
     assert interrupted(case, out, 1).returncode == 130
     renamed = tmp_path / "renamed.toml"
     renamed.write_text(CASE.replace('title = "small"', 'title = "renamed"'))
-    new, old = checkpoint.accepted(load_case(renamed))
+    new, *_, old = checkpoint.accepted(load_case(renamed))  # newest form first, the title form last
     assert new == checkpoint.fingerprint(load_case(case)) and old != checkpoint.fingerprint(load_case(case), True)
     # the older form, as an earlier icepd wrote it for the original title
     for mp in (out / "checkpoints").glob("ckpt_*.json"):

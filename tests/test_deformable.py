@@ -1,4 +1,4 @@
-"""A deformable structure through the whole stack (seed 001's setting in miniature): an ice block
+"""A deformable structure through the whole stack (Wang et al.'s (2018) setting in miniature): an ice block
 pressing a steel plate held along three strips — the line load, the largest-displacement column,
 exact resume, and the new keys' errors."""
 import json

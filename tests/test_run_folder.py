@@ -298,6 +298,6 @@ force = [9.0, 0.0, 0.0]
     f = read_frame(out, 0)[1]["force"]
     assert f.shape == (1000, 3)
     # the bond forces of the undeformed lattice are not quite zero (lengths are kept in f32,
-    # performance-notes.md item 4: ~1e4 N/m³ per particle) but cancel between the two ends of each bond
+    # docs/performance.md "Design notes" item 4: ~1e4 N/m³ per particle) but cancel between the two ends of each bond
     assert f[:, 0].mean() == pytest.approx(9.0e6, rel=1e-6)
     assert np.allclose(f[:, 0], 9.0e6, rtol=0.02) and np.abs(f[:, 1:]).max() < 0.02 * 9.0e6

@@ -1,7 +1,8 @@
 """Atomic file writes: write to a temporary file beside the target, then rename over it, so a
-reader never sees a half-written file."""
+reader never sees a half-written file; and files appended to by whole records."""
 from __future__ import annotations
 
+import errno
 import json
 import os
 from contextlib import contextmanager
@@ -38,3 +39,38 @@ def _plain(o):
         return o.item()  # numpy scalars
     except AttributeError:
         return str(o)
+
+
+class Appender:
+    """A file that grows by whole records: each `write` lands entirely or not at all (a failed or
+    short write, such as on a full disk, is cut back to the previous record and raised), so no
+    reader or resume ever meets a torn last line."""
+
+    def __init__(self, path, append=False):
+        self.path = Path(path)
+        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | (os.O_APPEND if append else os.O_TRUNC), 0o644)
+        st = os.fstat(self.fd)
+        self.size, self.ino = st.st_size, st.st_ino
+
+    def write(self, text: str):
+        data = text.encode()
+        try:
+            done = os.write(self.fd, data)
+            if done != len(data):
+                raise OSError(errno.ENOSPC, f"short write to {self.path.name} ({done} of {len(data)} bytes)")
+        except OSError:
+            os.ftruncate(self.fd, self.size)
+            raise
+        self.size += len(data)
+
+    def present(self) -> bool:
+        """Whether the path still names this file (not deleted or replaced under the run)."""
+        try:
+            return os.stat(self.path).st_ino == self.ino
+        except OSError:
+            return False
+
+    def close(self):
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None

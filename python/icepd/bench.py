@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _core
 
-BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in performance-notes.md
+BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in docs/performance.md ("Design notes")
 
 
 def machine():
@@ -74,7 +74,7 @@ def contact_bench(threads, quick=False):
     from .model import build
     from .validation_structures import ICE_CYLINDER
 
-    raw = copy.deepcopy(ICE_CYLINDER)  # seed 003's ice cylinder at 90 m/s, the first 0.1 ms of the impact
+    raw = copy.deepcopy(ICE_CYLINDER)  # the Poisson's-ratio study's ice cylinder at 90 m/s, the first 0.1 ms of the impact
     raw["time"]["end"] = 1.0e-4
     raw["bodies"]["ice"]["velocity"] = [0.0, 0.0, -90.0]
     m = build(from_dict(raw), threads)

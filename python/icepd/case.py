@@ -1,17 +1,41 @@
-"""Case files: load a TOML case, validate it against the v1 contract, resolve defaults.
+"""Case files: load a TOML case, validate it against the case format (docs/case-format.md), resolve defaults.
 
 Every problem raises :class:`CaseError` naming the file, the dotted key and the reason. Unknown keys
 are errors. The result is a plain, fully resolved :class:`Case` that :mod:`icepd.model` builds from.
 """
 from __future__ import annotations
 
+import array
+import contextlib
 import csv
+import errno
 import math
+import os
+import re
+import stat
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import CaseError
+
+# Input sizes: a case file is a few kB, points, table and mesh files what memory can hold; a valid case
+# nests tables and arrays 5 deep at most.
+MAX_CASE_BYTES = 16 * 2**20
+MAX_DATA_BYTES = 2 * 2**30
+MAX_DEPTH = 32
+# Numbers are SI; a magnitude above this is refused as out of range (case-format.md).
+MAX_MAGNITUDE = 1e30
+OUT_OF_RANGE = "is out of range (|value| > 1e30)"
+MAX_NAME = 128  # characters in a material, body, boundary, load, structure or interface name
+# Physically possible material and interface input, wide enough for any real solid: outside them the
+# number is a slip (units, a lost exponent), not a material.
+DENSITY_RANGE = (1.0, 1.0e5)  # kg/m³: aerogels ~1, ice 900, osmium 22,590
+YOUNGS_MODULUS_RANGE = (1.0e3, 1.0e13)  # Pa: soft gels ~1 kPa, ice 9e9, diamond 1.2e12
+FRACTURE_ENERGY_RANGE = (1.0e-3, 1.0e8)  # J/m²: twice a surface energy (~0.1) to tough steels' ~1e6
+CRITICAL_STRETCH_RANGE = (0.0, 10.0)  # rubber breaks near 7 (700% elongation)
+COMPRESSIVE_STRETCH_RANGE = (0.0, 1.0)  # a bond cannot shorten by more than its length
 
 COMPONENTS = ("x", "y", "z")
 FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force", "detachment", "contact_force")
@@ -116,14 +140,14 @@ class Interface:
     tensile: tuple  # ("energy" | "stretch", value)
     shear: tuple
     key: str
-    shear_calibration: str = "all"  # G_S over all shear bonds ("all", seed 000) or those a slip stretches ("slip")
+    shear_calibration: str = "all"  # G_S over all shear bonds ("all", the EIDI study) or those a slip stretches ("slip")
 
 
 @dataclass
 class Contact:
-    short_range: bool = True  # repulsion between bodies and between fragments (physics.md §4)
+    short_range: bool = True  # repulsion between bodies and between fragments (docs/physics.md §4)
     short_range_factor: float = 15.0  # c_S = factor x c
-    reference_factor: float = 0.9  # d = min(factor |x_j - x_i|, 1.35 (r_i + r_j)), physics.md §4
+    reference_factor: float = 0.9  # d = min(factor |x_j - x_i|, 1.35 (r_i + r_j)), docs/physics.md §4
 
 
 @dataclass
@@ -177,11 +201,13 @@ class _V:
     def __init__(self, path):
         self.file = Path(path).name if path else "<case>"
         self.dir = Path(path).parent if path else Path(".")
+        self.last = None  # the key checked last: named by the safety net in _guarded
 
     def err(self, key, reason):
         raise CaseError(self.file, key, reason)
 
     def table(self, v, key, allowed, required=()):
+        self.last = key
         if not isinstance(v, dict):
             self.err(key, f"must be a table, got {_kind(v)}")
         for k in v:
@@ -194,32 +220,44 @@ class _V:
         return v
 
     def number(self, v, key, positive=False, nonneg=False):
+        self.last = key
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.err(key, f"must be a number, got {_kind(v)}")
-        v = float(v)
-        if not math.isfinite(v):
+        if isinstance(v, float) and not math.isfinite(v):
             self.err(key, f"must be finite, got {v}")
-        if abs(v) > 1e30:
-            self.err(key, f"is out of range (|value| > 1e30), got {v:g}")
+        if abs(v) > MAX_MAGNITUDE:  # an int compares exactly, however large
+            self.err(key, f"{OUT_OF_RANGE}, got {_show(v)}")
+        v = float(v)
         if positive and not v > 0:
             self.err(key, f"must be positive, got {v:g}")
         if nonneg and v < 0:
             self.err(key, f"must not be negative, got {v:g}")
         return v
 
+    def bounded(self, v, key, limits, unit):
+        """A positive number within `limits` (one of the *_RANGE constants)."""
+        x = self.number(v, key, positive=True)
+        if not limits[0] <= x <= limits[1]:
+            self.err(key, f"must lie between {limits[0]:g} and {limits[1]:g}{unit} (what real materials span), "
+                          f"got {x:g}")
+        return x
+
     def integer(self, v, key, minimum=None):
+        self.last = key
         if isinstance(v, bool) or not isinstance(v, int):
-            self.err(key, f"must be a whole number, got {v!r}")
+            self.err(key, f"must be a whole number, got {_show(v)}")
         if minimum is not None and v < minimum:
-            self.err(key, f"must be at least {minimum}, got {v}")
+            self.err(key, f"must be at least {minimum}, got {_show(v)}")
         return v
 
     def boolean(self, v, key):
+        self.last = key
         if not isinstance(v, bool):
             self.err(key, f"must be true or false, got {_kind(v)}")
         return v
 
     def string(self, v, key, choices=None):
+        self.last = key
         if not isinstance(v, str):
             self.err(key, f"must be a string, got {_kind(v)}")
         if choices is not None and v not in choices:
@@ -227,20 +265,24 @@ class _V:
         return v
 
     def vec3(self, v, key):
+        self.last = key
         if not isinstance(v, list) or len(v) != 3:
             self.err(key, f"must be a list of 3 numbers, got {_kind(v)}")
         return [self.number(x, f"{key}[{i}]") for i, x in enumerate(v)]
 
     def file_path(self, v, key):
+        """The regular file that the name `v` names, relative to the case file."""
         name = self.string(v, key)
-        p = (self.dir / name).resolve()
-        if p.is_dir():
-            self.err(key, f"{name} is a folder, not a file")
-        if not p.is_file():
+        p = self.dir / name
+        why = _unreadable(p, MAX_DATA_BYTES)
+        if why == "file not found":
             self.err(key, f"file not found: {name} (looked in {self.dir})")
-        return p
+        if why:
+            self.err(key, f"{name} {why}")
+        return p.resolve()
 
     def shape(self, v, key, allow_points=True):
+        self.last = key
         kinds = ("box", "cylinder", "sphere") + (("points",) if allow_points else ())
         if not isinstance(v, dict) or len(v) != 1:
             extra = sorted(set(v) - set(kinds)) if isinstance(v, dict) and set(v) & set(kinds) else []
@@ -271,6 +313,7 @@ class _V:
             self.number(spec["length"], f"{k}.length", positive=True)])
 
     def time_fn(self, v, key):
+        self.last = key
         if v == "constant":
             return TimeFunction("constant")
         if not isinstance(v, dict) or len(v) != 1:
@@ -294,42 +337,100 @@ def _kind(v):
             list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
 
 
-def _numeric_rows(v, path, key, ncols, names):
+def _show(v):
+    """A number for a message: an integer too long to print by its digit count."""
+    if isinstance(v, int) and not isinstance(v, bool) and v.bit_length() > 64:
+        return f"an integer of about {int(v.bit_length() * math.log10(2)) + 1} digits"
+    return f"{v:g}" if isinstance(v, float) else repr(v)
+
+
+_OS_REASONS = {errno.ENOENT: "file not found", errno.ENOTDIR: "file not found",
+               errno.ELOOP: "is a loop of symbolic links",
+               errno.ENAMETOOLONG: "has a name too long for the file system",
+               errno.EACCES: "cannot be read (permission denied)"}
+
+
+def _unreadable(path, limit):
+    """Why `path` cannot serve as an input file (None if it can): missing, a folder, a device or pipe,
+    a link loop, a bad name, or over `limit` bytes."""
     try:
-        with open(path, newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except (OSError, UnicodeDecodeError) as e:
+        st = os.stat(path)
+    except ValueError:  # a NUL character
+        return "has a NUL character in its name"
+    except OSError as e:
+        return _OS_REASONS.get(e.errno, f"cannot be read ({e.strerror})")
+    if stat.S_ISDIR(st.st_mode):
+        return "is a folder, not a file"
+    if not stat.S_ISREG(st.st_mode):
+        return "is not a regular file (a device, pipe or socket)"
+    if st.st_size > limit:
+        return f"is {st.st_size / 2**20:,.0f} MiB, more than the {limit / 2**20:,.0f} MiB an input file may hold"
+    return None
+
+
+def _read_text(path, limit):
+    """The UTF-8 text of a regular file of at most `limit` bytes; OSError or UnicodeDecodeError."""
+    with open(path, "rb") as fh:
+        data = fh.read(limit + 1)
+    if len(data) > limit:  # it grew since the check
+        raise OSError(errno.EFBIG, f"more than {limit} bytes")
+    return data.decode("utf-8-sig")
+
+
+def _numeric_rows(v, path, key, ncols, names):
+    """The data rows of a CSV file of `ncols` numbers each (an optional header first), as an (n, ncols)
+    array; read row by row into packed floats, so a file of millions of rows fits."""
+    import numpy as np
+
+    out, n = array.array("d"), 0
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            rows = (r for r in csv.reader(fh) if r and any(c.strip() for c in r))
+            for i, r in enumerate(rows):
+                if i == 0 and _header(v, r, path, key, names):
+                    continue
+                n += 1
+                out.extend(_row(v, r, n, path, key, ncols, names))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
         v.err(key, f"cannot read {path.name}: {e}")
-    if rows:
-        try:
-            [float(c) for c in rows[0]]
-        except ValueError:
-            # a header: columns are read by position, so one naming them otherwise is refused
-            header, expected = [c.strip().lower() for c in rows[0]], names.split(",")
-            if header != expected and any(h in expected for h in header):
-                v.err(key, f"{path.name}: its header {','.join(header)} does not name the columns {names} in "
-                           "this order (they are read by position)")
-            rows = rows[1:]
-    if not rows:
+    if not n:
         v.err(key, f"{path.name} has no data rows (columns {names})")
-    out = []
-    for n, r in enumerate(rows, 1):
-        if len(r) != ncols:
-            v.err(key, f"{path.name} row {n}: expected {ncols} columns ({names}), got {len(r)}")
-        try:
-            vals = [float(c) for c in r]
-        except ValueError:
-            v.err(key, f"{path.name} row {n}: not a number")
-        if not all(math.isfinite(x) for x in vals):
-            v.err(key, f"{path.name} row {n}: values must be finite")
-        out.append(vals)
-    return out
+    return np.frombuffer(out, dtype=np.float64).reshape(n, ncols)
+
+
+def _header(v, r, path, key, names):
+    """Whether first row `r` is a header; one naming the columns otherwise is refused (they are read by
+    position)."""
+    try:
+        [float(c) for c in r]
+        return False
+    except ValueError:
+        header, expected = [c.strip().lower() for c in r], names.split(",")
+        if header != expected and any(h in expected for h in header):
+            v.err(key, f"{path.name}: its header {','.join(header)} does not name the columns {names} in "
+                       "this order (they are read by position)")
+        return True
+
+
+def _row(v, r, n, path, key, ncols, names):
+    """Data row `n` as floats: `ncols` finite numbers within the range of numbers."""
+    if len(r) != ncols:
+        v.err(key, f"{path.name} row {n}: expected {ncols} columns ({names}), got {len(r)}")
+    try:
+        vals = [float(c) for c in r]
+    except ValueError:
+        v.err(key, f"{path.name} row {n}: not a number")
+    if not all(math.isfinite(x) for x in vals):
+        v.err(key, f"{path.name} row {n}: values must be finite")
+    if any(abs(x) > MAX_MAGNITUDE for x in vals):
+        v.err(key, f"{path.name} row {n}: {OUT_OF_RANGE}")
+    return vals
 
 
 def _read_points(v, path, key):
     import numpy as np
 
-    rows = np.array(_numeric_rows(v, path, key, 4, "x,y,z,volume"))
+    rows = _numeric_rows(v, path, key, 4, "x,y,z,volume")
     if (rows[:, 3] <= 0).any():
         v.err(key, f"{path.name}: every volume must be positive")
     _, first, counts = np.unique(rows[:, :3], axis=0, return_index=True, return_counts=True)
@@ -343,41 +444,130 @@ def _read_points(v, path, key):
 
 def _read_table(v, path, key):
     rows = _numeric_rows(v, path, key, 2, "t,factor")
-    t = [r[0] for r in rows]
+    t = rows[:, 0].tolist()
     if len(t) < 2:
         v.err(key, f"{path.name}: needs at least 2 rows")
     if any(b <= a for a, b in zip(t, t[1:])):
         v.err(key, f"{path.name}: times must increase strictly")
-    return t, [r[1] for r in rows]
+    return t, rows[:, 1].tolist()
 
 
 def _name(v, s, key):
     v.string(s, key)
     if not s or not all(c.isalnum() or c in "_-" for c in s):
         v.err(key, f"names may hold letters, digits, '_' and '-' only, got {s!r}")
+    if len(s) > MAX_NAME:
+        v.err(key, f"names may be {MAX_NAME} characters long at most, got {len(s):,}")
     return s
 
 
 def load(path) -> Case:
-    """Read and validate a case file."""
+    """Read and validate a case file. Raises CaseError, and nothing else, for any input."""
     path = Path(path)
     v = _V(path)
+    with _guarded(v):
+        why = _unreadable(path, MAX_CASE_BYTES)
+        if why:
+            raise CaseError(path, None, why)
+        try:
+            text = _read_text(path, MAX_CASE_BYTES)
+        except (OSError, UnicodeDecodeError) as e:
+            raise CaseError(path, None, f"cannot read: {e}") from None
+        _check_nesting(v, text)
+        try:
+            raw = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            v.err(None, f"not valid TOML: {e}")
+        except ValueError:  # an integer over Python's 4,300-digit limit
+            key = _long_integer_key(text)
+            v.err(key, f"{OUT_OF_RANGE}, got an integer of more than 4300 digits" if key
+                  else "not valid TOML: an integer of more than 4300 digits")
+        return _from_dict(v, raw, path)
+
+
+# what opens or closes a table or array, what hides brackets (strings, comments), and line ends
+_TOKENS = re.compile(r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*|[\[\]{}]|\n',
+                     re.S)
+
+
+def _check_nesting(v, text):
+    """Refuse tables and arrays nested over MAX_DEPTH deep before the TOML parser recurses into them."""
+    depth, line, start = 0, 1, 1
+    for m in _TOKENS.finditer(text):
+        t = m.group()
+        line += t.count("\n")
+        if t in "[{":
+            start = line if depth == 0 else start
+            depth += 1
+            if depth > MAX_DEPTH:
+                key = text.split("\n")[start - 1].split("=")[0].strip(" \t[]")
+                v.err(key or None, f"line {start}: tables and arrays nested more than {MAX_DEPTH} deep")
+        elif t in "]}":
+            depth = max(0, depth - 1)
+
+
+_SENTINEL = 7 ** 97  # stands in for an over-long integer to find its key (no case holds it: > 1e30)
+
+
+def _long_integer_key(text):
+    """The dotted key of the first integer over 4,300 digits, or None."""
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise CaseError(path, None, "file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise CaseError(path, None, f"cannot read: {e}") from None
+        raw = tomllib.loads(re.sub(r"[0-9][0-9_]{4299,}", str(_SENTINEL), text, count=1))
+    except ValueError:
+        return None
+    return next((k for k, x, _ in _walk(raw) if x == _SENTINEL), None)
+
+
+def _walk(node):
+    """(dotted key, value, depth) of every table, list and value in `node`, iteratively, going no deeper
+    than MAX_DEPTH + 1."""
+    stack = [("", node, 0)]
+    while stack:
+        k, x, d = stack.pop()
+        yield k, x, d
+        if d <= MAX_DEPTH and isinstance(x, dict):
+            stack += [(f"{k}.{n}" if k else str(n), y, d + 1) for n, y in x.items()]
+        elif d <= MAX_DEPTH and isinstance(x, list):
+            stack += [(f"{k}[{i}]", y, d + 1) for i, y in enumerate(x)]
+
+
+@contextlib.contextmanager
+def _guarded(v):
+    """Keep library warnings (numpy, trimesh) off the terminal while a case is read, and turn any
+    exception the specific checks missed into one CaseError line naming the last key checked."""
+    import logging
+
+    import numpy as np
+
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
     try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise CaseError(v.file, None, f"not valid TOML: {e}") from None
-    return from_dict(raw, path)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            yield
+    except CaseError:
+        raise
+    except MemoryError:
+        raise CaseError(v.file, v.last, "not enough memory to read the case") from None
+    except Exception as e:  # a last safety net: the checks above should have named the problem
+        raise CaseError(v.file, v.last, f"could not be checked ({type(e).__name__}: {e}); please report this") from None
+    finally:
+        log.setLevel(level)
 
 
 def from_dict(raw: dict, path=None) -> Case:
-    """Validate a case given as a dict (as parsed from TOML); `path` anchors relative file names."""
+    """Validate a case given as a dict (as parsed from TOML); `path` anchors relative file names.
+    Raises CaseError, and nothing else, for any input."""
     v = _V(path)
+    with _guarded(v):
+        return _from_dict(v, raw, path)
+
+
+def _from_dict(v, raw, path):
+    deep = next((k for k, x, d in _walk(raw) if d > MAX_DEPTH), None)
+    if deep is not None:
+        v.err(deep, f"tables and arrays nested more than {MAX_DEPTH} deep")
     top = {"title", "time", "output", "materials", "bodies", "boundaries", "loads", "structures",
            "contact", "interfaces"} | set(NOT_YET)
     v.table(raw, "", top, ("time", "materials", "bodies"))
@@ -601,8 +791,8 @@ def _interface(v, b, k, bodies, taken):
         e, s = f"{kind}_fracture_energy", f"{kind}_critical_stretch"
         if (e in b) == (s in b):
             v.err(k, f"needs exactly one of {e} or {s}")
-        out.append(("energy", v.number(b[e], f"{k}.{e}", positive=True)) if e in b
-                   else ("stretch", v.number(b[s], f"{k}.{s}", positive=True)))
+        out.append(("energy", v.bounded(b[e], f"{k}.{e}", FRACTURE_ENERGY_RANGE, " J/m²")) if e in b
+                   else ("stretch", v.bounded(b[s], f"{k}.{s}", CRITICAL_STRETCH_RANGE, "")))
     cal = v.string(b.get("shear_calibration", "all"), f"{k}.shear_calibration", ("all", "slip"))
     return Interface(name, list(pair), normal, out[0], out[1], k, cal)
 
@@ -629,7 +819,7 @@ def _structure_shape(v, sh, key):
             verts, tris = meshes.read(path, scale, shift)
         except meshes.MeshError as e:
             v.err(f"{k}.file", str(e))
-        return Shape("mesh", [], (verts, tris))
+        return _mesh_shape(v, verts, tris, k)
     if kind in ("hull", "propeller"):
         return _generated_shape(v, kind, spec, k)
     if kind not in STRUCTURE_SHAPES:
@@ -646,7 +836,7 @@ def _floating(v, f, k, ice_density):
     if not isinstance(f, dict):
         v.err(k, f"must be true, false or a table {{ water_density, gravity }}, got {_kind(f)}")
     v.table(f, k, {"water_density", "gravity"}, ())
-    rho_w = v.number(f.get("water_density", 1025.0), f"{k}.water_density", positive=True)
+    rho_w = v.bounded(f.get("water_density", 1025.0), f"{k}.water_density", DENSITY_RANGE, " kg/m³")
     g = v.number(f.get("gravity", 9.81), f"{k}.gravity", positive=True)
     if not rho_w > ice_density:
         v.err(f"{k}.water_density", f"must exceed the body's density {ice_density:g} kg/m³ for it to float, got {rho_w:g}")
@@ -672,6 +862,15 @@ def _generated_shape(v, kind, spec, k):
         verts, tris = meshes.check(verts, tris, kind, 1.0, shift)
     except (ValueError, meshes.MeshError) as e:
         v.err(k, str(e))
+    return _mesh_shape(v, verts, tris, k)
+
+
+def _mesh_shape(v, verts, tris, k):
+    """A mesh structure's shape, its scaled and moved vertices within the range of numbers."""
+    import numpy as np
+
+    if not np.abs(verts).max() <= MAX_MAGNITUDE:
+        v.err(k, f"{OUT_OF_RANGE}: a vertex scaled and moved lies beyond 1e30 m")
     return Shape("mesh", [], (verts, tris))
 
 
@@ -713,8 +912,8 @@ def _material(v, name, m, k):
                    "critical_stretch", "compressive_critical_stretch", "influence", "failure"},
             ("model", "density", "youngs_modulus"))
     model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
-    density = v.number(m["density"], f"{k}.density", positive=True)
-    e = v.number(m["youngs_modulus"], f"{k}.youngs_modulus", positive=True)
+    density = v.bounded(m["density"], f"{k}.density", DENSITY_RANGE, " kg/m³")
+    e = v.bounded(m["youngs_modulus"], f"{k}.youngs_modulus", YOUNGS_MODULUS_RANGE, " Pa")
     if model == "lps" and "poissons_ratio" not in m:
         v.err(f"{k}.poissons_ratio", "is required for the state-based model (any 0 < ν < 0.5)")
     nu = v.number(m.get("poissons_ratio", 0.25), f"{k}.poissons_ratio")
@@ -730,10 +929,12 @@ def _material(v, name, m, k):
         v.err(f"{k}.failure", "the energy criterion is calibrated from fracture_energy; give it instead of critical_stretch")
     if ("fracture_energy" in m) == ("critical_stretch" in m):
         v.err(k, "needs exactly one of fracture_energy or critical_stretch")
-    g0 = v.number(m["fracture_energy"], f"{k}.fracture_energy", positive=True) if "fracture_energy" in m else None
-    s0 = v.number(m["critical_stretch"], f"{k}.critical_stretch", positive=True) if "critical_stretch" in m else None
-    sc = (v.number(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch", positive=True)
-          if "compressive_critical_stretch" in m else None)
+    g0 = (v.bounded(m["fracture_energy"], f"{k}.fracture_energy", FRACTURE_ENERGY_RANGE, " J/m²")
+          if "fracture_energy" in m else None)
+    s0 = (v.bounded(m["critical_stretch"], f"{k}.critical_stretch", CRITICAL_STRETCH_RANGE, "")
+          if "critical_stretch" in m else None)
+    sc = (v.bounded(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch",
+                    COMPRESSIVE_STRETCH_RANGE, "") if "compressive_critical_stretch" in m else None)
     return Material(name, model, density, e, nu, g0, s0, sc, influence, failure)
 
 

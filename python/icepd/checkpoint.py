@@ -24,26 +24,32 @@ from .errors import CaseError
 KEEP = 2
 
 
-def fingerprint(case, with_title=False) -> str:
+def fingerprint(case, with_title=False, files=True) -> str:
     """What identifies a case's physics: everything except [output], the title and time.end (a run
-    may be resumed with a later end), plus the contents of the points and table files it reads.
-    `with_title` gives the form written before the title was left out (`accepted`)."""
+    may be resumed with a later end), plus the contents of every file it reads: points files, the
+    tables of boundaries, loads and structures, and structure meshes (as read: vertices and
+    triangles). `with_title` and `files=False` give the forms written before the title was left out
+    and before structure meshes and tables were covered (`accepted`)."""
     raw = {k: v for k, v in case.raw.items() if k != "output" and (with_title or k != "title")}
     raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "end"}
     h = hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode())
     for b in case.bodies.values():
         if b.shape.points is not None:
             h.update(np.ascontiguousarray(b.shape.points).tobytes())
-    for item in case.boundaries + case.loads:
+    for item in case.boundaries + case.loads + (list(case.structures.values()) if files else []):
         if item.time.kind == "table":
             h.update(repr((item.time.a, item.time.b)).encode())
+    for s in case.structures.values() if files else []:
+        if s.shape.kind == "mesh":
+            for a in s.shape.points:
+                h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
 
 
 def accepted(case) -> tuple:
     """The fingerprints a checkpoint or a finished run of this case may carry: this one, and the
-    older form with the title (runs made before the title was left out)."""
-    return fingerprint(case), fingerprint(case, with_title=True)
+    older forms (runs made before the title was left out, or before structure files were covered)."""
+    return (fingerprint(case), fingerprint(case, files=False), fingerprint(case, with_title=True, files=False))
 
 
 def build() -> str:
@@ -83,7 +89,11 @@ def write(folder, sim, case_fp, history_rows, frames, wall_seconds=None):
     meta = {"step": step, "time": float(sim.time), "sha256": _sha256(data), "case": case_fp,
             "icepd_version": __version__, "icepd_build": build(), "history_rows": history_rows, "frames": frames,
             "written": time.strftime("%Y-%m-%dT%H:%M:%S"), "wall_seconds": wall_seconds}
-    write_json(data.with_suffix(".json"), meta)
+    try:
+        write_json(data.with_suffix(".json"), meta)
+    except OSError:
+        data.unlink(missing_ok=True)  # no data without its sidecar (a full disk): the previous pair stays
+        raise
     for old in sorted(folder.glob("ckpt_*.json"))[:-KEEP]:
         old.unlink(missing_ok=True)
         old.with_suffix(".npz").unlink(missing_ok=True)
@@ -91,9 +101,14 @@ def write(folder, sim, case_fp, history_rows, frames, wall_seconds=None):
 
 
 def latest(folder, case_fps, case_name, warn=print):
-    """The newest valid checkpoint as (meta, state), if it carries one of `case_fps` (`accepted`). A
-    checkpoint of another case or version is refused; a corrupted or truncated one is skipped for the
-    one before it."""
+    """The newest valid checkpoint as (meta, state), or None (`candidates`)."""
+    return next(candidates(folder, case_fps, case_name, warn), None)
+
+
+def candidates(folder, case_fps, case_name, warn=print):
+    """The valid checkpoints as (meta, state), newest first, if they carry one of `case_fps`
+    (`accepted`). A checkpoint of another case or version is refused; a corrupted or truncated one
+    is skipped for the one before it."""
     folder = Path(folder)
     metas = sorted(folder.glob("ckpt_*.json"), reverse=True) if folder.is_dir() else []
     for mp in metas:
@@ -117,5 +132,4 @@ def latest(folder, case_fps, case_name, warn=print):
         for k in ("step", "initialised"):
             state[k] = state[k].item()
         state["dt"] = float(state["dt"])
-        return meta, state
-    return None
+        yield meta, state

@@ -1,7 +1,7 @@
 """The `icepd` command: run, sweep, geometry, check, bench, validate.
 
 Exit status (case-format.md): 0 completed, 2 invalid case (one line), 3 simulation failed,
-130 interrupted.
+4 the run folder could not be written, 130 interrupted.
 """
 from __future__ import annotations
 
@@ -38,14 +38,15 @@ def cmd_run(a):
     from pathlib import Path
 
     from .errors import CaseError
+    from .lock import FolderBusy
     from .run import clear_outputs
 
     try:
         return _run(a)
-    except CaseError:
+    except CaseError as e:
         # --overwrite asked for the previous run to go: an invalid case must not leave it looking
-        # like this case's (case-format.md, exit 2)
-        if a.overwrite and not a.resume and a.out and Path(a.out).is_dir():
+        # like this case's (case-format.md, exit 2); a folder another run holds is left to it
+        if a.overwrite and not a.resume and a.out and Path(a.out).is_dir() and not isinstance(e, FolderBusy):
             clear_outputs(Path(a.out))
         raise
 
@@ -168,6 +169,17 @@ def cmd_validate(a):
 
 
 def main(argv=None):
+    from . import restore_signals
+
+    restore_signals()
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # while loading or parsing, before a command runs
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv):
     p = _Parser(prog="icepd", description="Peridynamics for ice fracture and ice-structure interaction")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="cmd")
@@ -224,7 +236,7 @@ def main(argv=None):
     if a.cmd is None:
         p.print_help()
         return 2
-    from .errors import CaseError, SimulationFailed
+    from .errors import CaseError, OutputError, SimulationFailed
 
     try:
         return {"run": cmd_run, "sweep": cmd_sweep, "geometry": cmd_geometry, "check": cmd_check, "bench": cmd_bench, "validate": cmd_validate}[a.cmd](a)
@@ -234,6 +246,9 @@ def main(argv=None):
     except SimulationFailed as e:
         print(f"failed: {e}", file=sys.stderr)
         return 3
+    except OutputError as e:
+        print(f"failed: {e}", file=sys.stderr)
+        return 4
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -4,20 +4,19 @@ from __future__ import annotations
 import os
 import time
 
-from .model import survey
+from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, survey
 
 # Beyond the model's own arrays, the peak holds the input copies made while the model is built,
 # the per-frame output arrays and the plots' buffers: about 290 B per particle plus 18 MiB, fitted to
 # the block runs of benchmarks/memory.py (docs/performance.md "Memory estimate").
 TRANSIENT_BYTES_PER_PARTICLE = 290
 OUTPUT_BYTES = 18 * 2**20
-# Contact lists per particle: the skin's reference positions (24 B) for structure candidates, and for
-# short-range pairs another 24 B with the skin's cell, order and cell place (12 B), the alive-bit
-# snapshot (~16 B), row and side-list ends (8 B; intact ice lists no pairs), the list search's work
-# arrays kept between builds (cell and order 8 B, position and reach 32 B, bond counts 12 B), and
-# per-cell arrays and slack (~8 B): 118 B measured on the intact impact cylinder.
-STRUCTURE_BYTES_PER_PARTICLE = 24
-SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 12 + 16 + 8 + 8 + 32 + 12 + 8
+# Contact lists per particle (model.py's constants): the skin's reference positions (24 B) for
+# structure candidates, and for short-range pairs another 24 B with the skin's cell, order and cell
+# place (12 B), the alive-bit snapshot (~16 B), row and side-list ends (8 B; intact ice lists no
+# pairs), the list search's work arrays kept between builds (cell and order 8 B, position and reach
+# 32 B, bond counts 12 B), and per-cell arrays and slack (~8 B): 118 B measured on the intact impact
+# cylinder.
 
 
 def rss_bytes():

@@ -1,8 +1,10 @@
-"""history.csv: one row per `history_every` (case-format.md "Run folder"), appended and flushed as
-the run goes so that finished rows survive a crash."""
+"""history.csv: one row per `history_every` (case-format.md "Run folder"), appended whole as the run
+goes so that finished rows survive a crash and no row is ever torn."""
 from __future__ import annotations
 
 import numpy as np
+
+from .atomic import Appender, write_text
 
 BASE = ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
 
@@ -57,30 +59,53 @@ def fmt(v):
 
 
 class HistoryWriter:
-    """Appends rows to history.csv and keeps them in memory as arrays."""
+    """Appends rows to history.csv, each whole or not at all (atomic.Appender), and keeps them in
+    memory as arrays."""
 
-    def __init__(self, path, cols, append=False):
+    def __init__(self, path, cols, keep=None):
+        """`keep`: continue a file from these of its data lines (a resume), else start it afresh."""
         self.cols = cols
         self.rows = []
-        self.fh = open(path, "a" if append else "w", newline="") if path else None
-        if self.fh and not append:
-            self.fh.write(",".join(cols) + "\n")
-            self.fh.flush()
+        if path and keep is not None:
+            write_text(path, ",".join(cols) + "\n" + "".join(keep))
+        self.file = Appender(path, append=keep is not None) if path else None
+        if self.file and keep is None:
+            self.file.write(",".join(cols) + "\n")
 
     def add(self, vals):
+        if self.file:
+            self.file.write(",".join(fmt(v) for v in vals) + "\n")
         self.rows.append(vals)
-        if self.fh:
-            self.fh.write(",".join(fmt(v) for v in vals) + "\n")
-            self.fh.flush()
+
+    def present(self) -> bool:
+        """Whether history.csv is still where this run writes it (its folder not deleted)."""
+        return self.file is None or self.file.present()
 
     def close(self):
-        if self.fh:
-            self.fh.close()
-            self.fh = None
+        if self.file:
+            self.file.close()  # kept: `present` still asks after it
 
     def arrays(self):
         data = np.array(self.rows, dtype=float).reshape(len(self.rows), len(self.cols))
         return {c: data[:, i] for i, c in enumerate(self.cols)}
+
+
+def whole_rows(path, ncols):
+    """The data lines of history.csv up to the first that is not a whole row of `ncols` numbers
+    (a row torn by a crash, or anything after it), as text lines."""
+    with open(path) as fh:
+        lines = fh.readlines()[1:]
+    out = []
+    for line in lines:
+        parts = line.rstrip("\n").split(",")
+        if not line.endswith("\n") or len(parts) != ncols:
+            break
+        try:
+            [float(x) for x in parts]
+        except ValueError:
+            break
+        out.append(line)
+    return out
 
 
 def read(path):

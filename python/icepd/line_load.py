@@ -1,14 +1,15 @@
 """line_load.csv: how the load from the other bodies spreads along one axis of a body (the ice force
-distribution across a plate's width, seed 001 Fig. 10), one profile per history row.
+distribution across a plate's width, Wang et al. 2018 Fig. 10), one profile per history row.
 
 Each bin holds Σ f_c V of the body's particles whose reference position along the axis falls in it,
 divided by the bin width: force per unit length, N/m (f_c: the short-range force density from the
-other bodies, the `contact_force` frame field). Rows are appended and flushed with history.csv.
+other bodies, the `contact_force` frame field). Rows are appended whole with history.csv.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .atomic import Appender
 from .case import COMPONENTS, LineLoad
 
 HEADER = "time,position,force_per_length"
@@ -28,10 +29,9 @@ class LineLoadWriter:
         self.times, self.profiles = [], []
         self.fh = None
         if path is not None:
-            self.fh = open(path, "a" if append else "w", newline="")
+            self.fh = Appender(path, append)
             if not append:
                 self.fh.write(HEADER + "\n")
-                self.fh.flush()
 
     def restore(self, path, rows, case_file):
         """Keep the profiles of the first `rows` history rows (a resumed run redoes the rest). A file
@@ -54,7 +54,7 @@ class LineLoadWriter:
             fh.writelines(lines)
         self.times = list(data[:, 0, 0])
         self.profiles = list(data[:, :, 2])
-        self.fh = open(path, "a", newline="")
+        self.fh = Appender(path, append=True)
 
     def add(self, sim):
         f = sim.contact_force_density()[self.mask, self.spec.component] * self.volume
@@ -64,7 +64,6 @@ class LineLoadWriter:
         if self.fh:
             t = repr(float(sim.time))
             self.fh.write("".join(f"{t},{c!r},{v!r}\n" for c, v in zip(self.centres.tolist(), q.tolist())))
-            self.fh.flush()
 
     def close(self):
         if self.fh:

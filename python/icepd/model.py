@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, limits
 from .case import Case, Shape
 from .errors import CaseError
 
@@ -71,7 +71,7 @@ class Model:
 
 
 def derived(case: Case):
-    """Per-body derived constants (physics.md §2) in case order."""
+    """Per-body derived constants (docs/physics.md §2) in case order."""
     out = []
     for idx, (name, b) in enumerate(case.bodies.items()):
         m = case.materials[b.material]
@@ -85,7 +85,7 @@ def derived(case: Case):
             if b.bond_constant == "calibrated":  # docs/theory.md §8: exact moduli along the lattice axes
                 g /= _core.lps_lattice_shear_ratio(b.horizon, m.influence == "inverse_length")
             # the PMB micromodulus of equal P-wave modulus K + 4G/3 (= 1.8 k of PMB) bounds the stable
-            # step of the LPS body (physics.md §3, docs/theory.md §8)
+            # step of the LPS body (docs/physics.md §3, docs/theory.md §8)
             c = _core.bond_constant((k + 4 * g / 3) / 1.8, delta)
             s0 = (_core.lps_critical_stretch(m.fracture_energy, k, g, delta)
                   if m.critical_stretch is None else m.critical_stretch)
@@ -118,8 +118,13 @@ def available_memory():
     return None
 
 
-def _guard_size(case, name, b):
-    """Refuse a lattice that could not be generated or held, before generating it."""
+# Beyond them, contact lists per particle (estimate.py says what they hold).
+STRUCTURE_BYTES_PER_PARTICLE = 24
+SHORT_RANGE_BYTES_PER_PARTICLE = 24 + 12 + 16 + 8 + 8 + 32 + 12 + 8
+
+
+def _lattice_cells(case, name, b):
+    """The log of the lattice cells a body's shape spans (refused past 2^31), before generating it."""
     p = b.shape.params
     if b.shape.kind == "box":
         ext = [p[3] - p[0], p[4] - p[1], p[5] - p[2]]
@@ -135,20 +140,31 @@ def _guard_size(case, name, b):
         cells = math.exp(min(log_cells, 700.0))
         raise CaseError(case.path.name, key, f"its shape spans {cells:.3g} lattice cells at spacing {b.spacing:g} m, "
                                              "more than the engine takes (2^31); use a coarser spacing or a smaller shape")
-    expected = math.exp(log_cells) * FILL[b.shape.kind]
-    avail = available_memory()
-    if avail is not None and expected * PEAK_BYTES_PER_PARTICLE > avail:
-        raise CaseError(case.path.name, key,
-                        f"about {expected:.3g} particles need ~{expected * PEAK_BYTES_PER_PARTICLE / 2**30:.1f} GiB, "
-                        f"more than the {avail / 2**30:.1f} GiB available; use a coarser spacing or a smaller shape")
+    return log_cells
+
+
+def guard_memory(case):
+    """Refuse a model whose bodies, all together with their contact lists, could not be held in the
+    memory available, before any lattice is generated."""
+    expected = {name: len(b.shape.points) if b.shape.kind == "points"
+                else math.exp(_lattice_cells(case, name, b)) * FILL[b.shape.kind] for name, b in case.bodies.items()}
+    per = (PEAK_BYTES_PER_PARTICLE + STRUCTURE_BYTES_PER_PARTICLE * bool(case.structures)
+           + SHORT_RANGE_BYTES_PER_PARTICLE * case.contact.short_range)
+    need, avail = sum(expected.values()) * per, available_memory()
+    if avail is not None and need > avail:
+        big = max(expected, key=expected.get)
+        many = f"{len(expected)} bodies, " if len(expected) > 1 else ""
+        raise CaseError(case.path.name, f"bodies.{big}" if len(expected) == 1 else "bodies",
+                        f"{many}about {sum(expected.values()):.3g} particles need ~{need / 2**30:.1f} GiB, more than "
+                        f"the {avail / 2**30:.1f} GiB available (the largest, {big!r}, has ~{expected[big]:.3g}); use a "
+                        "coarser spacing or smaller shapes")
 
 
 def body_points(case: Case, infos):
     """Points, volumes and body ids of every body, in case order."""
     pts, vols, ids = [], [], []
+    guard_memory(case)
     for info, (name, b) in zip(infos, case.bodies.items()):
-        if b.shape.kind != "points":
-            _guard_size(case, name, b)
         if b.shape.kind == "points":
             p, v = b.shape.points[:, :3], b.shape.points[:, 3]
         else:
@@ -192,7 +208,7 @@ def time_step(case: Case, stable_dt: float):
             e = math.floor(math.log10(stable_dt)) - digits + 1
             advice = math.floor(stable_dt / 10 ** e) * 10 ** e
             raise CaseError(case.path.name, "time.dt",
-                            f"{case.dt:.{digits}g} s exceeds the stable estimate {stable_dt:.{digits}g} s (physics.md §3); "
+                            f"{case.dt:.{digits}g} s exceeds the stable estimate {stable_dt:.{digits}g} s (docs/physics.md §3); "
                             f"use dt <= {advice:.{digits}g} or omit dt for automatic (safety x estimate)")
         dt = case.dt
     else:
@@ -255,7 +271,7 @@ def mesh_arrays(s):
 
 
 # Particles of two bodies placed closer than this share of r_i + r_j (touching: 1) overlap: the
-# contact distance of a pair follows where it was placed (physics.md §4), so overlapping bodies would
+# contact distance of a pair follows where it was placed (docs/physics.md §4), so overlapping bodies would
 # sit inside each other, pushed apart by nothing.
 OVERLAP = 0.5
 
@@ -338,6 +354,7 @@ def survey(case: Case, threads: int = 0):
         else:
             stable = min([stable] + [d for d, i in zip(auto_dt, infos) if i.particles])
     dt, steps = time_step(case, stable)
+    limits.check(case, infos, dt, structure_speed)
     return infos, stable, dt, steps, nbytes
 
 
@@ -362,6 +379,7 @@ def build(case: Case, threads: int = 0) -> Model:
     if case.contact.short_range:
         sim.enable_short_range(case.contact.short_range_factor, case.contact.reference_factor)
     dt, steps = time_step(case, sim.stable_dt)
+    limits.check(case, infos, dt, structure_speed)
     sim.dt = dt
 
     x0, body = sim.reference_positions(), sim.body_ids()
@@ -376,8 +394,7 @@ def build(case: Case, threads: int = 0) -> Model:
         k = sim.add_constraint(sel.tolist(), bc.mask, bc.velocity, bc.time.kind, bc.time.a, bc.time.b)
         if bc.name:
             named.append((bc.name, k))
-        peak = max(abs(x) for x in bc.time.b) if bc.time.kind == "table" else 1.0
-        max_speed = max(max_speed, math.hypot(*bc.velocity) * peak)
+        max_speed = max(max_speed, math.hypot(*bc.velocity) * limits.peak_factor(bc.time))
     for name, b in case.bodies.items():
         if b.floating:
             z = x0[body == index[name], 2]
@@ -397,7 +414,7 @@ def build(case: Case, threads: int = 0) -> Model:
 
 
 def add_interfaces(case: Case, sim, infos):
-    """Bond the bodies each interface names (physics.md §7); returns each one's calibration."""
+    """Bond the bodies each interface names (docs/physics.md §7); returns each one's calibration."""
     index = {i.name: i.index for i in infos}
     out = {}
     for itf in case.interfaces:
@@ -412,7 +429,6 @@ def add_interfaces(case: Case, sim, infos):
 
 def structure_speed(s):
     """A bound on the speed of a structure's points near the particles (for the runaway limit)."""
-    peak = max(abs(x) for x in s.time.b) if s.time.kind == "table" else 1.0
     reach = 0.0
     if s.shape.kind == "mesh":
         verts = s.shape.points[0]
@@ -421,7 +437,7 @@ def structure_speed(s):
         p = s.shape.params
         reach = {"sphere": lambda: p[3], "cylinder": lambda: math.hypot(p[6], p[7]),
                  "box": lambda: math.dist(p[:3], p[3:6])}[s.shape.kind]() + math.dist(s.pivot, p[:3])
-    return peak * (math.hypot(*s.velocity) + math.hypot(*s.angular_velocity) * reach)
+    return limits.peak_factor(s.time) * (math.hypot(*s.velocity) + math.hypot(*s.angular_velocity) * reach)
 
 
 def add_structures(case: Case, sim):

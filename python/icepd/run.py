@@ -6,6 +6,7 @@ final summary come last. Nothing is created before the case has been validated a
 """
 from __future__ import annotations
 
+import errno
 import os
 import shutil
 import signal
@@ -21,10 +22,11 @@ import tomli_w
 from . import __version__, _core, checkpoint, fragments
 from .atomic import write_json, write_text
 from .case import Case
-from .errors import CaseError, SimulationFailed
+from .errors import CaseError, OutputError, SimulationFailed
 from .frames import FrameWriter
-from .history import HistoryWriter, columns, row
+from .history import HistoryWriter, columns, row, whole_rows
 from .line_load import LineLoadWriter
+from .lock import NAME as LOCK_NAME, FolderLock
 from .model import Model, build
 from .plots import line_load_plot, snapshot, write_all
 from .progress import Progress
@@ -122,7 +124,7 @@ def make_folder(out: Path, name):
 
 
 def prepare_folder(out: Path, overwrite: bool, case: Case):
-    if out.exists() and any(out.iterdir()):
+    if out.exists() and any(p.name not in (LOCK_NAME, RESERVE) for p in out.iterdir()):
         if not overwrite:
             raise CaseError(case.path.name, None,
                             f"output folder {out} is not empty; choose another --out or pass --overwrite")
@@ -182,21 +184,83 @@ class _Signals:
             signal.signal(sig, h)
 
 
-def _truncate_history(path, rows):
-    """Keep the header and the first `rows` rows of history.csv (rows after a checkpoint are redone)."""
-    with open(path) as fh:
-        lines = fh.readlines()
-    with open(path, "w") as fh:
-        fh.writelines(lines[: 1 + rows])
-    return lines[1: 1 + rows]
+# A file of this size, kept in the run folder while a run writes it and given back when the disk
+# fills, so that the failed summary can still be written (case-format.md exit 4).
+RESERVE = ".icepd.reserve"
+RESERVE_BYTES = 1 << 18
+
+
+def _reserve(out: Path):
+    try:
+        fd = os.open(out / RESERVE, os.O_WRONLY | os.O_CREAT, 0o644)
+        try:
+            os.posix_fallocate(fd, 0, RESERVE_BYTES)
+        finally:
+            os.close(fd)
+    except OSError:
+        (out / RESERVE).unlink(missing_ok=True)
+        raise
+
+
+def _output_failure(e: OSError, out: Path) -> str:
+    """The reason a run folder write failed, in one line."""
+    if e.errno in (errno.ENOSPC, errno.EDQUOT):
+        return (f"no space left on the device of {out}; the newest checkpoint is intact: free some space (or move "
+                "the folder to a larger disk) and continue with --resume")
+    if e.errno == errno.ENOENT and not out.is_dir():
+        return f"the run folder {out} was deleted during the run"
+    return f"cannot write the run folder {out}: {e.strerror or e}"
+
+
+def _resume_point(case: Case, out: Path, cols):
+    """The newest checkpoint that the run folder's history.csv and frames can continue from, as
+    (meta, state, history lines to keep): one whose rows and frames are all there (older ones are
+    tried when history.csv was cut short or a frame is missing); refused if there is none."""
+    name, path = case.path.name, out / "history.csv"
+    warn = lambda m: print(m, file=sys.stderr)  # noqa: E731
+    rows = None
+    for meta, state in checkpoint.candidates(out / "checkpoints", checkpoint.accepted(case), name, warn):
+        if rows is None:
+            rows = _history_lines(name, path, cols)
+            steps = [int(float(line.split(",")[1])) for line in rows]
+        n = meta["history_rows"]
+        lost = [f for _, f in meta["frames"] if not (out / "frames" / f).is_file()]
+        if n > len(rows) or lost:
+            what = f"frame {lost[0]} is missing" if lost else f"history.csv holds {len(rows)} whole rows of its {n}"
+            warn(f"warning: checkpoint at step {meta['step']}: {what}; trying the previous one")
+            continue
+        if any(b <= a for a, b in zip(steps[:n], steps[1:n])) or (n and steps[n - 1] > meta["step"]):
+            raise CaseError(name, None, f"{path} holds rows out of step order; start afresh with --overwrite")
+        return meta, state, rows[:n]
+    if rows is None:
+        raise CaseError(name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from (a run writes them "
+                                    "every output.checkpoint_every, and every output.checkpoint_wall_seconds of "
+                                    "wall-clock time)")
+    raise CaseError(name, None, f"no checkpoint in {out / 'checkpoints'} that history.csv ({len(rows)} whole rows) "
+                                "and frames/ can continue from (they were cut short); start afresh with --overwrite")
+
+
+def _history_lines(name, path, cols):
+    """history.csv's whole data lines, refused if the file is missing or has other columns."""
+    try:
+        with open(path) as fh:
+            header = fh.readline().strip().split(",")
+    except OSError:
+        raise CaseError(name, None, f"{path} is missing; a resume continues a run folder's history, start "
+                                    "afresh with --overwrite") from None
+    if header != cols:
+        raise CaseError(name, None, f"{path} has other columns than this icepd writes (an older version?); start "
+                                    "afresh with --overwrite")
+    return whole_rows(path, len(cols))
 
 
 def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite: bool = False,
         resume: bool = False) -> Result:
-    """Build and run a case. With `out`, write a run folder (and checkpoints); raises SimulationFailed
-    (after writing what was finished) if the run becomes unstable, KeyboardInterrupt (after a
-    checkpoint, summary "interrupted") on SIGINT or SIGTERM. `resume` continues from the newest
-    valid checkpoint in `out`."""
+    """Build and run a case. With `out`, write a run folder (and checkpoints), holding its lock
+    (lock.py); raises SimulationFailed (after writing what was finished) if the run becomes
+    unstable, KeyboardInterrupt (after a checkpoint, summary "interrupted") on SIGINT or SIGTERM,
+    OutputError if the folder cannot be written. `resume` continues from the newest valid
+    checkpoint in `out`."""
     t_start = time.perf_counter()
     out = Path(out) if out is not None else None
     if resume and out is None:
@@ -205,49 +269,64 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         check_out(out, case.path.name)
     model = build(case, threads)
     model.threads = threads
-    sim = model.sim
+    if out is None:
+        return _drive(model, None, None, t_start, progress)
+    if not resume:
+        make_folder(out, case.path.name)
+    elif not out.is_dir():
+        raise CaseError(case.path.name, "--out", f"no valid checkpoint in {out / 'checkpoints'} to resume from: "
+                                                 f"{out} is not a folder")
+    with FolderLock(out, case.path.name):
+        try:
+            restored = None
+            if resume:
+                restored = _resume_point(case, out, columns(model))
+                if restored[0]["step"] > model.steps:
+                    raise CaseError(case.path.name, "time.end",
+                                    f"{case.end:g} s ends before the checkpoint it would resume from (step "
+                                    f"{restored[0]['step']}, t = {restored[0]['step'] * model.dt:.6g} s); give a "
+                                    "later end, or start afresh with --overwrite")
+            else:
+                prepare_folder(out, overwrite, case)
+            _reserve(out)
+        except OSError as e:
+            raise OutputError(_output_failure(e, out)) from None
+        try:
+            return _drive(model, out, restored, t_start, progress)
+        finally:
+            (out / RESERVE).unlink(missing_ok=True)
+
+
+def _drive(model: Model, out, restored, t_start, progress) -> Result:
+    """Advance the built model to its end, writing the run folder `out` (None: nothing) from the
+    checkpoint `restored` (None: from the start)."""
+    case, sim = model.case, model.sim
     fp = checkpoint.fingerprint(case)
-    restored = None
-    if resume:
-        restored = checkpoint.latest(out / "checkpoints", checkpoint.accepted(case), case.path.name,
-                                     warn=lambda m: print(m, file=sys.stderr))
-        if restored is None:
-            raise CaseError(case.path.name, None, f"no valid checkpoint in {out / 'checkpoints'} to resume from "
-                                                  "(a run writes them every output.checkpoint_every, and every "
-                                                  "output.checkpoint_wall_seconds of wall-clock time)")
-        if restored[1]["step"] > model.steps:
-            raise CaseError(case.path.name, "time.end",
-                            f"{case.end:g} s ends before the checkpoint it would resume from (step "
-                            f"{restored[1]['step']}, t = {restored[1]['step'] * model.dt:.6g} s); give a later end, or "
-                            "start afresh with --overwrite")
-    elif out is not None:
-        prepare_folder(out, overwrite, case)
     cols = columns(model)
     h_stride = _stride(case.history_every, model.dt, model.steps, 200)
     f_stride = _stride(case.frame_every, model.dt, model.steps, 0)
     c_stride = _stride(case.checkpoint_every, model.dt, model.steps, 0) if case.checkpoint_every else model.steps + 1
-    frames = FrameWriter(out / "frames", case.fields) if out else None
-    if restored:
-        meta, state = restored
-        with open(out / "history.csv") as fh:
-            header = fh.readline().strip().split(",")
-        if header != cols:
-            raise CaseError(case.path.name, None, f"{out / 'history.csv'} has other columns than this icepd writes "
-                                                  "(an older version?); start afresh with --overwrite")
-        sim.set_state(state)
-        old_rows = _truncate_history(out / "history.csv", meta["history_rows"])
-        hist = HistoryWriter(out / "history.csv", cols, append=True)
-        hist.rows = [[float(x) for x in line.strip().split(",")] for line in old_rows]
-        frames.restore(meta["frames"])
-    else:
-        hist = HistoryWriter(out / "history.csv" if out else None, cols)
-    lines = None
-    if case.line_load:
-        lines = LineLoadWriter(out / "line_load.csv" if out else None, model, case.line_load, append=bool(restored))
+    status, message = "running", ""
+    try:
+        frames = FrameWriter(out / "frames", case.fields) if out else None
         if restored:
-            lines.restore(out / "line_load.csv", meta["history_rows"], case.path.name)
-    elif restored:
-        (out / "line_load.csv").unlink(missing_ok=True)  # the case no longer asks for it
+            meta, state, old_rows = restored
+            sim.set_state(state)
+            hist = HistoryWriter(out / "history.csv", cols, keep=old_rows)
+            hist.rows = [[float(x) for x in line.strip().split(",")] for line in old_rows]
+            frames.restore(meta["frames"])
+        else:
+            hist = HistoryWriter(out / "history.csv" if out else None, cols)
+        lines = None
+        if case.line_load:
+            lines = LineLoadWriter(out / "line_load.csv" if out else None, model, case.line_load,
+                                   append=bool(restored))
+            if restored:
+                lines.restore(out / "line_load.csv", meta["history_rows"], case.path.name)
+        elif restored:
+            (out / "line_load.csv").unlink(missing_ok=True)  # the case no longer asks for it
+    except OSError as e:
+        raise OutputError(_output_failure(e, out)) from None
 
     def add_row():
         hist.add(row(model, hist.rows[-1][0] if hist.rows else None))
@@ -255,7 +334,6 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
             lines.add(sim)
     start_step = sim.step
     advance_wall = 0.0
-    status, message = "running", ""
     last_ckpt_wall = time.perf_counter()
 
     # wall time of the earlier segments of a resumed run (at its checkpoint), so summaries count it all
@@ -273,25 +351,26 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                          wall_before + time.perf_counter() - t_start)
         last_ckpt_wall = time.perf_counter()
 
-    if out:
-        write_text(out / "case.toml", tomli_w.dumps(resolved_case(model, out)))
-        write_summary()
     bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
-    if not restored:
-        sim.advance(0)  # the forces (and reactions) of the initial state, for row 0 and frame 0
-        add_row()
-        if frames and case.frame_every is not None:
-            frames.write(sim)
-    chunk = 1
     # steps at which extra top-view pictures are drawn (plots.snapshot), those still ahead
     pics = sorted({(min(model.steps, round(t / model.dt)), t) for t in case.pictures_at})
     pics = [p for p in pics if p[0] > sim.step or (p[0] == 0 and not restored)]
     pic_steps = [p[0] for p in pics]
-    while out and pic_steps and pic_steps[0] == 0:
-        snapshot(out / "plots", model, pics.pop(0)[1])
-        pic_steps.pop(0)
+    output_failed = False
     with _Signals() as sig:
         try:
+            if out:
+                write_text(out / "case.toml", tomli_w.dumps(resolved_case(model, out)))
+                write_summary()
+            if not restored:
+                sim.advance(0)  # the forces (and reactions) of the initial state, for row 0 and frame 0
+                add_row()
+                if frames and case.frame_every is not None:
+                    frames.write(sim)
+            while out and pic_steps and pic_steps[0] == 0:
+                snapshot(out / "plots", model, pics.pop(0)[1])
+                pic_steps.pop(0)
+            chunk = 1
             while sim.step < model.steps:
                 s = sim.step
                 nxt = min(model.steps, (s // h_stride + 1) * h_stride, (s // f_stride + 1) * f_stride,
@@ -307,6 +386,8 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                 advance_wall += dtw
                 # aim at about 0.25 s of work per call so the progress bar and signals stay live
                 chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
+                if not hist.present():
+                    raise FileNotFoundError(errno.ENOENT, "history.csv is gone")
                 step = sim.step
                 if step % h_stride == 0 or step == model.steps:
                     add_row()
@@ -332,31 +413,65 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
             if status == "running":
                 status, message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
             raise
+        except OSError as e:
+            if out is None:
+                raise
+            status, message, output_failed = "failed", _output_failure(e, out), True
+            raise OutputError(message) from None
         finally:
             bar.close()
             hist.close()
             if lines:
                 lines.close()
             if out and status != "running":
-                if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
-                    # the state it stopped in, to look at (a resume continues from the checkpoint and
-                    # removes this frame again)
-                    try:
-                        frames.write(sim)
-                    except Exception as e:
-                        message += f" (last frame failed: {e})"
+                if not output_failed:
+                    message, output_failed = _finish(model, out, status, message, hist, lines, frames)
+                    if output_failed:
+                        status = "failed"
+                if output_failed:
+                    (out / RESERVE).unlink(missing_ok=True)  # room for the summary on a full disk
                 try:
-                    write_all(out / "plots", hist.arrays(), sim, case.title, model)
-                    if lines:
-                        line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
-                                       out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
-                    if case.fragments:
-                        model.fragment_stats = fragments.write(out, model, case.title)
-                except Exception as e:  # plots must never hide the run's own outcome
-                    message += f" (plots failed: {e})"
-                write_summary()
+                    write_summary()
+                except OSError:
+                    pass  # the folder is gone, or full even so: the message below says why
+                if output_failed:
+                    raise OutputError(message)
     return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
                                          hist.arrays(), sim.step - start_step), model, out)
+
+
+def _finish(model, out, status, message, hist, lines, frames):
+    """The last frame (of a run that did not complete), plots and fragments; returns the message and
+    whether the run folder was lost or could not be written meanwhile."""
+    case, sim = model.case, model.sim
+    if not hist.present():
+        return _output_failure(FileNotFoundError(errno.ENOENT, "history.csv"), out), True
+    try:
+        if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
+            # the state it stopped in, to look at (a resume continues from the checkpoint and removes
+            # this frame again)
+            try:
+                frames.write(sim)
+            except OSError:
+                raise
+            except Exception as e:
+                message += f" (last frame failed: {e})"
+        try:
+            write_all(out / "plots", hist.arrays(), sim, case.title, model)
+            if lines:
+                line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
+                               out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
+            if case.fragments:
+                model.fragment_stats = fragments.write(out, model, case.title)
+        except OSError:
+            raise
+        except Exception as e:  # plots must never hide the run's own outcome
+            message += f" (plots failed: {e})"
+    except OSError as e:
+        return _output_failure(e, out), True
+    if not hist.present():  # deleted while the plots were drawn (which made the folders again)
+        return f"the run folder {out} was deleted during the run (history.csv is gone)", True
+    return message, False
 
 
 def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict:

@@ -94,7 +94,9 @@ def markdown(store: dict) -> str:
     _load_cases()
     lines = ["# Validation", "",
              "Written by `icepd validate` from `docs/validation.json`; every number below was measured by the",
-             "command shown. `--quick` variants are coarse and run in CI; full variants are run by hand.", ""]
+             "command shown. `--quick` variants are coarse and run in CI; full variants are run by hand. The",
+             "studies cited by name (the EIDI study, Wang et al. 2018, the icebreaker study, the Poisson's-ratio",
+             "study) are listed in docs/references.md, the formulas in docs/physics.md.", ""]
     names = [n for n in REGISTRY if any(k.startswith(n + "/") for k in store)]
     names += sorted({k.split("/")[0] for k in store} - set(names))
     lines.append("| case | variant | result | command |")

@@ -21,7 +21,7 @@ def _case(size, dx, material=None, end=1.0, extra=None, horizon=3.015):
     return from_dict(c)
 
 
-@register("critical_stretch", "Critical stretch from fracture energy (seed 001 parameters)")
+@register("critical_stretch", "Critical stretch from fracture energy (Wang et al. 2018 parameters)")
 def critical_stretch(quick=False, threads=0):
     from .model import derived
 
@@ -39,11 +39,11 @@ def critical_stretch(quick=False, threads=0):
         sim.set_velocities(f * s0 / sim.dt * (x - x.mean(axis=0)))
         sim.advance(1)
         broken[f] = sim.observe()["broken_bond_fraction"]
-    setup = ("E = 7 GPa, ν = 0.25, G0 = 30 J/m², Δx = 4 mm, δ = 3 Δx (physics.md §2 formula "
+    setup = ("E = 7 GPa, ν = 0.25, G0 = 30 J/m², Δx = 4 mm, δ = 3 Δx (docs/physics.md §2 formula "
              f"s0 = sqrt(5 G0 / (9 k δ)); at the usual δ = 3.015 Δx it is {s0:.4e}). Failure test vector: a 10³ block given a homogeneous dilatation "
              "velocity that carries every bond to 0.99 s0 or 1.01 s0 within one step.")
     s0_3 = derived(_case((0.1,) * 3, 0.004, {"fracture_energy": 30.0}, horizon=3.0))[0].critical_stretch
-    checks = [Check("s0 at δ = 3 Δx = 12 mm", s0_3, 5.455e-4, 0.001, "seed 001 (physics.md §2 test vector)"),
+    checks = [Check("s0 at δ = 3 Δx = 12 mm", s0_3, 5.455e-4, 0.001, "Wang et al. 2018 (docs/physics.md §2 test vector)"),
               Check("broken fraction at 0.99 s0", broken[0.99], 0.0, 0.0, "no bond may break", absolute=True),
               Check("broken fraction at 1.01 s0", broken[1.01], 1.0, 0.0, "every bond must break", absolute=True)]
     return setup, checks, "", {}
@@ -133,7 +133,7 @@ def elastic_modulus(quick=False, threads=0):
     notes = (f"Axial strain reached {res['pmb'][1][0]:.3e}; the LPS run ended with kinetic energy {res['lps'][3]:.3g} J "
              "(stable). The PMB end reaction over the full cross-section gives an effective modulus of "
              f"{e_bar:.4e} Pa ({100*(e_bar/E-1):+.1f}%): particles within δ of a free surface miss bonds and are "
-             "softer (the PD surface effect, physics.md §6). With `surface_correction = true` the same bar's "
+             "softer (the PD surface effect, docs/physics.md §6). With `surface_correction = true` the same bar's "
              f"end reaction gives {e_bar_corrected:.4e} Pa ({100*(e_bar_corrected/E-1):+.1f}%). The LPS bar's "
              f"section modulus is {res['lps'][2]:.4e} Pa ({100*(res['lps'][2]/E-1):+.1f}%).")
     return setup, checks, notes, {"E_bar": e_bar, "E_bar_corrected": e_bar_corrected, "E_bar_lps": res["lps"][2]}
@@ -291,7 +291,7 @@ def momentum(quick=False, threads=0):
 
 
 def compression_poisson(nu, dx, model="lps", threads=0, record=None):
-    """Seed 003 §3.2: a 100 x 50 x 50 mm specimen, E = 1 GPa, ρ = 900, compressed along x by 0.1 mm
+    """The Poisson's-ratio study §3.2: a 100 x 50 x 50 mm specimen, E = 1 GPa, ρ = 900, compressed along x by 0.1 mm
     between frictionless ends (two end layers each side move axially, laterally free). Returns the
     Poisson's ratio −ε_lat/ε_axial of the mid-region, averaged over the last fifth of the loading."""
     size = (0.1, 0.05, 0.05)
@@ -329,14 +329,14 @@ def compression_poisson(nu, dx, model="lps", threads=0, record=None):
     return float(np.mean(tail)), float(np.ptp(tail)), sim.particles
 
 
-@register("lps_poisson", "Poisson's ratio of the state-based model in uniaxial compression (seed 003 §3.2)")
+@register("lps_poisson", "Poisson's ratio of the state-based model in uniaxial compression (the Poisson's-ratio study §3.2)")
 def lps_poisson(quick=False, threads=0):
     dx = 0.0025 if quick else 0.001
     seed = {0.2: 0.215, 0.25: 0.258, 0.33: 0.333, 0.4: 0.401}
     checks, rows, record = [], [], {}
     for nu in (0.2, 0.25, 0.33, 0.4):
         got, spread, n = compression_poisson(nu, dx, threads=threads, record=record)
-        checks.append(Check(f"ν computed, input {nu}", got, nu, 0.02, f"input (seed 003 got {seed[nu]})"))
+        checks.append(Check(f"ν computed, input {nu}", got, nu, 0.02, f"input (the Poisson's-ratio study got {seed[nu]})"))
         rows.append((nu, got, spread))
     pmb, _, _ = compression_poisson(0.25, dx, model="pmb", threads=threads, record=record)
     _plot_poisson(record, dx, quick)
@@ -349,7 +349,7 @@ def lps_poisson(quick=False, threads=0):
     notes = ("Fluctuation (peak to peak) of ν over that last fifth: "
              + ", ".join(f"{s:.4f} at ν = {nu}" for nu, _, s in rows)
              + f". PMB on the same specimen (ν fixed at 1/4 by the model): {pmb:.4f}. "
-             "Seed 003's values are from its Table 2 (Δx = 1 mm).")
+             "The Poisson's-ratio study's values are from its Table 2 (Δx = 1 mm).")
     return setup, checks, notes, {"pmb": pmb, "figure": f"figures/lps_poisson{'_quick' if quick else ''}.png"}
 
 
@@ -474,7 +474,7 @@ def _crossing_area(x, y0, notch, dx, m):
     return total * dx**2 / moment, pairs
 
 
-@register("lps_poisson_mesh", "Mesh sensitivity of the computed Poisson's ratio (seed 003 Table 1)")
+@register("lps_poisson_mesh", "Mesh sensitivity of the computed Poisson's ratio (the Poisson's-ratio study Table 1)")
 def lps_poisson_mesh(quick=False, threads=0):
     nu = 0.33
     # Δx = 0.5 mm (2M particles, 2.3 GB) fits in memory but needs about an hour here; it did not fit

@@ -1,4 +1,4 @@
-"""Electro-impulse de-icing of an aluminium skin (seed 000): the stripping-rate history beside the
+"""Electro-impulse de-icing of an aluminium skin (the EIDI study): the stripping-rate history beside the
 seed's, the crack pattern, and a pulse-amplitude sweep. Runs go to runs/validation/ and are reused
 or resumed (icepd.run.ensure_run), so a cut-off session loses no finished work."""
 from __future__ import annotations
@@ -14,7 +14,7 @@ from .history import read
 from .validate import Check, register
 from .validation_structures import EXAMPLES
 
-SEED = {"onset_ms": 0.39, "at_5_75ms": 0.8576, "final": 0.8604}  # seed 000 Fig. 8 and its text
+SEED = {"onset_ms": 0.39, "at_5_75ms": 0.8576, "final": 0.8604}  # the EIDI study Fig. 8 and its text
 COARSE = 2.0e-3  # one skin layer (2 mm) and two ice layers (4 mm: a 3 mm box rounds to two cells)
 
 
@@ -45,7 +45,7 @@ def _at(t, s, when):
     return float(np.interp(when, t, s))
 
 
-@register("eidi", "Electro-impulse de-icing of an aluminium skin: stripping rate and cracks (seed 000)")
+@register("eidi", "Electro-impulse de-icing of an aluminium skin: stripping rate and cracks (the EIDI study)")
 def eidi(quick=False, threads=0):
     from .run import ensure_run
 
@@ -56,11 +56,11 @@ def eidi(quick=False, threads=0):
     onset = float(t[np.argmax(strip > 0)]) if np.any(strip > 0) else float("nan")
     at_pulse_end = _at(t, strip, 1.0e-3)
     checks = [
-        Check("peeling onset", 1e3 * onset, SEED["onset_ms"], 0.2, "seed 000 Fig. 8 (0.39 ms)", absolute=True,
+        Check("peeling onset", 1e3 * onset, SEED["onset_ms"], 0.2, "the EIDI study Fig. 8 (0.39 ms)", absolute=True,
               unit="ms"),
-        Check("stripping rate at 5.75 ms", _at(t, strip, 5.75e-3), SEED["at_5_75ms"], 0.10, "seed 000 (85.76%)",
+        Check("stripping rate at 5.75 ms", _at(t, strip, 5.75e-3), SEED["at_5_75ms"], 0.10, "the EIDI study (85.76%)",
               absolute=True),
-        Check("final stripping rate (6 ms)", float(strip[-1]), SEED["final"], 0.10, "seed 000 (86.04%)",
+        Check("final stripping rate (6 ms)", float(strip[-1]), SEED["final"], 0.10, "the EIDI study (86.04%)",
               absolute=True),
     ]
     fig = "figures/eidi" + ("_coarse" if quick else "") + ".png"
@@ -72,7 +72,7 @@ def eidi(quick=False, threads=0):
              f"{out}): skin 420 x 420 x 2 mm aluminium (E = {mats['aluminium'].youngs_modulus / 1e9:g} GPa, "
              f"ρ = {mats['aluminium'].density:g}), ice 3 mm (E = {mats['ice'].youngs_modulus / 1e9:g} GPa, "
              f"ρ = {mats['ice'].density:g}, G0 = {mats['ice'].fracture_energy:g} J/m²), interface G_T = "
-             f"{itf.tensile[1]:g}, G_S = {itf.shear[1]:g} J/m² (seed 000's calibration), edges x = 0 and y = 0 of "
+             f"{itf.tensile[1]:g}, G_S = {itf.shear[1]:g} J/m² (the EIDI study's calibration), edges x = 0 and y = 0 of "
              f"the skin clamped, half-sine pulse {case.loads[0].force[2] / 1e3:g} kN peak (period 2 ms, 1 ms long) "
              f"over the 60 mm circle at the centre. Δx = {1e3 * sp:g} mm: {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.3e} s, {s['steps']:,} steps in {s['wall_seconds']:.0f} s. "
@@ -80,14 +80,14 @@ def eidi(quick=False, threads=0):
              + (" The coarse spacing leaves one particle layer in the skin (bond-based PD gives a single layer "
                 "no bending stiffness of its own: the skin bends only through the ice bonded to it) and two in "
                 "the ice, which the 3 mm box rounds to 4 mm." if quick else ""))
-    notes = ("Seed 000's material table and pulse amplitude were lost in the text extraction, so the values are "
-             "chosen, not the seed's: ice E = 9 GPa (the polycrystalline value of Petrenko & Whitworth, "
+    notes = ("The EIDI study's material table and pulse amplitude were lost in the text extraction, so the values are "
+             "chosen, not the study's: ice E = 9 GPa (the polycrystalline value of Petrenko & Whitworth, "
              "*Physics of Ice*, 1999), ρ = 900 kg/m³, G0 = K_IC²/E = 1.1 J/m² with K_IC = 0.1 MPa·m^½ "
              "(fresh-water ice, Schulson & Duval, *Creep and Fracture of Ice*, 2009; Liu & Miller, J. Glaciol. "
              "1979); aluminium E = 70 GPa, ρ = 2700 kg/m³, kept elastic; interface G_T = 1.0 J/m², "
              "G_S = 0.5 J/m² — assumed, of the order measured for ice/aluminium interfaces by four-point-bending "
              "delamination (J. Mater. Sci. 31 (1996) 943) and by mode-I/mode-II tests (Dawood, Yavas & "
-             "Bastawros, J. Appl. Mech. 2023, who find the toughness nearly mode-independent; seed 000's model "
+             "Bastawros, J. Appl. Mech. 2023, who find the toughness nearly mode-independent; the EIDI study's model "
              "needs G_T > G_S); adhesion *strengths* of 0.3–0.8 MPa on aluminium (Rønneberg et al., AIP Adv. 9 "
              "(2019) 055304) are not used, the model being energy-based. Pulse peak 2 kN (the `eidi_amplitude` "
              "sweep shows the sensitivity). The comparison is therefore of the shape of the history: onset "
@@ -96,9 +96,9 @@ def eidi(quick=False, threads=0):
         notes += (" Seen in the coarse run (pictures above, 2 kN): a ring crack around the loaded circle and a "
                   "second, near-circular one at r ≈ 0.15 m by 0.5 ms, radial and spiral cracks between them by "
                   "1 ms, then the central ice shatters and is thrown off; what stays by 6 ms is ice along the two "
-                  "clamped edges, densest at their corner, and a few pieces at the free corner. Seed 000 instead "
+                  "clamped edges, densest at their corner, and a few pieces at the free corner. The EIDI study instead "
                   "sees five main radial cracks from the centre to the four edges and the free corner. The "
-                  f"stripping rate rises more slowly after the pulse than the seed's ({100 * strip[-1]:.0f}% at "
+                  f"stripping rate rises more slowly after the pulse than the study's ({100 * strip[-1]:.0f}% at "
                   f"{1e3 * t[-1]:.3g} ms against 86%).")
     else:
         notes += " " + _resolution_note(out, t, strip)
@@ -128,8 +128,8 @@ def _resolution_note(out, t, strip):
             "mostly whole), so the ice comes off in larger pieces with fewer broken bonds, and by 3 ms all of it "
             "has come off but a few particles at the clamped corner, over the clamped edges too. The one-layer skin of the coarse run has no bending stiffness of its own, moves "
             "with the ice locally, shatters it over the coil and keeps the ice along the clamped edges. Both "
-            "differ from seed 000 (86% at 6 ms, the ice staying along the clamped edges): the resolved "
-            "model at 2 kN strips too much, the coarse one too little; with the seed's amplitude unknown "
+            "differ from the EIDI study (86% at 6 ms, the ice staying along the clamped edges): the resolved "
+            "model at 2 kN strips too much, the coarse one too little; with the study's amplitude unknown "
             "(lost in its text) the 2 kN pulse is ours, and the coarse sweep (`eidi_amplitude`) shows 80% "
             "needs ~1.4 N·s there; `eidi_resolved` runs the resolved model at a lower amplitude. (This run was "
             "cut by a session's end at 3.0 ms and resumed from its checkpoint: its wall time above is the "
@@ -146,7 +146,7 @@ def _figure(out, t, strip, path, case, quick):
     ax = fig.add_subplot(2, 3, 1)
     ax.plot(1e3 * t, 100 * strip, label="icepd")
     ax.plot([SEED["onset_ms"], 5.75, 6.0], [0.0, 100 * SEED["at_5_75ms"], 100 * SEED["final"]], "ko",
-            label="seed 000 (onset, 5.75 ms, end)")
+            label="the EIDI study (onset, 5.75 ms, end)")
     ax.axvspan(0, 1.0, color="0.9", label="pulse")
     ax.set_xlabel("time (ms)")
     ax.set_ylabel("stripping rate (%)")
@@ -190,7 +190,7 @@ def eidi_resolved(quick=False, threads=0):
                 table.append(f"| {a:g} | {sp:g} | {onset:.2f} | {100 * _at(tt, ss, 1e-3):.1f}% | "
                              f"{100 * _at(tt, ss, 5.75e-3):.1f}% | {100 * float(ss[-1]):.1f}% | {wall} |")
         checks.append(Check(f"stripping rate at 5.75 ms, {a:g} N, Δx = 1 mm", _at(t, strip, 5.75e-3),
-                            SEED["at_5_75ms"], 0.10, "seed 000 (85.76%)", absolute=True))
+                            SEED["at_5_75ms"], 0.10, "the EIDI study (85.76%)", absolute=True))
     setup = ("examples/eidi_plate.toml at its own Δx = 1 mm with the pulse peak lowered, run to 6 ms, beside the "
              "coarse (Δx = 2 mm) run of the same amplitude from `eidi_amplitude`.\n\n" + "\n".join(table))
     return setup, checks, "", {}

@@ -1,6 +1,6 @@
-"""Full-scale ice–structure interaction: an icebreaker sailing into level ice (seed 002 §5: load
+"""Full-scale ice–structure interaction: an icebreaker sailing into level ice (the icebreaker study §5: load
 stages, mean resistance and the vertical/horizontal load ratio against thickness) and a propeller
-milling an ice block (seed 003 §5: loads and fragments against Poisson's ratio). Both run through
+milling an ice block (the Poisson's-ratio study §5: loads and fragments against Poisson's ratio). Both run through
 `icepd sweep` (icepd.sweep) into runs/validation/, so finished variants are reused."""
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ from .sweep import Parameter, Quantity, folder_name, sweep, variants
 from .validate import Check, register
 from .validation_structures import EXAMPLES
 
-SEED002_RATIO = {1.0: 0.7224, 1.5: 0.9926, 2.0: 1.0996}  # seed 002 Table 4, vertical / horizontal
-WINDOW = (5.0, 30.0)  # s, seed 002's averaging window
+SEED002_RATIO = {1.0: 0.7224, 1.5: 0.9926, 2.0: 1.0996}  # the icebreaker study Table 4, vertical / horizontal
+WINDOW = (5.0, 30.0)  # s, the icebreaker study's averaging window
 SWEEP_END = 15.0  # s: the thicker sheets are sailed this far (statistics over 5–15 s for all thicknesses)
 
 
@@ -98,7 +98,7 @@ def _floating_note(res, window):
 
 
 @register("icebreaker", "Icebreaker sailing into level ice: load stages, resistance and vertical/horizontal "
-                        "ratio against thickness (seed 002)")
+                        "ratio against thickness (the icebreaker study)")
 def icebreaker(quick=False, threads=0):
     from .run import ensure_run
 
@@ -125,7 +125,7 @@ def icebreaker(quick=False, threads=0):
         w = (t >= window[0]) & (t <= window[1])
         fx, fz = hh["hull.mean_fx"], hh["hull.mean_fz"]  # means over each row's interval (no aliasing)
         s = json.loads((folder / "summary.json").read_text())
-        if h == 1.0 and not quick:  # the seed's own window, over the whole run
+        if h == 1.0 and not quick:  # the study's own window, over the whole run
             full = (t >= WINDOW[0]) & (t <= WINDOW[1])
             whole = {"mean_resistance_5_30": float(-fx[full].mean()), "mean_vertical_5_30": float(fz[full].mean()),
                      "ratio_5_30": float(fz[full].mean() / -fx[full].mean())}
@@ -140,19 +140,19 @@ def icebreaker(quick=False, threads=0):
     means = [res[h]["mean_resistance"] for h in order]
     checks = [Check("largest mean-resistance ratio thinner / thicker ice (rises with h ⇔ < 1)",
                     max(means[k] / means[k + 1] for k in range(len(means) - 1)), 1.0, 0.0,
-                    "seed 002 §5.1: ice resistance increases with thickness", bound="at most")]
+                    "the icebreaker study §5.1: ice resistance increases with thickness", bound="at most")]
     for h in order:
         if h in SEED002_RATIO:
             seed_window = h == 1.0 and not quick
             ratio = res[h]["ratio_5_30"] if seed_window else res[h]["ratio"]
             span = "5–30 s" if seed_window else f"{window[0]:g}–{window[1]:g} s"
             checks.append(Check(f"mean vertical / horizontal ice load, h = {h:g} m ({span})", ratio,
-                                SEED002_RATIO[h], 0.30, "seed 002 Table 4 (its PD, Δx = 0.5 m, 5–30 s); 30% set here"))
+                                SEED002_RATIO[h], 0.30, "the icebreaker study Table 4 (its PD, Δx = 0.5 m, 5–30 s); 30% set here"))
     if not quick:
         st = res[1.0]["stages"]
         checks.append(Check("mean resistance while the bow breaks ice / first peak (bow impact), h = 1 m",
                             st["bow_mean"] / st["first_peak"], 1.0, 0.0,
-                            "seed 002 Fig. 8: stage 1 is a load peak at the bow's impact", bound="at most"))
+                            "the icebreaker study Fig. 8: stage 1 is a load peak at the bow's impact", bound="at most"))
     lines = []
     for h in order:
         r, s = res[h], res[h]["stages"]
@@ -160,14 +160,14 @@ def icebreaker(quick=False, threads=0):
                      f"{r['dt']:.3e} s, {r['wall_seconds'] / 60:.0f} min): mean resistance "
                      f"{r['mean_resistance'] / 1e3:.1f} kN, mean vertical {r['mean_vertical'] / 1e3:.1f} kN, "
                      f"ratio {r['ratio']:.3f}"
-                     + (f" (seed {SEED002_RATIO[h]:g})" if h in SEED002_RATIO else "")
+                     + (f" (the study: {SEED002_RATIO[h]:g})" if h in SEED002_RATIO else "")
                      + f"; first peak {s['first_peak'] / 1e3:.1f} kN at {s['first_peak_time']:.2f} s"
                      + (f", bow stage mean {s['bow_mean'] / 1e3:.1f} kN (spread {100 * s['bow_cv']:.0f}%)"
                         if "bow_mean" in s else "")
                      + (f", after {shoulder:.0f} s (shoulders in the ice) {s['shoulder_mean'] / 1e3:.1f} kN"
                         if "shoulder_mean" in s else "")
                      + f"; {100 * r['broken']:.1f}% of bonds broken"
-                     + (f"; over the seed's 5–30 s window: resistance {r['mean_resistance_5_30'] / 1e3:.1f} kN, "
+                     + (f"; over the study's 5–30 s window: resistance {r['mean_resistance_5_30'] / 1e3:.1f} kN, "
                         f"vertical {r['mean_vertical_5_30'] / 1e3:.1f} kN, ratio {r['ratio_5_30']:.3f}"
                         if "ratio_5_30" in r else "") + ".")
     m = case.materials["ice"]
@@ -181,15 +181,15 @@ def icebreaker(quick=False, threads=0):
              + ("30 x 60 m" if quick else "200 x 130 m")
              + f" sheet (E = {m.youngs_modulus / 1e9:g} GPa, ρ = {m.density:g}, G0 = {m.fracture_energy:g} J/m²) "
              f"with its far and side edges fixed, friction 0.1. Each thickness has two particle layers (Δx = h/2), "
-             f"so the seed's Δx = 0.5 m holds for h = 1 m only; the thicker sheets are sailed "
-             f"{end or case.end:g} s (the seed: 30 s; time on this machine) and all thicknesses are compared over "
-             f"{window[0]:g}–{window[1]:g} s; h = 1 m also over the seed's 5–30 s. Water is ignored, as in the seed.")
+             f"so the study's Δx = 0.5 m holds for h = 1 m only; the thicker sheets are sailed "
+             f"{end or case.end:g} s (the study: 30 s; time on this machine) and all thicknesses are compared over "
+             f"{window[0]:g}–{window[1]:g} s; h = 1 m also over the study's 5–30 s. Water is ignored, as in the study.")
     mu, stem = hull.friction, spec.get("stem_angle", 25.0)
     notes = " ".join(lines) + (
-        f" Why the ratio differs from the seed's: ice sliding up a plane raked φ from the horizontal with "
+        f" Why the ratio differs from the study's: ice sliding up a plane raked φ from the horizontal with "
         f"friction μ pushes it with F_z/F_x = (cos φ − μ sin φ)/(sin φ + μ cos φ), {stem_ratio(stem, mu):.2f} for "
-        f"this hull's {stem:g}° stem and μ = {mu:g}; the seed's {SEED002_RATIO[1.0]:g} at h = 1 m corresponds to a "
-        f"plane raked {stem_angle_for(SEED002_RATIO[1.0], mu):.0f}° (or more friction). Seed 002 publishes neither its "
+        f"this hull's {stem:g}° stem and μ = {mu:g}; the study's {SEED002_RATIO[1.0]:g} at h = 1 m corresponds to a "
+        f"plane raked {stem_angle_for(SEED002_RATIO[1.0], mu):.0f}° (or more friction). The icebreaker study publishes neither its "
         f"hull's bow angles nor its friction, so the ratio measures the two hulls' bow shapes as much as the ice."
         + ("" if quick else _floating_note(res, window)))
     fig = "figures/icebreaker" + ("_quick" if quick else "") + ".png"
@@ -220,7 +220,7 @@ def _icebreaker_figure(res, hists, order, shoulder, window, path, case):
     hs = np.array(order)
     ax[2].plot(hs, [res[h]["ratio"] for h in order], "o-", label="icepd")
     sh = sorted(SEED002_RATIO)
-    ax[2].plot(sh, [SEED002_RATIO[h] for h in sh], "s--", label="seed 002 Table 4")
+    ax[2].plot(sh, [SEED002_RATIO[h] for h in sh], "s--", label="the icebreaker study Table 4")
     ax2 = ax[2].twinx()
     ax2.plot(hs, [res[h]["mean_resistance"] / 1e3 for h in order], "^:", color="C3", label="mean resistance")
     ax2.set_ylabel("mean resistance (kN)", color="C3")
@@ -249,7 +249,7 @@ def _propeller_case(quick):
 
 
 @register("propeller_milling", "Ice-class propeller milling an ice block: loads and fragments against "
-                               "Poisson's ratio (seed 003)")
+                               "Poisson's ratio (the Poisson's-ratio study)")
 def propeller_milling(quick=False, threads=0):
     case = _propeller_case(quick)
     params = [Parameter("materials.ice.model", [m for m, _ in NU]),
@@ -278,21 +278,21 @@ def propeller_milling(quick=False, threads=0):
                    "bond_updates_per_second": s["bond_updates_per_second"],
                    "resultant_mean": float(np.sqrt(h["propeller.mean_fx"] ** 2 + h["propeller.mean_fy"] ** 2
                                                    + h["propeller.mean_fz"] ** 2)[w].mean())}
-    # the ν effect within one model (LPS 0.33 → 0.4); the seed's own comparison also sets PMB at 0.25 beside them
+    # the ν effect within one model (LPS 0.33 → 0.4); the study's own comparison also sets PMB at 0.25 beside them
     lo, hi = res[0.33], res[0.4]
     for r in res.values():
         if "broken_off_mass_share" not in r["fragments"]:
             raise RuntimeError(f"{r['folder']}: no fragment statistics in summary.json (output.fragments off?)")
     checks = [
         Check("mean resultant ice force on the propeller, ν = 0.4 / ν = 0.33 (both LPS)",
-              hi["resultant_mean"] / lo["resultant_mean"], 1.0, 0.0, "seed 003 §5: higher ν, slightly lower loads",
+              hi["resultant_mean"] / lo["resultant_mean"], 1.0, 0.0, "the Poisson's-ratio study §5: higher ν, slightly lower loads",
               bound="at most"),
         Check("broken-off mass share, ν = 0.33 / ν = 0.4, both LPS (more crushed ice at higher ν ⇔ < 1)",
               lo["fragments"]["broken_off_mass_share"] / hi["fragments"]["broken_off_mass_share"], 1.0, 0.0,
-              "seed 003 §5, Fig. 14: higher ν, finer, more dispersed pieces", bound="at most"),
-        Check("mean resultant ice force, ν = 0.4 (LPS) / ν = 0.25 (PMB), the seed's own pairing",
+              "the Poisson's-ratio study §5, Fig. 14: higher ν, finer, more dispersed pieces", bound="at most"),
+        Check("mean resultant ice force, ν = 0.4 (LPS) / ν = 0.25 (PMB), the study's own pairing",
               hi["resultant_mean"] / res[0.25]["resultant_mean"], 1.0, 0.0,
-              "seed 003 §5: BB-PD at 0.25 gives slightly higher loads than SB-PD at 0.4", bound="at most"),
+              "the Poisson's-ratio study §5: BB-PD at 0.25 gives slightly higher loads than SB-PD at 0.4", bound="at most"),
     ]
     lines = []
     for nu in sorted(res):
@@ -312,7 +312,7 @@ def propeller_milling(quick=False, threads=0):
              f"propeller (D = 4.12 m, hub 1.24 m, P/D = 0.76, EAR 0.6, skew 10°; docs/geometry.md) at 3 rev/s, "
              f"friction 0.8, milling a 2.06 x 1.2 x 1.0 m block fed at 1.8 m/s (E = 1.8 GPa, ρ = 900, s0 = 5e-4 given directly, "
              f"Δx = {sp:g} m, {res[0.25]['particles']:,} particles) for {case.end:g} s; loads from first contact at "
-             f"{contact_from:.3f} s, moments about the propeller centre. The seed's block width, thickness and "
+             f"{contact_from:.3f} s, moments about the propeller centre. The study's block width, thickness and "
              f"fracture parameters are lost from its text; these are icepd's choices (the example says why "
              f"s0 = 5e-4 rather than the impact case's G0). With s0 given directly the three materials have the "
              f"same strength but not the same fracture energy (PMB's and LPS's G0(s0) differ).")

@@ -1,4 +1,4 @@
-"""Validation of interfaces (physics.md §7): pulling or shearing an ice layer off a fixed substrate
+"""Validation of interfaces (docs/physics.md §7): pulling or shearing an ice layer off a fixed substrate
 releases the interfacial fracture energy times the area."""
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from .case import from_dict
 from .model import build
 from .validate import Check, register
 
-# A 3 mm ice layer on a 2 mm aluminium substrate (the seed 000 stack), 12 x 12 mm, Δx = 0.5 mm.
+# A 3 mm ice layer on a 2 mm aluminium substrate (the EIDI study's stack), 12 x 12 mm, Δx = 0.5 mm.
 SPEED = 0.1  # m/s, slow enough that bonds overshoot their critical stretch by little in one step
 # Neither body may break (critical stretch 1), so every bond that breaks is an interface bond.
 LAYER = {
@@ -119,20 +119,20 @@ def _report(quick, shear, calibration="all"):
     setup += (f" Shear calibration {calibration!r} (the slip stretches {100 * cal['slip_share']:.1f}% of the shear "
               f"bonds' energy coefficient).")
     checks = [Check(f"released energy / ({'G_S' if shear else 'G_T'} · area)", released / (g * area), 1.0, 0.10,
-                    f"physics.md §7 calibration ({kind} fracture energy)")]
+                    f"docs/physics.md §7 calibration ({kind} fracture energy)")]
     return setup, checks, "", {}, released / (g * area), cal
 
 
-@register("interface_tensile", "Pulling an ice layer straight off a substrate releases G_T · A (physics.md §7)")
+@register("interface_tensile", "Pulling an ice layer straight off a substrate releases G_T · A (docs/physics.md §7)")
 def interface_tensile(quick=False, threads=0):
     return _report(quick, shear=False)[:4]
 
 
-@register("interface_shear", "Shearing an ice layer off a substrate releases G_S · A (physics.md §7)")
+@register("interface_shear", "Shearing an ice layer off a substrate releases G_S · A (docs/physics.md §7)")
 def interface_shear(quick=False, threads=0):
     setup, checks, notes, extra, _, _ = _report(quick, shear=True, calibration="slip")
     _, _, _, _, ratio, cal = _report(quick, shear=True, calibration="all")
-    notes = (f"With seed 000's calibration (`shear_calibration = \"all\"`, the default, G_S spread over all shear "
+    notes = (f"With the EIDI study's calibration (`shear_calibration = \"all\"`, the default, G_S spread over all shear "
              f"bonds) the same test releases {ratio:.3f} G_S·A: a slip stretches only the shear bonds leaning along "
              f"it ({100 * cal['slip_share']:.1f}% of their energy coefficient); the others shorten or turn and "
              f"break only at large slip, with the tensile ones. `shear_calibration = \"slip\"` spreads G_S over the "

@@ -1,4 +1,4 @@
-"""An ice sheet crushing a stiffened steel plate (seed 001): the plate's deflection in the elastic
+"""An ice sheet crushing a stiffened steel plate (Wang et al. 2018): the plate's deflection in the elastic
 stage, the ice-force distribution across the plate's width, and the run on past the first peak.
 Runs go to runs/validation/ and are reused or resumed (icepd.run.ensure_run)."""
 from __future__ import annotations
@@ -14,7 +14,7 @@ from .case import from_dict, load
 from .validate import Check, register
 from .validation_structures import EXAMPLES
 
-SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # seed 001 §4.1, §4.2
+SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # Wang et al. 2018 §4.1, §4.2
 FRAMES = (-0.3, 0.0, 0.3)  # stiffener lines, m (examples/stiffened_plate.toml)
 
 
@@ -36,8 +36,8 @@ def _case(ice_spacing=None, velocity=None, end=None):
 
 
 def stable_steps(case):
-    """The stable step estimate (physics.md §3) of the case with the lattice-calibrated micromodulus
-    (icepd's default) and with `c = 18k/(πδ⁴)` (Silling & Askari's, seed 001's formula)."""
+    """The stable step estimate (docs/physics.md §3) of the case with the lattice-calibrated micromodulus
+    (icepd's default) and with `c = 18k/(πδ⁴)` (Silling & Askari's, Wang et al.'s (2018) formula)."""
     from .model import survey
 
     raw = copy.deepcopy(case.raw)
@@ -122,7 +122,7 @@ def first_peak(force, drop=0.5, settle=0.5):
 
 def span_ratio(pos, profile, half=0.025):
     """Mean line load within `half` of the mid-spans (y = ±0.15 m) over that within `half` of the
-    stiffeners — seed 001 Fig. 10: lowest in the free span, rising toward the frames."""
+    stiffeners — Wang et al. 2018 Fig. 10: lowest in the free span, rising toward the frames."""
     near = np.zeros(len(pos), bool)
     for f in FRAMES:
         near |= np.abs(pos - f) <= half
@@ -140,7 +140,7 @@ RUNS = {  # ice spacing (None: the example's 4 mm), end time (None: the example'
 def peak_stats(out):
     """The first-peak readings of a finished run in `out`: the ice force on the plate, the framed-span
     deflection then and its largest value before, the compliance over the rise (and so the force at
-    which seed 001's 0.011 mm is reached), the line-load ratio, and the force after the peak."""
+    which Wang et al.'s (2018) 0.011 mm is reached), the line-load ratio, and the force after the peak."""
     out = Path(out)
     # the notes and the table of ice spacings read the same runs again: read each run once
     return _peak_stats(out, (out / "history.csv").stat().st_mtime_ns)
@@ -187,7 +187,7 @@ def _resolution_table():
             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n" + "\n".join(rows))
 
 
-@register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (seed 001)")
+@register("stiffened_plate", "Ice sheet crushing a stiffened steel plate: deflection and line load (Wang et al. 2018)")
 def stiffened_plate(quick=False, threads=0):
     """The full variant is the example itself (ice at 4 mm, about 5.5 h on 2 cores; an interrupted run
     resumes from its checkpoints), quick puts the ice at 20 mm for 8 ms. A finished run at 10 mm
@@ -204,13 +204,13 @@ def stiffened_plate(quick=False, threads=0):
     dts = stable_steps(case)
     checks = [
         Check("stable step, c = 18k/(πδ⁴) (s)", dts["analytical"], SEED["dt"], 0.10,
-              "seed 001 §4.1: 8.4062e-7 s from the same stability formula"),
+              "Wang et al. 2018 §4.1: 8.4062e-7 s from the same stability formula"),
         Check("log10(max deflection at the first peak / 0.011 mm)", math.log10(defl[peak] * 1e3 / SEED["deflection_mm"]),
-              0.0, 0.5, "seed 001 §4.2: 0.011 mm, the largest in its simulated elastic rise (it stops short of the "
+              0.0, 0.5, "Wang et al. 2018 §4.2: 0.011 mm, the largest in its simulated elastic rise (it stops short of the "
               "peak; experiment 0.013 mm); same order = within a factor 3.2",
               absolute=True),
         Check("line load in the mid-spans / near the stiffeners, at the peak", k["ratio"], 1.0, 0.0,
-              "seed 001 Fig. 10: lowest in the free span, higher toward the frames", bound="at most"),
+              "Wang et al. 2018 Fig. 10: lowest in the free span, higher toward the frames", bound="at most"),
     ]
     mats = case.materials
     ice_dx = case.bodies["ice"].spacing
@@ -224,7 +224,7 @@ def stiffened_plate(quick=False, threads=0):
              f"in {s['wall_seconds']:.0f} s.")
     notes = (f"Time step: without surface correction the stable estimate is {dts['calibrated']:.4e} s with icepd's "
              f"lattice-calibrated micromodulus (c larger by the lattice factor, so dt smaller by its square root) "
-             f"and {dts['analytical']:.4e} s with c = 18k/(πδ⁴), seed 001's formula; the steel plate on 4 mm "
+             f"and {dts['analytical']:.4e} s with c = 18k/(πδ⁴), Wang et al.'s (2018) formula; the steel plate on 4 mm "
              f"decides both. The plate's surface correction (its 3 layers are too soft in bending without it, "
              f"`plate_bending`) stiffens its surface bonds and lowers the estimate to {dts['as run']:.4e} s; the "
              f"run uses safety {case.safety:g} × that = {s['dt']:.4e} s. "
@@ -246,12 +246,12 @@ def stiffened_plate(quick=False, threads=0):
 SPEEDS = {10: 25.0e-3, 50: RUNS["quick"][1], 100: 6.0e-3}
 
 
-@register("stiffened_plate_speed", "Ice sheet crushing a stiffened steel plate at 10, 50 and 100 mm/s (seed 001 §4.3)")
+@register("stiffened_plate_speed", "Ice sheet crushing a stiffened steel plate at 10, 50 and 100 mm/s (Wang et al. 2018 §4.3)")
 def stiffened_plate_speed(quick=False, threads=0):
     """The stiffened-plate case with the ice at 20 mm (the quick variant's lattice) driven at several
     speeds in the brittle range. In an elastic rise the ice force grows as (E A / L) v t, so the first
     peak should come at the same drive travel v t and, with rate-independent bond failure, at about
-    the same force (seed 001 §4.3: the high initial peak is typical of any speed above 0.9 mm/s)."""
+    the same force (Wang et al. 2018 §4.3: the high initial peak is typical of any speed above 0.9 mm/s)."""
     from .run import ensure_run
 
     speeds = (50, 100) if quick else tuple(SPEEDS)
@@ -274,7 +274,7 @@ def stiffened_plate_speed(quick=False, threads=0):
         k = stats[v]
         checks += [
             Check(f"first-peak force at {v} mm/s / at 50 mm/s", k["force"][k["peak"]] / f50, 1.0, 0.25,
-                  "seed 001 §4.3 (Määttänen's tests): the high initial peak is typical of any speed above 0.9 mm/s"),
+                  "Wang et al. 2018 §4.3 (Määttänen's tests): the high initial peak is typical of any speed above 0.9 mm/s"),
             Check(f"drive travel v·t to the first peak at {v} mm/s / at 50 mm/s", v * 1e-3 * k["t"][k["peak"]] / x50,
                   1.0, 0.25, "an elastic rise: the ice force grows as (E A / L) v t"),
         ]
@@ -342,7 +342,7 @@ def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     ax[0].set_xlabel("time (ms)")
     ax[0].set_ylabel("ice force on the plate, x (kN)")
     ax[1].plot(force[: peak + 1] / 1e3, 1e3 * defl[: peak + 1], label="up to the first peak")
-    ax[1].axhline(SEED["deflection_mm"], color="C3", ls="--", label="seed 001 PD, 0.011 mm")
+    ax[1].axhline(SEED["deflection_mm"], color="C3", ls="--", label="Wang et al. 2018 PD, 0.011 mm")
     ax[1].axhline(SEED["experiment_mm"], color="C2", ls=":", label="experiment, 0.013 mm")
     ax[1].set_xlabel("ice force (kN)")
     ax[1].set_ylabel("max deflection of the framed spans (mm)")
@@ -442,6 +442,6 @@ def plate_bending(quick=False, threads=0):
     setup = ("A steel strip 300 mm between clamps (two particle columns fixed at each end), 40 mm wide, 12 mm "
              "thick, under 1 kN in total spread uniformly over the span, ramped over 8 ms (about six periods of "
              "its first mode) and held to 12 ms; the deflection is the largest |u| within one spacing of "
-             "mid-span, averaged over 9–12 ms. The stiffened plate (seed 001) uses the 3-layer lattice.\n\n"
+             "mid-span, averaged over 9–12 ms. The stiffened plate (Wang et al. 2018) uses the 3-layer lattice.\n\n"
              + "\n".join(table))
     return setup, checks, "", {}

@@ -1,4 +1,4 @@
-"""Validation cases with rigid structures and contact (seeds 002 and 003): the ice cylinder impact
+"""Validation cases with rigid structures and contact (the icebreaker and Poisson's-ratio studies): the ice cylinder impact
 on a rigid plate, its contact-stiffness sensitivity, and three-point bending of an ice beam."""
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ def _examples() -> Path:
 
 
 EXAMPLES = _examples()
-ICE_CYLINDER = {  # seed 003 Table 3; the bundled examples/ice_cylinder_impact.toml is the same case
+ICE_CYLINDER = {  # the Poisson's-ratio study Table 3; the bundled examples/ice_cylinder_impact.toml is the same case
     "time": {"end": 3.0e-4},
     "materials": {"ice": {"model": "pmb", "density": 900.0, "youngs_modulus": 1.8e9, "fracture_energy": 11.14}},
     "bodies": {"ice": {"material": "ice", "spacing": 7.2e-4, "horizon": 3.015, "velocity": [0.0, 0.0, -30.0],
@@ -31,7 +31,7 @@ ICE_CYLINDER = {  # seed 003 Table 3; the bundled examples/ice_cylinder_impact.t
     "structures": {"plate": {"shape": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}}},
     "contact": {"short_range": True},
 }
-SMOOTH = 20e-6  # s: moving average standing in for a load cell's bandwidth (seed 003's "filtering")
+SMOOTH = 20e-6  # s: moving average standing in for a load cell's bandwidth (the Poisson's-ratio study's "filtering")
 
 
 def trailing_mean(f, w):
@@ -89,7 +89,7 @@ def _plot_impact(runs, path, title):
     _save(fig, path)
 
 
-@register("impact", "Ice cylinder impact on a rigid plate (seed 003 §4)")
+@register("impact", "Ice cylinder impact on a rigid plate (the Poisson's-ratio study §4)")
 def impact_case(quick=False, threads=0):
     dx = 1.44e-3 if quick else 7.2e-4
     speeds = (30.0, 150.0) if quick else (30.0, 90.0, 150.0)
@@ -102,12 +102,12 @@ def impact_case(quick=False, threads=0):
     at150 = [r for r in runs if r["v"] == 150.0]
     drops = all(a["peak_smooth"] >= b["peak_smooth"] for a, b in zip(at150, at150[1:]))
     checks.append(Check("smoothed peak falls with ν at 150 m/s (1 = yes)", float(drops), 1.0, 0.0,
-                        "seed 003 Fig. 10: higher ν, lower peak", absolute=True))
+                        "the Poisson's-ratio study Fig. 10: higher ν, lower peak", absolute=True))
     slow = [r for r in runs if r["v"] == 30.0 and r["nu"] == 0.25][0]
     checks.append(Check("smoothed peak force, 30 m/s, ν = 0.25", slow["peak_smooth"], 3540.0, 0.10,
-                        "seed 003 PD 3.54 kN (experiment 3.4 kN)", unit="N"))
+                        "the Poisson's-ratio study PD 3.54 kN (experiment 3.4 kN)", unit="N"))
     checks.append(Check("time of the smoothed peak, 30 m/s, ν = 0.25", slow["t_peak_smooth"] * 1e3, 0.085, 0.15,
-                        "seed 003 PD 0.085 ms (experiment 0.095 ms)", unit="ms"))
+                        "the Poisson's-ratio study PD 0.085 ms (experiment 0.095 ms)", unit="ms"))
     rows = ["| v (m/s) | ν | raw peak (kN) | at (ms) | 20 µs-mean peak (kN) | at (ms) | impulse (N s) | m v0 − m v_end (N s) |",
             "|---|---|---|---|---|---|---|---|"]
     for r in runs:
@@ -118,7 +118,7 @@ def impact_case(quick=False, threads=0):
     setup = (f"examples/ice_cylinder_impact.toml at Δx = {dx * 1e3:g} mm ({runs[0]['particles']:,} particles), "
              "E = 1.8 GPa, ρ = 900, G0 = 11.14 J/m², rigid plane, auto contact stiffness "
              f"({runs[0]['stiffness']:.3g} N/m per particle), short-range forces on, 0.3 ms. ν = 0.25 is PMB, "
-             "higher ν LPS. The plate force is sampled every 1 µs; seed 003 and its experiment report a filtered "
+             "higher ν LPS. The plate force is sampled every 1 µs; the Poisson's-ratio study and its experiment report a filtered "
              "signal, so the peak of a trailing 20 µs mean (a causal filter) is compared beside the raw peak."
              " The raw peak is the first-contact spike of the bottom particle layer.")
     notes = "\n".join(rows)
@@ -170,7 +170,7 @@ def _bending_case(quick):
     return raw
 
 
-@register("three_point_bending", "Three-point bending of an ice beam (seed 002 §3, Xue et al. 2018 experiment)")
+@register("three_point_bending", "Three-point bending of an ice beam (the icebreaker study §3, Xue et al. 2018 experiment)")
 def three_point_bending(quick=False, threads=0):
     raw = _bending_case(quick)
     case = from_dict(raw, EXAMPLES / "three_point_bending.toml")
@@ -191,10 +191,10 @@ def three_point_bending(quick=False, threads=0):
     cracked = (d > 0.3) & (x0[:, 2] < 0.035)  # the lower half: a crack from the tensile face
     first_crack = x0[cracked]
     span = case.structures["support_right"].shape.params[0] - case.structures["support_left"].shape.params[0]
-    checks = [Check("peak indenter force", float(f[i]), 1128.0, 0.10, "Xue et al. 2018 experiment (seed 002: PD 1168 N)", unit="N")]
+    checks = [Check("peak indenter force", float(f[i]), 1128.0, 0.10, "Xue et al. 2018 experiment (the icebreaker study: PD 1168 N)", unit="N")]
     if len(first_crack):
         checks.append(Check("crack position (mean x of damage > 0.3 in the lower half)", float(first_crack[:, 0].mean()),
-                            0.325, 0.02 / 0.325, "mid-span (seed 002 Fig. 2)", unit="m"))
+                            0.325, 0.02 / 0.325, "mid-span (the icebreaker study Fig. 2)", unit="m"))
     _plot_bending(disp, f, "docs/figures/three_point_bending" + ("_quick" if quick else "") + ".png", raw, quick)
     setup = (f"examples/three_point_bending.toml{' coarsened to Δx = 10 mm with a 50 mm/s indenter' if quick else ''}: "
              f"beam 0.65 x 0.07 x 0.07 m, {sim.particles:,} particles, E = 6.83 GPa, s0 = 0.00039, supports "
@@ -208,7 +208,7 @@ def _plot_bending(disp, f, path, raw, quick):
     fig, ax = plt.subplots(figsize=(6, 3.8))
     ax.plot(disp, f, label="icepd")
     ax.axhline(1128, color="k", ls="--", lw=0.8, label="experiment peak 1128 N")
-    ax.axhline(1168, color="0.5", ls=":", lw=0.8, label="seed 002 PD peak 1168 N")
+    ax.axhline(1168, color="0.5", ls=":", lw=0.8, label="the icebreaker study PD peak 1168 N")
     ax.set_xlabel("indenter displacement (mm)")
     ax.set_ylabel("indenter force (N)")
     ax.set_title("Three-point bending" + (" (quick, Δx = 10 mm)" if quick else ""))
@@ -219,7 +219,7 @@ def _plot_bending(disp, f, path, raw, quick):
     _save(fig, path)
 
 
-@register("ice_sheet_cylinder", "Level ice sheet against a rigid vertical cylinder (seed 002 §4)")
+@register("ice_sheet_cylinder", "Level ice sheet against a rigid vertical cylinder (the icebreaker study §4)")
 def ice_sheet_cylinder(quick=False, threads=0):
     """Runs examples/ice_sheet_cylinder.toml into runs/validation/ (resuming a cut-off run, reusing a
     finished one of the same case), then reads the channel and the force from the run folder."""
@@ -264,22 +264,22 @@ def _sheet_report(out, case, s, quick):
               absolute=True, unit="m") if not quick else
         Check("cylinder advance into the sheet", advance, 0.015, 0.001, "quick variant: 0.3 s", absolute=True, unit="m"),
         Check("share of the swept path broken away (channel)", float(gone[path].mean()), 1.0, 0.1,
-              "seed 002 Fig. 4: a channel opens", absolute=True),
+              "the icebreaker study Fig. 4: a channel opens", absolute=True),
         Check("share broken beyond one diameter of the path axis", float(gone[beside].mean()), 0.0, 0.1,
-              "seed 002 Fig. 4: the sheet beside the channel stays whole", absolute=True),
+              "the icebreaker study Fig. 4: the sheet beside the channel stays whole", absolute=True),
     ]
     fig_name = "figures/ice_sheet_cylinder" + ("_quick" if quick else "") + ".png"
     _plot_sheet(t, f, frame.points, d, x0, "docs/" + fig_name, quick)
     setup = (f"`icepd run examples/ice_sheet_cylinder.toml`{' to t = 0.3 s' if quick else ''} (run folder {out}): "
              f"sheet 0.5 x 0.5 x 0.005 m, one layer at Δx = {spacing * 1e3:g} mm, {s['particles']:,} particles, "
              f"E = 1.8 GPa, s0 = 0.00075, left/right/far edges fixed, cylinder D = {2e3 * radius:g} mm at "
-             f"{cyl.velocity[1] * 1e3:g} mm/s (10 ms start ramp), dt = {s['dt']:.3e} s (seed 002: 1.25e-6 s), "
+             f"{cyl.velocity[1] * 1e3:g} mm/s (10 ms start ramp), dt = {s['dt']:.3e} s (the icebreaker study: 1.25e-6 s), "
              f"{s['steps']:,} steps in {s['wall_seconds']:.0f} s. Force on the cylinder along its motion: "
              f"first peak {f[first]:.1f} N at t = {1e3 * t[first]:.1f} ms (the edge breaking under the first "
              f"contact), then {episodes} separate contact episodes (force above 5% of the first peak) with a "
              f"largest later value of {f[later].max() if later.any() else 0.0:.1f} N and a mean of "
              f"{f[later].mean() if later.any() else 0.0:.2f} N: the cylinder breaks a piece off, moves on free, "
-             f"and meets the next (seed 002 Fig. 5: 'violent oscillation'; the seed gives no force values). "
+             f"and meets the next (the icebreaker study Fig. 5: 'violent oscillation'; the study gives no force values). "
              f"History is sampled every {1e3 * case.history_every:g} ms, so short spikes are undersampled.")
     return setup, checks, "", {"figure": fig_name}
 

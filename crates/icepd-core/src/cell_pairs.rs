@@ -21,6 +21,29 @@ pub fn bounds(cur: &[Rec]) -> ([f64; 3], [f64; 3]) {
         .reduce(id, |a, b| ([0, 1, 2].map(|k| a.0[k].min(b.0[k])), [0, 1, 2].map(|k| a.1[k].max(b.1[k]))))
 }
 
+/// The cell width, at least `h`, and the cells per axis of a grid over the box `lo..hi` that holds
+/// at most `max_cells` cells (capped where a cell index would not fit 32 bits): the width grows
+/// until it does, so that no position, however far, sizes an allocation. A box that is not finite
+/// (no particles, or a non-finite position) is one cell.
+pub fn grid_size(lo: [f64; 3], hi: [f64; 3], h: f64, max_cells: f64) -> (f64, [usize; 3]) {
+    let max_cells = max_cells.min(u32::MAX as f64 - 1.0);
+    let count = |h: f64| (0..3).map(|k| ((hi[k] - lo[k]) / h).floor() + 1.0).product::<f64>();
+    let mut h = h;
+    // written to fail on NaN: a box that is not finite coarsens to h = inf
+    while !(count(h) <= max_cells) && h <= f64::MAX {
+        h *= 1.25;
+    }
+    let dims = [0, 1, 2].map(|k| {
+        let d = ((hi[k] - lo[k]) / h).floor();
+        if d.is_finite() && d >= 0.0 {
+            d as usize + 1
+        } else {
+            1
+        }
+    });
+    (h, dims)
+}
+
 /// A cell grid over the box of some positions, and the particles sorted by cell (also used by
 /// cell_skin.rs), kept between binnings so that binning allocates nothing.
 #[derive(Default)]
@@ -44,9 +67,11 @@ impl Binned {
         let n = cur.len();
         let (lo, hi) = bounds(cur);
         let vol_box: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(h)).product();
-        self.h = h.max((vol_box / (per_particle * n.max(1) as f64)).cbrt());
+        let h = h.max((vol_box / (per_particle * n.max(1) as f64)).cbrt());
+        // the estimate above counts thin axes one h wide; past 8x its cells (one particle flown
+        // far along one axis), the grid is coarsened instead
+        (self.h, self.dims) = grid_size(lo, hi, h, 8.0 * per_particle * n as f64 + 8.0);
         self.lo = lo;
-        self.dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / self.h).floor() as usize + 1);
         let mut cell = std::mem::take(&mut self.cell);
         let this = &*self;
         cur.par_iter().with_min_len(4096).map(|c| this.index(this.coords(&c[..])) as u32).collect_into_vec(&mut cell);
@@ -251,8 +276,29 @@ pub fn closest_across_bodies(
 
 #[cfg(test)]
 mod tests {
-    use super::closest_across_bodies;
+    use super::{closest_across_bodies, grid_size, Binned};
     use crate::record::Rec;
+
+    /// A point flown far along one axis, or to infinity, sizes no grid beyond its bound; an ordinary
+    /// box keeps cells of the asked width.
+    #[test]
+    fn grids_stay_bounded() {
+        let (h, dims) = grid_size([0.0; 3], [1.0, 1.0, 1.0], 0.1, 1e6);
+        assert_eq!((h, dims), (0.1, [11, 11, 11]));
+        let (h, dims) = grid_size([0.0; 3], [1e29, 0.01, 0.01], 0.01, 1000.0);
+        assert!(h >= 1e26 && dims.iter().product::<usize>() <= 1000, "{h} {dims:?}");
+        assert_eq!(grid_size([0.0; 3], [f64::INFINITY, 1.0, 1.0], 0.1, 1e6).1, [1, 1, 1]);
+        assert_eq!(grid_size([0.0; 3], [f64::NAN, 1.0, 1.0], 0.1, 1e6).1, [1, 1, 1]);
+        // 27 particles on a 3x3x3 lattice and one at 1e29 m: every particle finds its cell
+        let mut cur: Vec<Rec> =
+            (0..27).map(|k| Rec([(k % 3) as f64, (k / 3 % 3) as f64, (k / 9) as f64, 0.0])).collect();
+        cur.push(Rec([1e29, 0.0, 0.0, 0.0]));
+        let mut g = Binned::default();
+        g.bin(&cur, 1.0, 8.0);
+        let cells = g.dims.iter().product::<usize>();
+        assert!(cells <= 8 * 8 * 28 + 8, "{:?}", g.dims);
+        assert_eq!(g.start[cells] as usize, 28);
+    }
 
     /// Two bodies of four points each, one point of body 1 pushed towards body 0: the closest pair
     /// across bodies is found, pairs within a body never count, and beyond the reach there is none.

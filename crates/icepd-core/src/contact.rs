@@ -1,4 +1,4 @@
-//! Particle–structure contact (physics.md §9): each structure keeps the particles within its skin as
+//! Particle–structure contact (docs/physics.md §9): each structure keeps the particles within its skin as
 //! candidates, applies the penalty and friction force of `structure::contact_force` to those touching
 //! it, and sums the force and moment the particles exert on it.
 

@@ -1,4 +1,4 @@
-//! Velocity Verlet and the stable time step (physics.md §1, §3).
+//! Velocity Verlet and the stable time step (docs/physics.md §1, §3).
 
 use crate::material::BondParams;
 
@@ -12,7 +12,7 @@ pub fn stable_dt(density: f64, params: &BondParams, stiffness: f64) -> f64 {
 }
 
 /// Stable time step of a particle that also carries a contact penalty spring `k` (N/m):
-/// `sqrt(2ρ / (c Σ β V_j/|ξ| + k/V))` (physics.md §3 with the spring added to the bond stiffness).
+/// `sqrt(2ρ / (c Σ β V_j/|ξ| + k/V))` (docs/physics.md §3 with the spring added to the bond stiffness).
 pub fn stable_dt_with_contact(density: f64, params: &BondParams, stiffness: f64, volume: f64, k: f64) -> f64 {
     let denom = params.c * stiffness + k / volume;
     if denom > 0.0 {

@@ -1,4 +1,4 @@
-//! Bonds across the shared surface of two bodies (physics.md §7, seed 000): ice adhered to a
+//! Bonds across the shared surface of two bodies (docs/physics.md §7, the EIDI study): ice adhered to a
 //! substrate. A bond from `i` in the first body to `j` in the second is split by the interface plane
 //! into `ℓ_A` and `ℓ_B`; series springs give `c_AB = |ξ| / (ℓ_A/c_A + ℓ_B/c_B)`. Bonds along the
 //! interface normal (the lattice's most normal crossing direction) are *tensile*, all others
@@ -8,7 +8,7 @@
 //! with `e_ij = ½ c_AB |ξ| β V_i V_j` the bond's energy per squared stretch and `A` the interface area.
 //! A slip along the interface stretches only the shear bonds leaning along it (about 40% of their
 //! energy coefficient on a cubic lattice; the others shorten or turn). `G_S` is spread over all shear
-//! bonds as seed 000 does (`ShearCalibration::All`, the default) or over those that a slip stretches
+//! bonds as the EIDI study does (`ShearCalibration::All`, the default) or over those that a slip stretches
 //! (`ShearCalibration::Slip`, so that a shear-off test releases `G_S`).
 //! Interface bonds act as PMB bonds (force `c_AB β V_j s`, breaking in tension only).
 
@@ -27,7 +27,7 @@ pub enum Strength {
 /// Which shear bonds the shear fracture energy is spread over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ShearCalibration {
-    /// All shear bonds (seed 000, the default): a shear-off test releases only the slip share of `G_S`.
+    /// All shear bonds (the EIDI study, the default): a shear-off test releases only the slip share of `G_S`.
     All,
     /// The shear bonds a slip along the interface stretches (those leaning along the slip): a
     /// shear-off test releases `G_S`; needs `G_T` above `G_S` over the slip share.
@@ -92,7 +92,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// `V/Δx_A` times the share of its square cell (side Δx_A, in the plane) that the cells of the second
 /// body's facing layer (within half a spacing of `low_b`, side Δx_B) cover. Where the first body
 /// overhangs the second, its particles beyond the edge do not count, though their diagonal bonds
-/// reach across; seed 000's ice on a larger skin counts its whole layer. Exact for lattices aligned
+/// reach across; the EIDI study's ice on a larger skin counts its whole layer. Exact for lattices aligned
 /// with the in-plane axes (`along`, a lattice axis projected on the plane, and `n × along`).
 fn facing_area(
     x0: &[[f64; 3]],
@@ -264,7 +264,7 @@ impl Interface {
                 if !(rest > 0.0) {
                     return Err(bad(format!(
                         "tensile_fracture_energy {g} J/m² must exceed the energy all shear bonds release \
-                         in an opening crack ({:.4e} J/m²{}; physics.md §7)",
+                         in an opening crack ({:.4e} J/m²{}; docs/physics.md §7)",
                         ks * s_shear * s_shear,
                         if share < 1.0 {
                             format!(
@@ -373,7 +373,7 @@ impl Interface {
         });
     }
 
-    /// `Σ c_AB β V_j/|ξ|` of particle i (its share of the stable-step denominator, physics.md §3).
+    /// `Σ c_AB β V_j/|ξ|` of particle i (its share of the stable-step denominator, docs/physics.md §3).
     pub fn stiffness(&self, i: usize) -> f64 {
         (self.start[i] as usize..self.start[i + 1] as usize).map(|e| self.k[e] / self.len[e]).sum()
     }
@@ -415,7 +415,7 @@ impl Interface {
     }
 
     /// Stripping (exfoliation) rate: the share of the first body's interface particles that have
-    /// lost all their interface bonds (physics.md §7).
+    /// lost all their interface bonds (docs/physics.md §7).
     pub fn stripping_rate(&self) -> f64 {
         let gone = self
             .adhered

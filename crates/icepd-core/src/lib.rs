@@ -1,5 +1,5 @@
 //! icepd-core: the peridynamics engine of icepd. No Python here; see `crates/icepd-py` for the
-//! binding. Formulas cite `physics.md` (the project's physics reference).
+//! binding. Formulas cite `docs/physics.md` (the project's physics reference).
 
 // Input checks are written `!(x > 0.0)` on purpose: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

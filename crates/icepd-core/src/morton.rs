@@ -1,4 +1,4 @@
-//! Space-filling-curve ordering (performance-notes.md item 1): particles sorted along a Morton
+//! Space-filling-curve ordering (docs/performance.md, "Design notes" item 1): particles sorted along a Morton
 //! (Z-order) curve keep neighbours close in memory.
 
 fn spread(mut v: u64) -> u64 {

@@ -1,9 +1,10 @@
 //! Neighbour search (cell list) and the families of bonds in padded CSR form.
 //!
 //! Families are full (both directions) and gather-style: row i lists every j of the same body with
-//! |x_j − x_i| ≤ δ (physics.md §1), sorted by j. Rows are padded to a multiple of [`GROUP`] with dead
+//! |x_j − x_i| ≤ δ (docs/physics.md §1), sorted by j. Rows are padded to a multiple of [`GROUP`] with dead
 //! self-bonds so kernels never handle tails; one alive bit per bond, one byte per group.
 
+use crate::cell_pairs::grid_size;
 use rayon::prelude::*;
 
 /// Bonds per group: the SIMD width of an f64 AVX-512 register.
@@ -11,7 +12,7 @@ pub const GROUP: usize = 8;
 /// Particles per parallel work item (fixed, so results never depend on the thread count).
 pub const BLOCK: usize = 512;
 
-/// Partial-volume factor β of a neighbour at distance `r` (physics.md §1, Madenci & Oterkus 2014).
+/// Partial-volume factor β of a neighbour at distance `r` (docs/physics.md §1, Madenci & Oterkus 2014).
 #[inline(always)]
 pub fn partial_volume(r: f64, horizon: f64, spacing: f64) -> f64 {
     ((horizon + 0.5 * spacing - r) / spacing).clamp(0.0, 1.0)
@@ -41,13 +42,9 @@ impl<'a> Grid<'a> {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let h = horizon;
-        let mut dims = [1usize; 3];
-        if !pts.is_empty() {
-            for k in 0..3 {
-                dims[k] = (((hi[k] - lo[k]) / h).floor() as usize + 1).max(1);
-            }
-        }
+        // cells one horizon wide, coarser where points lie far apart (a points file's outlier must
+        // not size the grid)
+        let (h, dims) = grid_size(lo, hi, horizon, 64.0 * pts.len() as f64 + (1 << 20) as f64);
         let mut g = Grid {
             points,
             first: range.start,
@@ -136,7 +133,7 @@ pub struct BodyRange {
 }
 
 /// Per particle: the number of neighbours, `Σ_j β_ij V_j w_j / |ξ_ij|` (the stiffness sum of the
-/// stable time step, physics.md §3, with neighbour weights w, 1 without surface correction) and the
+/// stable time step, docs/physics.md §3, with neighbour weights w, 1 without surface correction) and the
 /// moment `Σ_j β_ij V_j |ξ_ij|` (surface.rs), found without storing any bond.
 pub struct Survey {
     pub counts: Vec<u32>,

@@ -37,7 +37,7 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
     fixed_sum(sim.len(), |i| w[i] * sim.vol[i])
 }
 
-/// Damage index per particle, `φ_i = 1 − Σ μ V_j / Σ V_j` (physics.md §2).
+/// Damage index per particle, `φ_i = 1 − Σ μ V_j / Σ V_j` (docs/physics.md §2).
 pub fn damage(sim: &Simulation) -> Vec<f64> {
     let fam = &sim.fam;
     (0..sim.len())

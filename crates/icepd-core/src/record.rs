@@ -1,5 +1,5 @@
 //! The particle record the force kernels gather: current position and volume, `[x, y, z, V]`,
-//! aligned to 32 bytes so that one record never straddles a cache line (performance-notes.md item 2).
+//! aligned to 32 bytes so that one record never straddles a cache line (docs/performance.md, "Design notes" item 2).
 
 use std::ops::{Deref, DerefMut};
 

@@ -1,7 +1,7 @@
 //! Short-range repulsion between particles that no intact bond joins: particles of different bodies
-//! and broken fragments of one body (physics.md §4, Silling & Askari 2005):
+//! and broken fragments of one body (docs/physics.md §4, Silling & Askari 2005):
 //! `f = min(0, k (|y_j − y_i| − d)) (y_j − y_i)/|y_j − y_i|`, `d = min(a |x_j − x_i|, 1.35 (r_i + r_j))`
-//! (`a = 0.9` in physics.md §4, and always within a body; across bodies `a` may be 1, which puts bodies
+//! (`a = 0.9` in docs/physics.md §4, and always within a body; across bodies `a` may be 1, which puts bodies
 //! placed touching in contact at rest),
 //! `k = c_S/δ` with `c_S = factor · c` per body, and the series value `2 k_i k_j/(k_i + k_j)` across
 //! bodies. Force density on i: `Σ_j f V_j`.
@@ -520,7 +520,7 @@ mod tests {
     }
 
     /// The reference factor caps the contact distance of pairs across bodies only; fragments of one
-    /// body keep physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
+    /// body keep docs/physics.md §4's 0.9 (a bond broken in compression is not pushed apart at once).
     #[test]
     fn reference_factor_applies_across_bodies_only() {
         let sr = ShortRange::new(vec![2.0, 6.0], vec![0.5e-3, 0.5e-3], &[3e-3, 3e-3], 1.0, 0.1e-3);

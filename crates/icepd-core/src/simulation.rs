@@ -51,7 +51,7 @@ pub struct Simulation {
     pub buoyancy: Vec<Buoyancy>,
     pub dt: f64,
     pub step: u64,
-    /// Stable time step estimate (physics.md §3), minimum over particles.
+    /// Stable time step estimate (docs/physics.md §3), minimum over particles.
     pub stable_dt: f64,
     /// A speed above this counts as a runaway (instability).
     pub speed_limit: f64,
@@ -332,7 +332,7 @@ impl Simulation {
     }
 
     /// Add a structure; the stable step shrinks to account for its penalty springs
-    /// (`Δt < sqrt(2 ρ / (c Σ β V_j/|ξ| + k/V))`, physics.md §3 with the contact spring added).
+    /// (`Δt < sqrt(2 ρ / (c Σ β V_j/|ξ| + k/V))`, docs/physics.md §3 with the contact spring added).
     /// Fails if particles start inside it, or pressed into it (`StartOverlap::refusal`).
     pub fn add_structure(&mut self, s: Structure) -> Result<usize, Error> {
         if s.stiffness.len() != self.bodies.len() {
@@ -361,7 +361,7 @@ impl Simulation {
         Ok(k)
     }
 
-    /// Bond two bodies across their shared surface (physics.md §7); the stable step shrinks to what
+    /// Bond two bodies across their shared surface (docs/physics.md §7); the stable step shrinks to what
     /// the interface particles allow (their body bonds, at the body's largest stiffness sum, plus the
     /// interface bonds).
     pub fn add_interface(&mut self, spec: &InterfaceSpec) -> Result<Calibration, Error> {
@@ -402,7 +402,7 @@ impl Simulation {
     }
 
     /// Switch on short-range repulsion with `c_S = factor · c` and contact distance
-    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` across bodies (physics.md §4: 0.9,
+    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` across bodies (docs/physics.md §4: 0.9,
     /// kept within a body).
     pub fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
         let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();

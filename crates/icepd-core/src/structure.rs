@@ -400,7 +400,7 @@ impl StartOverlap {
 }
 
 /// The contact force on one particle (N): a penalty `k (r − d)` along the outward normal when the
-/// particle's centre is closer than its radius `r` to the surface, and Coulomb friction (physics.md
+/// particle's centre is closer than its radius `r` to the surface, and Coulomb friction (docs/physics.md
 /// §9): the tangential force that would stop the particle sliding on the surface within the step,
 /// given the tangential part of the other forces on it `f_other` (bonds hold it back or drive it),
 /// at most `μ F_n` (then it slides, against that direction).

@@ -1,4 +1,4 @@
-//! Surface correction (physics.md §6, energy method with a scalar factor per particle).
+//! Surface correction (docs/physics.md §6, energy method with a scalar factor per particle).
 //!
 //! A particle near a free surface misses part of its family and is too soft. Under an isotropic
 //! expansion its PMB energy density is proportional to its moment `S_i = Σ_j |ξ| β V_j`; the factor

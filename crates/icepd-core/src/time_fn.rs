@@ -7,7 +7,7 @@ pub enum TimeFn {
     Ramp {
         duration: f64,
     },
-    /// sin(π t / duration) for 0 ≤ t ≤ duration, 0 afterwards (physics.md §8 with duration = T/2).
+    /// sin(π t / duration) for 0 ≤ t ≤ duration, 0 afterwards (docs/physics.md §8 with duration = T/2).
     HalfSine {
         duration: f64,
     },

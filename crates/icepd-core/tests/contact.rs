@@ -210,7 +210,7 @@ fn short_range_forces_keep_bodies_apart() {
     assert!(a > b, "without short-range forces the spheres should pass through each other ({a}, {b})");
 }
 
-/// The repulsion law of physics.md §4 worked by hand for one particle of each of two bodies (E =
+/// The repulsion law of docs/physics.md §4 worked by hand for one particle of each of two bodies (E =
 /// 7 and 1.8 GPa, Δx = 1 mm): `f_i = k_ab (r − d)/r (y_j − y_i) V_j`, `k = 15 c/δ` per body, the series
 /// value `2 k_a k_b/(k_a + k_b)` across, `d = min(0.9 |x_j − x_i|, 1.35 (r_i + r_j))`: placed 1.2 mm
 /// apart and pushed to 1.0 mm the reference cap gives d = 1.08 mm; placed 2 mm apart and pushed to
@@ -491,7 +491,7 @@ fn body_contact_forces_balance_and_give_the_impulse() {
 }
 
 /// Two blocks placed touching (facing rows one spacing apart): with the reference factor 1 they
-/// press on each other as soon as they approach and not at rest; with physics.md §4's 0.9 they
+/// press on each other as soon as they approach and not at rest; with docs/physics.md §4's 0.9 they
 /// first close a tenth of a spacing.
 #[test]
 fn reference_factor_sets_when_touching_bodies_meet() {

@@ -1,4 +1,4 @@
-//! Interface checks (physics.md §7): the crossing bonds a cubic lattice has, the calibration sums,
+//! Interface checks (docs/physics.md §7): the crossing bonds a cubic lattice has, the calibration sums,
 //! momentum conservation, thread independence, and the stripping rate.
 
 mod common;

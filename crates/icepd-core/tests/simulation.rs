@@ -171,7 +171,7 @@ fn critical_stretch_vectors() {
     }
 }
 
-/// The compressive criterion (physics.md §2, `s < −s0c`): a homogeneous compression to f·s0c in one
+/// The compressive criterion (docs/physics.md §2, `s < −s0c`): a homogeneous compression to f·s0c in one
 /// step breaks every bond iff f > 1; the tensile s0 is out of reach.
 #[test]
 fn compressive_critical_stretch_vectors() {

@@ -19,6 +19,9 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict};
 
+mod panics;
+use panics::guarded;
+
 create_exception!(_core, InstabilityError, PyRuntimeError);
 
 fn to_py(e: Error) -> PyErr {
@@ -94,7 +97,7 @@ fn lattice_points<'py>(
     spacing: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let s = shape(kind, &params)?;
-    let pts = py.detach(|| lattice::lattice(&s, spacing));
+    let pts = py.detach(|| guarded(|| lattice::lattice(&s, spacing))).map_err(PyValueError::new_err)?;
     array3(py, &pts)
 }
 
@@ -173,7 +176,8 @@ fn structure_refusal(
     let motion = (velocity, angular_velocity, pivot, 0.0);
     let s =
         structure(name.clone(), kind, &params, motion, vec![1.0], (time_kind, time_a, time_b), vertices, triangles)?;
-    Ok(py.detach(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
+    py.detach(|| guarded(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
+        .map_err(PyValueError::new_err)
 }
 
 /// The closest pair of particles of different bodies placed nearer than `factor (r_i + r_j)` (r the
@@ -193,9 +197,12 @@ fn closest_across_bodies(
     let cur: Vec<icepd_core::record::Rec> =
         pts.iter().map(|p| icepd_core::record::Rec([p[0], p[1], p[2], 0.0])).collect();
     let most = factor * radius.iter().cloned().fold(0.0, f64::max);
-    Ok(py.detach(|| {
-        icepd_core::cell_pairs::closest_across_bodies(&cur, &body, |i| factor * radius[body[i] as usize], most)
-    }))
+    py.detach(|| {
+        guarded(|| {
+            icepd_core::cell_pairs::closest_across_bodies(&cur, &body, |i| factor * radius[body[i] as usize], most)
+        })
+    })
+    .map_err(PyValueError::new_err)
 }
 
 /// Which points lie inside a shape.
@@ -301,7 +308,9 @@ fn survey(
     let ids = body.as_slice()?.to_vec();
     let bp = body_params(bodies)?;
     let pool = pool(threads)?;
-    let s = py.detach(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp)));
+    let s = py
+        .detach(|| guarded(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp))))
+        .map_err(PyValueError::new_err)?;
     // per body: the default contact stiffness and the stable step a penalty spring k leaves
     let auto: Vec<f64> = bp
         .iter()
@@ -342,7 +351,10 @@ impl Simulation {
         let ids = body.as_slice()?.to_vec();
         let bp = body_params(bodies)?;
         let pool = pool(threads)?;
-        let sim = py.detach(|| pool.install(|| CoreSim::new(&pts, &vols, &ids, &bp))).map_err(to_py)?;
+        let sim = py
+            .detach(|| guarded(|| pool.install(|| CoreSim::new(&pts, &vols, &ids, &bp))))
+            .map_err(PyValueError::new_err)?
+            .map_err(to_py)?;
         Ok(Simulation { sim, pool })
     }
 
@@ -416,7 +428,7 @@ impl Simulation {
     fn order<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
         self.sim.order.clone().into_pyarray(py)
     }
-    /// Bond two bodies across their shared surface (physics.md §7); returns the calibration.
+    /// Bond two bodies across their shared surface (docs/physics.md §7); returns the calibration.
     #[allow(clippy::too_many_arguments)]
     fn add_interface<'py>(
         &mut self,
@@ -448,7 +460,9 @@ impl Simulation {
             },
         };
         let sim = &mut self.sim;
-        let c = self.pool.install(|| sim.add_interface(&spec)).map_err(to_py)?;
+        let c = guarded(|| self.pool.install(|| sim.add_interface(&spec)))
+            .map_err(PyValueError::new_err)?
+            .map_err(to_py)?;
         let d = PyDict::new(py);
         d.set_item("tensile_bonds", c.tensile_bonds)?;
         d.set_item("shear_bonds", c.shear_bonds)?;
@@ -608,7 +622,7 @@ impl Simulation {
         let motion = (velocity, angular_velocity, pivot, friction);
         let s = structure(name, kind, &params, motion, stiffness, (time_kind, time_a, time_b), vertices, triangles)?;
         let Simulation { sim, pool } = self;
-        py.detach(|| pool.install(|| sim.add_structure(s))).map_err(to_py)
+        py.detach(|| guarded(|| pool.install(|| sim.add_structure(s)))).map_err(PyValueError::new_err)?.map_err(to_py)
     }
 
     /// Wall-clock seconds spent in contact and short-range forces so far.
@@ -651,7 +665,20 @@ impl Simulation {
     /// Advance `steps` steps without holding the GIL.
     fn advance(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let Simulation { sim, pool } = self;
-        py.detach(|| pool.install(|| sim.advance(steps))).map_err(to_py)
+        // a panic is a failed run like an instability, at the step the engine had reached
+        let r = py.detach(|| guarded(|| pool.install(|| sim.advance(steps))));
+        r.map_err(|m| {
+            let (step, time) = (sim.step, sim.time());
+            InstabilityError::new_err((
+                format!("at step {step} (t = {time:.6e} s): {m}"),
+                step,
+                time,
+                0usize,
+                vec![0.0; 3],
+                0.0,
+            ))
+        })?
+        .map_err(to_py)
     }
 
     /// The dynamic state (everything that is not rebuilt from the case) for a checkpoint.
@@ -770,8 +797,19 @@ impl Simulation {
     }
 }
 
+/// Panic on a worker thread inside the engine's guard, for the test that panics become one-line
+/// errors (tests/test_robust_run.py); not for use.
+#[pyfunction]
+fn _panic_for_test(threads: usize) -> PyResult<()> {
+    let pool = pool(threads)?;
+    guarded(|| pool.install(|| rayon::join(|| (), || panic!("deliberate test panic"))))
+        .map_err(PyValueError::new_err)?;
+    Ok(())
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    panics::install_hook();
     m.add_function(wrap_pyfunction!(lattice_points, m)?)?;
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
@@ -786,6 +824,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(critical_bond_energy, m)?)?;
     m.add_function(wrap_pyfunction!(lps_lattice_shear_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(survey, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_class::<Simulation>()?;
     m.add("InstabilityError", m.py().get_type::<InstabilityError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

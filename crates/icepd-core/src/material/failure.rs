@@ -1,4 +1,4 @@
-//! Bond failure criteria (physics.md §2, §5): critical stretch, and the energy criterion of
+//! Bond failure criteria (docs/physics.md §2, §5): critical stretch, and the energy criterion of
 //! Foster, Silling & Chen 2011 calibrated on the actual lattice.
 
 use crate::neighbors::partial_volume;
@@ -23,7 +23,7 @@ pub fn crossing_moment(m: f64) -> f64 {
 }
 
 /// The critical bond energy `w_c = G0 / Σ_cross β V_i V_j` per unit crack area, so that breaking
-/// every bond across a lattice plane releases exactly G0 (physics.md §5, discrete version).
+/// every bond across a lattice plane releases exactly G0 (docs/physics.md §5, discrete version).
 pub fn critical_bond_energy(fracture_energy: f64, m: f64, spacing: f64) -> f64 {
     fracture_energy / (crossing_moment(m) * spacing.powi(4))
 }

@@ -1,4 +1,4 @@
-//! Ordinary state-based linear peridynamic solid (physics.md §5, Silling et al. 2007).
+//! Ordinary state-based linear peridynamic solid (docs/physics.md §5, Silling et al. 2007).
 //!
 //! Per step: a dilatation pass gives θ_i and two per-particle factors, `P_i = θ_i (3K − 5G)/m_i`
 //! and `B_i = 15G/m_i`, so that the scalar force states of a bond add up to
@@ -20,7 +20,7 @@ pub fn influence(p: &BondParams, l: f64) -> f64 {
     }
 }
 
-/// 3-D critical stretch from fracture energy (physics.md §5, Madenci & Oterkus 2014):
+/// 3-D critical stretch from fracture energy (docs/physics.md §5, Madenci & Oterkus 2014):
 /// `s_c = sqrt(G0 / ((3G + (3/4)⁴ (K − 5G/3)) δ))`; equal to PMB's `sqrt(5G0/(9Kδ))` at ν = 1/4.
 pub fn critical_stretch(fracture_energy: f64, bulk: f64, shear: f64, horizon: f64) -> f64 {
     (fracture_energy / ((3.0 * shear + 0.75f64.powi(4) * (bulk - 5.0 * shear / 3.0)) * horizon)).sqrt()

@@ -25,9 +25,9 @@ use rayon::prelude::*;
 /// The material model of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Model {
-    /// Bond-based prototype microelastic brittle (physics.md §2).
+    /// Bond-based prototype microelastic brittle (docs/physics.md §2).
     Pmb,
-    /// Ordinary state-based linear peridynamic solid (physics.md §5).
+    /// Ordinary state-based linear peridynamic solid (docs/physics.md §5).
     Lps,
 }
 
@@ -68,7 +68,7 @@ pub struct Inputs<'a> {
     pub params: &'a [BondParams],
 }
 
-/// Internal force density of every particle (physics.md §1–2), writing `force[i]`; bonds whose
+/// Internal force density of every particle (docs/physics.md §1–2), writing `force[i]`; bonds whose
 /// stretch passes a critical value still act in this call and are dead from the next call on.
 /// Each particle sums its own row in a fixed order, so results do not depend on the thread count.
 /// Uses the widest kernel the processor has (detected at run time, `Kernel::detect`).

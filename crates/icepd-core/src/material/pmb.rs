@@ -1,4 +1,4 @@
-//! Bond-based prototype microelastic brittle model (physics.md §2, Silling & Askari 2005).
+//! Bond-based prototype microelastic brittle model (docs/physics.md §2, Silling & Askari 2005).
 
 use super::{BondParams, Inputs};
 use crate::neighbors::{partial_volume, Families, GROUP};
@@ -10,12 +10,12 @@ pub fn bulk_modulus(youngs: f64, poisson: f64) -> f64 {
     youngs / (3.0 * (1.0 - 2.0 * poisson))
 }
 
-/// 3-D micromodulus `c = 18k/(πδ⁴)` (physics.md §2).
+/// 3-D micromodulus `c = 18k/(πδ⁴)` (docs/physics.md §2).
 pub fn bond_constant(bulk: f64, horizon: f64) -> f64 {
     18.0 * bulk / (PI * horizon.powi(4))
 }
 
-/// 3-D critical stretch from fracture energy, `s0 = sqrt(5G0/(9kδ))` (physics.md §2).
+/// 3-D critical stretch from fracture energy, `s0 = sqrt(5G0/(9kδ))` (docs/physics.md §2).
 pub fn critical_stretch(fracture_energy: f64, bulk: f64, horizon: f64) -> f64 {
     (5.0 * fracture_energy / (9.0 * bulk * horizon)).sqrt()
 }
@@ -47,7 +47,7 @@ pub fn lattice_modulus_ratio(m: f64) -> f64 {
 }
 
 /// The portable row kernel over one block of particles starting at `first`; `alive` holds the
-/// block's groups. Pair force `c β V_j (r − l)/(l r) · Y` (physics.md §2, with s = (r − l)/l).
+/// block's groups. Pair force `c β V_j (r − l)/(l r) · Y` (docs/physics.md §2, with s = (r − l)/l).
 pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64; 3]]) {
     let gs = inp.group_start;
     let base = gs[first] as usize;
@@ -114,11 +114,11 @@ mod tests {
 
     #[test]
     fn seed_001_critical_stretch() {
-        // physics.md §2 test vector: E = 7 GPa, ν = 0.25, G0 = 30 J/m², δ = 3 × 4 mm -> 5.455e-4
+        // docs/physics.md §2 test vector: E = 7 GPa, ν = 0.25, G0 = 30 J/m², δ = 3 × 4 mm -> 5.455e-4
         let k = bulk_modulus(7e9, 0.25);
         let s0 = critical_stretch(30.0, k, 0.012);
         assert!((s0 - 5.455e-4).abs() < 0.0005e-4, "{s0}");
-        // the two forms of physics.md §2 agree
+        // the two forms of docs/physics.md §2 agree
         let c = bond_constant(k, 0.012);
         let alt = (10.0 * 30.0 / (PI * c * 0.012f64.powi(5))).sqrt();
         assert!((alt / s0 - 1.0).abs() < 1e-12);

@@ -1,4 +1,4 @@
-//! The AVX-512 PMB row kernel (performance-notes.md items 2–3): eight neighbours per group, their
+//! The AVX-512 PMB row kernel (docs/performance.md, "Design notes" items 2–3): eight neighbours per group, their
 //! records gathered and transposed (simd.rs), those of a later group prefetched when the records
 //! outgrow the cache, the alive byte of the group used directly as the lane mask. Same formulas as
 //! the portable kernel in `pmb.rs`.

@@ -1,5 +1,5 @@
 //! AVX-512 building blocks shared by the SIMD kernels: eight neighbour records gathered by
-//! contiguous 32-byte loads and an in-register transpose (performance-notes.md item 2), and
+//! contiguous 32-byte loads and an in-register transpose (docs/performance.md, "Design notes" item 2), and
 //! reciprocals refined by Newton steps.
 
 #![cfg(target_arch = "x86_64")]

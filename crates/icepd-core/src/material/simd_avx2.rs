@@ -1,6 +1,6 @@
 //! AVX2 building blocks of the AVX2 kernels (for processors without AVX-512): four neighbour
 //! records gathered by contiguous 32-byte loads and an in-register 4 × 4 transpose
-//! (performance-notes.md item 2), and the lane masks of half an alive byte.
+//! (docs/performance.md, "Design notes" item 2), and the lane masks of half an alive byte.
 
 #![cfg(target_arch = "x86_64")]
 

@@ -1,0 +1,53 @@
+"""Start limits with physical meaning (case-format.md "Limits"): what an explicit peridynamic run
+with penalty contact can answer. Checked by `icepd check` and by every build, after the time step
+is known; each refusal names the key and the reason."""
+from __future__ import annotations
+
+import math
+
+from .errors import CaseError
+
+# A body, boundary or structure at half the slowest body's bar wave speed sqrt(E/ρ) is already a
+# hypervelocity impact (1.6 km/s in ice): shocks, which linear bonds and penalty contact do not
+# model. Faster prescribed motion is refused.
+SPEED_SHARE = 0.5
+# A structure may move at most this share of the finest body's contact radius (half its spacing)
+# in one step; further, it could pass through a particle between two contact evaluations.
+STEP_SHARE = 1.0
+
+
+def peak_factor(fn) -> float:
+    """The largest |f(t)| of a time function (case.TimeFunction): 1 but for tables."""
+    return max(abs(x) for x in fn.b) if fn.kind == "table" else 1.0
+
+
+def check(case, infos, dt, structure_speed):
+    """Refuse prescribed speeds beyond SPEED_SHARE of the slowest wave speed and structures that
+    move more than STEP_SHARE contact radii per step (`structure_speed(s)` bounds a structure's
+    surface speed near the ice, model.structure_speed)."""
+    live = [i for i in infos if i.particles]
+    if not live:
+        return
+    slow = min(live, key=lambda i: i.wave_speed)
+    limit = SPEED_SHARE * slow.wave_speed
+    why = (f"half the wave speed sqrt(E/rho) = {slow.wave_speed:.4g} m/s of body {slow.name!r}: "
+           "faster motion is a shock, which this model does not describe")
+
+    def refuse(key, speed):
+        if not speed < limit:  # NaN too
+            raise CaseError(case.path.name, key, f"moves at {speed:.3g} m/s, at or above {limit:.4g} m/s, {why}")
+
+    for name, b in case.bodies.items():
+        refuse(f"bodies.{name}.velocity", math.hypot(*b.velocity))
+    for bc in case.boundaries:
+        refuse(f"{bc.key}.velocity", math.hypot(*bc.velocity) * peak_factor(bc.time))
+    radius = 0.5 * min(i.spacing for i in live)
+    for name, s in case.structures.items():
+        v = structure_speed(s)
+        key = f"{s.key}.angular_velocity" if any(s.angular_velocity) and not any(s.velocity) else f"{s.key}.velocity"
+        refuse(key, v)
+        if v * dt > STEP_SHARE * radius:
+            raise CaseError(case.path.name, key,
+                            f"moves up to {v * dt:.3g} m in one step of {dt:.3g} s, more than the contact radius "
+                            f"{radius:.3g} m of the finest body: it could pass through particles between two "
+                            "contact evaluations; lower its speed or give a smaller time.dt")
