@@ -39,3 +39,23 @@ def test_statistics_against_numpy():
     assert statistic(t, y, "final", w) == -2.0 and statistic(t, y, "final", None) == 1.0
     assert statistic(t, y, "rms", w) == pytest.approx(np.sqrt(np.mean(inside ** 2)))
     assert np.isnan(statistic(t, y, "mean", (2.0, 3.0)))  # a window past the run: no value
+
+
+def test_validate_writes_where_the_command_line_says(tmp_path, monkeypatch):
+    """`icepd validate --output FILE --runs DIR`: the markdown, its JSON store and figures go beside
+    FILE, the runs into DIR, nothing into the working directory's docs/ or runs/ (a registered case
+    that writes a run folder and a figure stands in for the real ones)."""
+    from icepd import validate
+
+    def case(quick=False, threads=0):
+        (validate.runs_dir() / "probe").mkdir(parents=True)
+        validate.figure("figures/probe.png").write_bytes(b"png")
+        return "setup", [validate.Check("one", 1.0, 1.0, 0.01, "itself")], "", {"figure": "figures/probe.png"}
+    validate._load_cases()
+    monkeypatch.setitem(validate.REGISTRY, "probe", ("a probe", case))
+    monkeypatch.chdir(tmp_path)
+    rc, _, err = run_cli("validate", "probe", "--output", tmp_path / "out" / "v.md", "--runs", tmp_path / "r")
+    assert rc == 0, err
+    assert (tmp_path / "r" / "probe").is_dir() and (tmp_path / "out" / "figures" / "probe.png").is_file()
+    assert "## probe" in (tmp_path / "out" / "v.md").read_text() and (tmp_path / "out" / "v.json").is_file()
+    assert not (tmp_path / "docs").exists() and not (tmp_path / "runs").exists()

@@ -321,9 +321,12 @@ def test_an_appender_never_leaves_a_torn_record(tiny_disk):
     with pytest.raises(OSError):
         for _ in range(10**4):
             a.write("1.0,2.0" * 100 + "\n")
+    (disk / "filler").unlink()  # room again: the next record follows the last whole one, no hole
+    a.write("3.0\n")
     a.close()
     text = (disk / "rows.csv").read_text()
-    assert text.startswith("a,b\n") and all(line == "1.0,2.0" * 100 for line in text.splitlines()[1:])
+    assert text.startswith("a,b\n") and text.endswith("\n3.0\n") and "\0" not in text
+    assert all(line == "1.0,2.0" * 100 for line in text.splitlines()[1:-1])
 
 
 def test_a_folder_deleted_mid_run_fails_the_run(tmp_path):
@@ -402,3 +405,67 @@ time = { table = "push.csv" }
         undo()
     rc, _, err = run_cli("run", later, "--out", out, "--quiet", "--resume")  # unchanged: it goes on
     assert rc == 0, err
+
+
+# --- found by a review: the edges of the above ----------------------------------------------------
+
+def test_overwrite_with_a_refused_case_leaves_a_held_folder_alone(tmp_path, reference):
+    """A refused case with --overwrite clears the previous run's outputs, but not those of a run that
+    holds the folder (it deleted them, and the running one then failed)."""
+    case = case_file(tmp_path, LONG)
+    bad = case_file(tmp_path, LONG.replace("density = 900.0", "density = -1.0"), "bad.toml")
+    out = tmp_path / "run"
+    p = subprocess.Popen([*ICEPD, "run", str(case), "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: (out / "history.csv").is_file() and len((out / "history.csv").read_text().splitlines()) > 3)
+    rc, _, err = run_cli("run", bad, "--out", out, "--overwrite", "--quiet")
+    assert rc == 2 and "materials.ice.density" in err, err
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 0, err
+    assert (out / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def test_a_completed_run_whose_summary_cannot_be_written_exits_4(tmp_path, monkeypatch):
+    """The last summary is the run's record: a full disk there is exit 4, not "completed" over a
+    summary that still says "running"."""
+    import errno
+
+    runner = importlib.import_module("icepd.run")
+    write = runner.write_json
+
+    def full_at_the_end(path, obj):
+        if obj.get("status") == "completed":
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return write(path, obj)
+    monkeypatch.setattr(runner, "write_json", full_at_the_end)
+    rc, _, err = run_cli("run", case_file(tmp_path, SMALL), "--out", tmp_path / "run", "--quiet")
+    assert rc == 4 and err.startswith("failed: no space left") and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_full_disk_before_the_lock_is_one_line(tmp_path, tiny_disk):
+    disk = tiny_disk("1m")
+    (disk / "run").mkdir()
+    subprocess.run(["dd", "if=/dev/zero", f"of={disk / 'fill'}", "bs=64k"], capture_output=True)  # until full
+    r = icepd("run", case_file(tmp_path, SMALL), "--out", disk / "run", "--quiet")
+    assert r.returncode == 4 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "no space left" in r.stderr and "before any checkpoint" in r.stderr and "start afresh" in r.stderr
+    assert not (disk / "run" / ".icepd.lock").exists()
+
+
+def test_a_corrupted_summary_does_not_stop_a_resume(tmp_path, reference):
+    case, out = interrupted_run(tmp_path)
+    (out / "summary.json").write_text("{bad")
+    r = icepd("run", case, "--out", out, "--quiet", "--resume")
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+    assert (out / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def test_another_program_importing_icepd_keeps_its_interrupt_handling(tmp_path):
+    """Only the icepd command answers Ctrl-C while it loads; `python -m anything` that imports icepd
+    keeps Python's own handler (it got one that exits at once, skipping the program's finally)."""
+    (tmp_path / "mtool").mkdir()
+    (tmp_path / "mtool" / "__init__.py").write_text("")
+    (tmp_path / "mtool" / "__main__.py").write_text(
+        "import signal\nimport icepd\nprint(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n")
+    r = subprocess.run([sys.executable, "-m", "mtool"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert r.stdout.strip() == "True", (r.stdout, r.stderr)

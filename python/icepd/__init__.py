@@ -21,7 +21,9 @@ def _interrupted(*_):
 # only for the command (the console script, or python -m icepd), until cli.main takes over
 # (`restore_signals`); a library user's interpreter keeps its own handling
 _handlers = {}
-if _os.path.basename(_sys.argv[0] if _sys.argv else "") in ("icepd", "-m", "__main__.py"):
+_argv = getattr(_sys, "orig_argv", [])
+if (_os.path.basename(_sys.argv[0] if _sys.argv else "") == "icepd"
+        or any(a == "-m" and b == "icepd" for a, b in zip(_argv, _argv[1:]))):
     try:
         _handlers = {s: _signal.signal(s, _interrupted) for s in (_signal.SIGINT, _signal.SIGTERM)
                      if _signal.getsignal(s) in (_signal.default_int_handler, _signal.SIG_DFL)}  # not if ignored

@@ -60,6 +60,7 @@ class Appender:
                 raise OSError(errno.ENOSPC, f"short write to {self.path.name} ({done} of {len(data)} bytes)")
         except OSError:
             os.ftruncate(self.fd, self.size)
+            os.lseek(self.fd, self.size, os.SEEK_SET)  # the next record follows the last whole one
             raise
         self.size += len(data)
 

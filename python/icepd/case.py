@@ -13,11 +13,11 @@ import math
 import os
 import re
 import stat
-import tomllib
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._toml import tomllib
 from .errors import CaseError
 
 # Input sizes: a case file is a few kB, points, table and mesh files what memory can hold; a valid case

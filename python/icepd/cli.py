@@ -38,7 +38,7 @@ def cmd_run(a):
     from pathlib import Path
 
     from .errors import CaseError
-    from .lock import FolderBusy
+    from .lock import FolderBusy, FolderLock
     from .run import clear_outputs
 
     try:
@@ -47,7 +47,11 @@ def cmd_run(a):
         # --overwrite asked for the previous run to go: an invalid case must not leave it looking
         # like this case's (case-format.md, exit 2); a folder another run holds is left to it
         if a.overwrite and not a.resume and a.out and Path(a.out).is_dir() and not isinstance(e, FolderBusy):
-            clear_outputs(Path(a.out))
+            try:
+                with FolderLock(Path(a.out), e.file):
+                    clear_outputs(Path(a.out))
+            except (FolderBusy, OSError):
+                pass  # held by another run, or unwritable: the refusal is the news
         raise
 
 
@@ -62,7 +66,11 @@ def _run(a):
         from pathlib import Path
 
         sp = Path(a.out) / "summary.json"
-        done = json.loads(sp.read_text()) if sp.is_file() else {}
+        try:
+            done = json.loads(sp.read_text()) if sp.is_file() else {}
+        except (OSError, ValueError):
+            done = {}  # unreadable: the resume rewrites it
+        done = done if isinstance(done, dict) else {}
         # another time.end goes on from the newest checkpoint (run() refuses one before it)
         if done.get("status") == "completed" and step_count(case.end, done.get("dt") or 0.0) == done.get("steps"):
             print(f"{a.out} is already complete; nothing to resume")
@@ -164,7 +172,7 @@ def cmd_bench(a):
 def cmd_validate(a):
     from .validate import validate
 
-    ok = validate(a.names, quick=a.quick, out=a.output, threads=_threads(a.threads))
+    ok = validate(a.names, quick=a.quick, out=a.output, threads=_threads(a.threads), runs=a.runs)
     return 0 if ok else 1
 
 
@@ -225,7 +233,9 @@ def _main(argv):
     v = sub.add_parser("validate", help="run registered validation cases and write docs/validation.md")
     v.add_argument("names", nargs="*", help="cases to run (default: all)")
     v.add_argument("--quick", action="store_true", help="coarse variants that fit in CI")
-    v.add_argument("--output", default=None, help="markdown file to write (default docs/validation.md for full runs)")
+    v.add_argument("--output", default=None,
+                   help="markdown file to write, its JSON store and figures/ beside it (default docs/validation.md)")
+    v.add_argument("--runs", default=None, help="folder for the validation runs (default runs/validation)")
     v.add_argument("--threads", type=_count)
     a = p.parse_args(argv)
     if a.version:

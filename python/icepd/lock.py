@@ -24,6 +24,8 @@ class FolderLock:
         self.fd = None
 
     def __enter__(self):
+        """Take the lock; FolderBusy if another run holds it, OSError if the folder cannot hold the
+        lock file (a full disk: no file is left behind)."""
         while True:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
             try:
@@ -39,9 +41,13 @@ class FolderLock:
             except FileNotFoundError:
                 pass
             os.close(fd)  # locked a file its holder removed on release meanwhile: take the new one
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self.fd = fd
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError:
+            self.__exit__()
+            raise
         return self
 
     def __exit__(self, *exc):

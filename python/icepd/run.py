@@ -7,6 +7,7 @@ final summary come last. Nothing is created before the case has been validated a
 from __future__ import annotations
 
 import errno
+import math
 import os
 import shutil
 import signal
@@ -205,8 +206,11 @@ def _reserve(out: Path):
 def _output_failure(e: OSError, out: Path) -> str:
     """The reason a run folder write failed, in one line."""
     if e.errno in (errno.ENOSPC, errno.EDQUOT):
-        return (f"no space left on the device of {out}; the newest checkpoint is intact: free some space (or move "
-                "the folder to a larger disk) and continue with --resume")
+        if any((out / "checkpoints").glob("ckpt_*.json")):
+            return (f"no space left on the device of {out}; the newest checkpoint is intact: free some space (or "
+                    "move the folder to a larger disk) and continue with --resume")
+        return (f"no space left on the device of {out}, before any checkpoint was written: free some space and "
+                "start afresh with --overwrite")
     if e.errno == errno.ENOENT and not out.is_dir():
         return f"the run folder {out} was deleted during the run"
     return f"cannot write the run folder {out}: {e.strerror or e}"
@@ -222,14 +226,15 @@ def _resume_point(case: Case, out: Path, cols):
     for meta, state in checkpoint.candidates(out / "checkpoints", checkpoint.accepted(case), name, warn):
         if rows is None:
             rows = _history_lines(name, path, cols)
-            steps = [int(float(line.split(",")[1])) for line in rows]
+            steps = [_step(line) for line in rows]
         n = meta["history_rows"]
         lost = [f for _, f in meta["frames"] if not (out / "frames" / f).is_file()]
         if n > len(rows) or lost:
             what = f"frame {lost[0]} is missing" if lost else f"history.csv holds {len(rows)} whole rows of its {n}"
             warn(f"warning: checkpoint at step {meta['step']}: {what}; trying the previous one")
             continue
-        if any(b <= a for a, b in zip(steps[:n], steps[1:n])) or (n and steps[n - 1] > meta["step"]):
+        if (None in steps[:n] or any(b <= a for a, b in zip(steps[:n], steps[1:n]))
+                or (n and steps[n - 1] > meta["step"])):
             raise CaseError(name, None, f"{path} holds rows out of step order; start afresh with --overwrite")
         return meta, state, rows[:n]
     if rows is None:
@@ -238,6 +243,12 @@ def _resume_point(case: Case, out: Path, cols):
                                     "wall-clock time)")
     raise CaseError(name, None, f"no checkpoint in {out / 'checkpoints'} that history.csv ({len(rows)} whole rows) "
                                 "and frames/ can continue from (they were cut short); start afresh with --overwrite")
+
+
+def _step(line):
+    """The step column of a history line, or None if it is not a whole number."""
+    x = float(line.split(",")[1])
+    return int(x) if math.isfinite(x) and x == int(x) else None
 
 
 def _history_lines(name, path, cols):
@@ -276,7 +287,12 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     elif not out.is_dir():
         raise CaseError(case.path.name, "--out", f"no valid checkpoint in {out / 'checkpoints'} to resume from: "
                                                  f"{out} is not a folder")
-    with FolderLock(out, case.path.name):
+    lock = FolderLock(out, case.path.name)
+    try:
+        lock.__enter__()
+    except OSError as e:
+        raise OutputError(_output_failure(e, out)) from None
+    try:
         try:
             restored = None
             if resume:
@@ -291,10 +307,10 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
             _reserve(out)
         except OSError as e:
             raise OutputError(_output_failure(e, out)) from None
-        try:
-            return _drive(model, out, restored, t_start, progress)
-        finally:
-            (out / RESERVE).unlink(missing_ok=True)
+        return _drive(model, out, restored, t_start, progress)
+    finally:
+        (out / RESERVE).unlink(missing_ok=True)
+        lock.__exit__()
 
 
 def _drive(model: Model, out, restored, t_start, progress) -> Result:
@@ -425,15 +441,18 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
                 lines.close()
             if out and status != "running":
                 if not output_failed:
-                    message, output_failed = _finish(model, out, status, message, hist, lines, frames)
-                    if output_failed:
-                        status = "failed"
-                if output_failed:
-                    (out / RESERVE).unlink(missing_ok=True)  # room for the summary on a full disk
+                    message, lost = _finish(model, out, status, message, hist, lines, frames)
+                    if lost and status == "completed":
+                        status, message, output_failed = "failed", lost, True
+                    elif lost:  # the run's own outcome (unstable, interrupted) stays the news
+                        message += f" ({lost})"
+                (out / RESERVE).unlink(missing_ok=True)  # room for the summary on a full disk
                 try:
                     write_summary()
-                except OSError:
-                    pass  # the folder is gone, or full even so: the message below says why
+                except OSError as e:  # the folder is gone, or full even so
+                    if not output_failed:
+                        why = _output_failure(e, out)
+                        message, output_failed = (why if status == "completed" else f"{message}; {why}"), True
                 if output_failed:
                     raise OutputError(message)
     return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
@@ -441,11 +460,12 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
 
 
 def _finish(model, out, status, message, hist, lines, frames):
-    """The last frame (of a run that did not complete), plots and fragments; returns the message and
-    whether the run folder was lost or could not be written meanwhile."""
+    """The last frame (of a run that did not complete), plots and fragments. Returns the message (with
+    any plot that failed said in it) and why the run folder was lost or could not be written
+    meanwhile (None if it was not)."""
     case, sim = model.case, model.sim
     if not hist.present():
-        return _output_failure(FileNotFoundError(errno.ENOENT, "history.csv"), out), True
+        return message, _output_failure(FileNotFoundError(errno.ENOENT, "history.csv"), out)
     try:
         if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
             # the state it stopped in, to look at (a resume continues from the checkpoint and removes
@@ -468,10 +488,10 @@ def _finish(model, out, status, message, hist, lines, frames):
         except Exception as e:  # plots must never hide the run's own outcome
             message += f" (plots failed: {e})"
     except OSError as e:
-        return _output_failure(e, out), True
+        return message, _output_failure(e, out)
     if not hist.present():  # deleted while the plots were drawn (which made the folders again)
-        return f"the run folder {out} was deleted during the run (history.csv is gone)", True
-    return message, False
+        return message, f"the run folder {out} was deleted during the run (history.csv is gone)"
+    return message, None
 
 
 def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict:
@@ -483,8 +503,11 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
 
     out = Path(out)
     path = out / "summary.json"
-    if path.exists():
-        s = json.loads(path.read_text())
+    try:
+        s = json.loads(path.read_text()) if path.exists() else None
+    except (OSError, ValueError):
+        s = None  # unreadable: the run is redone or resumed
+    if isinstance(s, dict):
         # a run ends at the first whole step at or past time.end
         hist = out / "history.csv"
         header = hist.open().readline().strip().split(",") if hist.exists() else []

@@ -8,12 +8,12 @@ import csv
 import io
 import itertools
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ._toml import tomllib
 from .atomic import write_json, write_text
 from .errors import CaseError
 

@@ -2,7 +2,9 @@
 
 Each case measures numbers from real runs and sets them beside a reference value (analytical,
 paper or experiment) with a tolerance. Results are kept in `docs/validation.json` keyed by case and
-variant, so quick (CI) and full (by hand) results stand side by side in the markdown.
+variant, so quick (CI) and full (by hand) results stand side by side in the markdown. Where the
+markdown (and its figures/) and the run folders go comes from the command line (`--output`,
+`--runs`), as `runs_dir()` and `figure()` give them to the cases.
 """
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ import math
 import platform
 import sys
 import time
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -20,6 +24,32 @@ from . import __version__
 from .bench import machine
 
 REGISTRY = {}
+
+# (the markdown's folder, the run folders' parent) of the validation running now
+_WHERE: ContextVar = ContextVar("where", default=(Path("docs"), Path("runs/validation")))
+
+
+@contextmanager
+def where(docs, runs):
+    """Write figures under `docs` and run folders under `runs` within this block."""
+    token = _WHERE.set((Path(docs), Path(runs)))
+    try:
+        yield
+    finally:
+        _WHERE.reset(token)
+
+
+def runs_dir() -> Path:
+    """The folder the validation runs go to (`--runs`, default runs/validation)."""
+    return _WHERE.get()[1]
+
+
+def figure(rel) -> Path:
+    """Where a figure named `rel` (relative to the markdown, e.g. figures/impact.png) is written; the
+    folder is made."""
+    p = _WHERE.get()[0] / rel
+    p.parent.mkdir(parents=True, exist_ok=True)
+    return p
 
 
 @dataclass
@@ -126,7 +156,10 @@ def markdown(store: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) -> bool:
+def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout, runs=None) -> bool:
+    """Run the cases `names` (all by default), write the markdown `out` (default docs/validation.md;
+    its figures beside it, in figures/) and its JSON store; runs go to `runs` (default
+    runs/validation)."""
     _load_cases()
     names = names or list(REGISTRY)
     out = Path(out or "docs/validation.md")
@@ -134,7 +167,8 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout) ->
     new = {}
     ok = True
     for n in names:
-        o = run_case(n, quick=quick, threads=threads)
+        with where(out.parent, runs or "runs/validation"):
+            o = run_case(n, quick=quick, threads=threads)
         ok &= o.passed
         rec = asdict(o)
         rec["checks"] = [dict(asdict(c), passed=c.passed) for c in o.checks]

@@ -8,7 +8,7 @@ import numpy as np
 
 from .case import from_dict
 from .model import build
-from .validate import Check, register
+from .validate import Check, figure, register, runs_dir
 
 ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 7.0e9}
 
@@ -365,8 +365,7 @@ def _plot_poisson(record, dx, quick):
     ax.set_title(f"Uniaxial compression, Δx = {dx*1e3:g} mm")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    Path("docs/figures").mkdir(parents=True, exist_ok=True)
-    _save(fig, f"docs/figures/lps_poisson{'_quick' if quick else ''}.png")
+    _save(fig, figure(f"figures/lps_poisson{'_quick' if quick else ''}.png"))
 
 
 @register("energy_failure", "Energy released by the energy failure criterion on separating a notched block")

@@ -11,7 +11,7 @@ import numpy as np
 
 from .case import from_dict, load
 from .history import read
-from .validate import Check, register
+from .validate import Check, figure, register, runs_dir
 from .validation_structures import EXAMPLES
 
 SEED = {"onset_ms": 0.39, "at_5_75ms": 0.8576, "final": 0.8604}  # the EIDI study Fig. 8 and its text
@@ -50,7 +50,7 @@ def eidi(quick=False, threads=0):
     from .run import ensure_run
 
     case = _case(COARSE if quick else None)
-    out = Path("runs/validation") / ("eidi_coarse" if quick else "eidi")
+    out = runs_dir() / ("eidi_coarse" if quick else "eidi")
     s = ensure_run(case, out, threads)
     t, strip = _history(out)
     onset = float(t[np.argmax(strip > 0)]) if np.any(strip > 0) else float("nan")
@@ -64,7 +64,7 @@ def eidi(quick=False, threads=0):
               absolute=True),
     ]
     fig = "figures/eidi" + ("_coarse" if quick else "") + ".png"
-    _figure(out, t, strip, "docs/" + fig, case, quick)
+    _figure(out, t, strip, figure(fig), case, quick)
     sp = case.bodies["ice"].spacing
     mats = case.materials
     itf = case.interfaces[0]
@@ -108,7 +108,7 @@ def eidi(quick=False, threads=0):
 def _resolution_note(out, t, strip):
     """What the resolved run (Δx = 1 mm) changes against the coarse one, from both histories."""
     h = read(Path(out) / "history.csv")
-    coarse = Path("runs/validation/eidi_coarse/history.csv")
+    coarse = runs_dir() / "eidi_coarse" / "history.csv"
     if not coarse.exists():
         return ""
     c = read(coarse)
@@ -174,10 +174,10 @@ def eidi_resolved(quick=False, threads=0):
         raise ValueError("eidi_resolved has no quick variant (each run is ~1 h here)")
     rows = []
     for a in RESOLVED:
-        out = Path("runs/validation/eidi_resolved") / f"F{a:g}"
+        out = runs_dir() / "eidi_resolved" / f"F{a:g}"
         s = ensure_run(_case(None, a), out, threads)
         t, strip = _history(out)
-        coarse = Path("runs/validation/eidi_amplitude") / f"F{a:g}"
+        coarse = runs_dir() / "eidi_amplitude" / f"F{a:g}"
         tc, sc = _history(coarse) if (coarse / "history.csv").exists() else (None, None)
         rows.append((a, s, t, strip, tc, sc))
     table = ["| peak force (N) | Δx (mm) | onset (ms) | at 1 ms | at 5.75 ms | at 6 ms | wall (s) |",
@@ -205,7 +205,7 @@ def eidi_amplitude(quick=False, threads=0):
     rows = []
     for a in amps:
         case = _case(COARSE, a, end)
-        out = Path("runs/validation") / f"eidi_amplitude{'_quick' if quick else ''}" / f"F{a:g}"
+        out = runs_dir() / f"eidi_amplitude{'_quick' if quick else ''}" / f"F{a:g}"
         ensure_run(case, out, threads)
         t, strip = _history(out)
         impulse = 2.0 * a * 1.0e-3 / math.pi  # ∫ F0 sin(πt/d) dt over d = 1 ms
@@ -222,7 +222,7 @@ def eidi_amplitude(quick=False, threads=0):
         else:
             need[target] = None
     path = "figures/eidi_amplitude" + ("_quick" if quick else "") + ".png"
-    _sweep_plot(imp, rate, need, "docs/" + path, end)
+    _sweep_plot(imp, rate, need, figure(path), end)
     table = ["| peak force (N) | impulse (N·s) | stripping rate at end | peeling onset (ms) |", "|---|---|---|---|"]
     for a, i, r, o in rows:
         table.append(f"| {a:g} | {i:.4g} | {100 * r:.1f}% | {'—' if o is None else f'{1e3 * o:.3f}'} |")

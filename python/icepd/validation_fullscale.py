@@ -14,7 +14,7 @@ import numpy as np
 from .case import from_dict, load
 from .history import read
 from .sweep import Parameter, Quantity, folder_name, sweep, variants
-from .validate import Check, register
+from .validate import Check, figure, register, runs_dir
 from .validation_structures import EXAMPLES
 
 SEED002_RATIO = {1.0: 0.7224, 1.5: 0.9926, 2.0: 1.0996}  # the icebreaker study Table 4, vertical / horizontal
@@ -77,12 +77,12 @@ def stages(t, fx, shoulder_time):
     return out
 
 
-FLOATING = Path("runs/validation/icebreaker_floating")  # h = 2 m on water, run by hand beside the sweep
+FLOATING = "icebreaker_floating"  # in runs_dir(): h = 2 m on water, run by hand beside the sweep
 
 
 def _floating_note(res, window):
     """What water changes, where a floating h = 2 m run was kept beside the dry one."""
-    runs = sorted(FLOATING.glob("*/history.csv"))
+    runs = sorted((runs_dir() / FLOATING).glob("*/history.csv"))
     if not runs or 2.0 not in res:
         return ""
     h = read(runs[0])
@@ -107,7 +107,7 @@ def icebreaker(quick=False, threads=0):
     hs = (2.0,) if quick else (1.5, 2.0, 3.0)
     end = None if quick else SWEEP_END
     params = thickness_parameters(hs, end)
-    out = Path("runs/validation") / ("icebreaker_quick" if quick else "icebreaker_thickness")
+    out = runs_dir() / ("icebreaker_quick" if quick else "icebreaker_thickness")
     window = (1.0, case.end) if quick else (WINDOW[0], SWEEP_END)
     sweep(case, params, out, None, window, zipped=True, threads=threads, progress=True)
     base = out.parent / ("icebreaker_quick_h1" if quick else "icebreaker_h1")
@@ -193,7 +193,7 @@ def icebreaker(quick=False, threads=0):
         f"hull's bow angles nor its friction, so the ratio measures the two hulls' bow shapes as much as the ice."
         + ("" if quick else _floating_note(res, window)))
     fig = "figures/icebreaker" + ("_quick" if quick else "") + ".png"
-    _icebreaker_figure(res, hists, order, shoulder, window, "docs/" + fig, case)
+    _icebreaker_figure(res, hists, order, shoulder, window, figure(fig), case)
     return setup, checks, notes, {"figure": fig, "results": {str(h): res[h] for h in order}}
 
 
@@ -254,7 +254,7 @@ def propeller_milling(quick=False, threads=0):
     case = _propeller_case(quick)
     params = [Parameter("materials.ice.model", [m for m, _ in NU]),
               Parameter("materials.ice.poissons_ratio", [nu for _, nu in NU])]
-    out = Path("runs/validation") / ("propeller_nu_quick" if quick else "propeller_nu")
+    out = runs_dir() / ("propeller_nu_quick" if quick else "propeller_nu")
     qs = [Quantity(f"propeller.{c}", "peak") for c in ("fx", "mx")] + [
         Quantity(f"propeller.mean_{c}", "mean") for c in ("fx", "mx")]
     rows = sweep(case, params, out, qs, None, zipped=True, threads=threads, progress=True)
@@ -317,7 +317,7 @@ def propeller_milling(quick=False, threads=0):
              f"s0 = 5e-4 rather than the impact case's G0). With s0 given directly the three materials have the "
              f"same strength but not the same fracture energy (PMB's and LPS's G0(s0) differ).")
     fig = "figures/propeller_milling" + ("_quick" if quick else "") + ".png"
-    _propeller_figure(res, hists, "docs/" + fig, case)
+    _propeller_figure(res, hists, figure(fig), case)
     return setup, checks, " ".join(lines), {"figure": fig, "results": {str(k): v for k, v in res.items()}}
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import from_dict, load
-from .validate import Check, register
+from .validate import Check, figure, register, runs_dir
 from .validation_structures import EXAMPLES
 
 SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # Wang et al. 2018 §4.1, §4.2
@@ -50,10 +50,10 @@ def stable_steps(case):
     return out
 
 
-def _uncorrected_note(out=Path("runs/validation/stiffened_plate_nosc")):
+def _uncorrected_note(folder="stiffened_plate_nosc"):
     """The run without the plate's surface correction, where one was kept, beside the corrected run on
     the same ice lattice (both with the ice at 10 mm, `RUNS["coarse"]`)."""
-    ref = Path("runs/validation") / RUNS["coarse"][2]
+    out, ref = runs_dir() / folder, runs_dir() / RUNS["coarse"][2]
     if not (out / "history.csv").exists() or not (ref / "history.csv").exists():
         return ""
     k, c = peak_stats(out), peak_stats(ref)
@@ -167,7 +167,7 @@ def _resolution_table():
 
     rows = []
     for label, (sp, end, folder) in RUNS.items():
-        out = Path("runs/validation") / folder
+        out = runs_dir() / folder
         if not (out / "summary.json").exists():
             continue
         s = json.loads((out / "summary.json").read_text())
@@ -196,7 +196,7 @@ def stiffened_plate(quick=False, threads=0):
 
     sp, end, folder = RUNS["quick" if quick else "full"]
     case = _case(sp, end=end)
-    out = Path("runs/validation") / folder
+    out = runs_dir() / folder
     s = ensure_run(case, out, threads)
     k = peak_stats(out)
     t, force, defl, peak, after = k["t"], k["force"], k["defl"], k["peak"], k["after"]
@@ -236,7 +236,7 @@ def stiffened_plate(quick=False, threads=0):
              + f" Line load at the peak: in the mid-spans {k['ratio']:.3f}× the value near the stiffeners (within 25 mm)."
              + _contact_note(k) + _uncorrected_note() + _resolution_table())
     fig = "figures/stiffened_plate" + ("_quick" if quick else "") + ".png"
-    _figure(out, t, force, defl, lpos, lprof, lt, peak, "docs/" + fig, case)
+    _figure(out, t, force, defl, lpos, lprof, lt, peak, figure(fig), case)
     return setup, checks, notes, {"figure": fig, "peak_force": float(force[peak]), "peak_time": float(t[peak]),
                                   "deflection_at_peak": float(defl[peak]), "compliance": k["compliance"],
                                   "span_ratio": k["ratio"]}
@@ -258,7 +258,7 @@ def stiffened_plate_speed(quick=False, threads=0):
     rows, stats = [], {}
     for v in speeds:
         case = _case(RUNS["quick"][0], velocity=v / 1000, end=SPEEDS[v])
-        out = Path("runs/validation") / (RUNS["quick"][2] if v == 50 else f"stiffened_plate_quick_v{v}")
+        out = runs_dir() / (RUNS["quick"][2] if v == 50 else f"stiffened_plate_quick_v{v}")
         s = ensure_run(case, out, threads)
         k = stats[v] = peak_stats(out)
         p = k["peak"]
@@ -288,7 +288,7 @@ def stiffened_plate_speed(quick=False, threads=0):
              + "\n\nWall times are those the runs recorded (summary.json); a run that shared the machine, or was "
              "extended to a later end, records its segments' sum.")
     fig = "figures/stiffened_plate_speed" + ("_quick" if quick else "") + ".png"
-    _speed_figure(stats, "docs/" + fig)
+    _speed_figure(stats, figure(fig))
     return setup, checks, notes, {"figure": fig}
 
 

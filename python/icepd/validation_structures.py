@@ -3,14 +3,14 @@ on a rigid plate, its contact-stiffness sensitivity, and three-point bending of 
 from __future__ import annotations
 
 import copy
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from ._toml import tomllib
 from .case import from_dict
 from .model import build
-from .validate import Check, register
+from .validate import Check, figure, register, runs_dir
 
 def _examples() -> Path:
     """The bundled examples: beside the source tree (editable install) or in the working directory
@@ -113,8 +113,8 @@ def impact_case(quick=False, threads=0):
     for r in runs:
         rows.append(f"| {r['v']:g} | {r['nu']} | {r['peak'] / 1e3:.2f} | {r['t_peak'] * 1e3:.4f} | "
                     f"{r['peak_smooth'] / 1e3:.2f} | {r['t_peak_smooth'] * 1e3:.4f} | {r['impulse']:.4f} | {r['dp']:.4f} |")
-    fig = f"docs/figures/impact{'_quick' if quick else ''}.png"
-    _plot_impact(runs, fig, f"Ice cylinder D 18 mm, H 42 mm on a rigid plate, Δx = {dx * 1e3:g} mm")
+    fig = f"figures/impact{'_quick' if quick else ''}.png"
+    _plot_impact(runs, figure(fig), f"Ice cylinder D 18 mm, H 42 mm on a rigid plate, Δx = {dx * 1e3:g} mm")
     setup = (f"examples/ice_cylinder_impact.toml at Δx = {dx * 1e3:g} mm ({runs[0]['particles']:,} particles), "
              "E = 1.8 GPa, ρ = 900, G0 = 11.14 J/m², rigid plane, auto contact stiffness "
              f"({runs[0]['stiffness']:.3g} N/m per particle), short-range forces on, 0.3 ms. ν = 0.25 is PMB, "
@@ -122,7 +122,7 @@ def impact_case(quick=False, threads=0):
              "signal, so the peak of a trailing 20 µs mean (a causal filter) is compared beside the raw peak."
              " The raw peak is the first-contact spike of the bottom particle layer.")
     notes = "\n".join(rows)
-    return setup, checks, notes, {"figure": fig.replace("docs/", "")}
+    return setup, checks, notes, {"figure": fig}
 
 
 @register("contact_stiffness", "Impact peak force against the contact penalty stiffness (x0.5, x1, x2)")
@@ -195,7 +195,7 @@ def three_point_bending(quick=False, threads=0):
     if len(first_crack):
         checks.append(Check("crack position (mean x of damage > 0.3 in the lower half)", float(first_crack[:, 0].mean()),
                             0.325, 0.02 / 0.325, "mid-span (the icebreaker study Fig. 2)", unit="m"))
-    _plot_bending(disp, f, "docs/figures/three_point_bending" + ("_quick" if quick else "") + ".png", raw, quick)
+    _plot_bending(disp, f, figure("figures/three_point_bending" + ("_quick" if quick else "") + ".png"), raw, quick)
     setup = (f"examples/three_point_bending.toml{' coarsened to Δx = 10 mm with a 50 mm/s indenter' if quick else ''}: "
              f"beam 0.65 x 0.07 x 0.07 m, {sim.particles:,} particles, E = 6.83 GPa, s0 = 0.00039, supports "
              f"{span:.2f} m apart, indenter {-ind.velocity[2] * 1e3:g} mm/s, no gravity. Peak at indenter "
@@ -231,7 +231,7 @@ def ice_sheet_cylinder(quick=False, threads=0):
         raw = copy.deepcopy(case.raw)
         raw["time"]["end"] = 0.3
         case = from_dict(raw, EXAMPLES / "ice_sheet_cylinder.toml")
-    out = Path("runs/validation") / ("ice_sheet_cylinder" + ("_quick" if quick else ""))
+    out = runs_dir() / ("ice_sheet_cylinder" + ("_quick" if quick else ""))
     s = ensure_run(case, out, threads)
     return _sheet_report(out, case, s, quick)
 
@@ -269,7 +269,7 @@ def _sheet_report(out, case, s, quick):
               "the icebreaker study Fig. 4: the sheet beside the channel stays whole", absolute=True),
     ]
     fig_name = "figures/ice_sheet_cylinder" + ("_quick" if quick else "") + ".png"
-    _plot_sheet(t, f, frame.points, d, x0, "docs/" + fig_name, quick)
+    _plot_sheet(t, f, frame.points, d, x0, figure(fig_name), quick)
     setup = (f"`icepd run examples/ice_sheet_cylinder.toml`{' to t = 0.3 s' if quick else ''} (run folder {out}): "
              f"sheet 0.5 x 0.5 x 0.005 m, one layer at Δx = {spacing * 1e3:g} mm, {s['particles']:,} particles, "
              f"E = 1.8 GPa, s0 = 0.00075, left/right/far edges fixed, cylinder D = {2e3 * radius:g} mm at "

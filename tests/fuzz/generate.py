@@ -19,7 +19,7 @@ import os
 import random
 import shutil
 import struct
-import tomllib
+from icepd._toml import tomllib
 from pathlib import Path
 
 import tomli_w
