@@ -469,3 +469,11 @@ def test_another_program_importing_icepd_keeps_its_interrupt_handling(tmp_path):
         "import signal\nimport icepd\nprint(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n")
     r = subprocess.run([sys.executable, "-m", "mtool"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert r.stdout.strip() == "True", (r.stdout, r.stderr)
+
+
+def test_more_history_rows_than_memory_holds_are_refused(tmp_path):
+    """History rows stay in memory until the run ends: a row every nanosecond of a 1000 s run (2e9
+    rows) was accepted and would have run out of memory long before its end."""
+    text = SMALL.replace("end = 4.0e-5", "end = 1.0e3").replace("history_every = 2.0e-6", "history_every = 1.0e-9")
+    rc, _, err = run_cli("check", case_file(tmp_path, text))
+    assert rc == 2 and "output.history_every: 1e-09 s gives" in err and "GiB available" in err, err

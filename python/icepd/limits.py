@@ -16,15 +16,21 @@ SPEED_SHARE = 0.5
 STEP_SHARE = 1.0
 
 
+# A history row is kept in memory as Python floats until the run ends (for the plots and the summary):
+# about this many bytes per value.
+ROW_VALUE_BYTES = 48
+
+
 def peak_factor(fn) -> float:
     """The largest |f(t)| of a time function (case.TimeFunction): 1 but for tables."""
     return max(abs(x) for x in fn.b) if fn.kind == "table" else 1.0
 
 
-def check(case, infos, dt, structure_speed):
-    """Refuse prescribed speeds beyond SPEED_SHARE of the slowest wave speed and structures that
-    move more than STEP_SHARE contact radii per step (`structure_speed(s)` bounds a structure's
-    surface speed near the ice, model.structure_speed)."""
+def check(case, infos, dt, steps, structure_speed):
+    """Refuse prescribed speeds beyond SPEED_SHARE of the slowest wave speed, structures that move
+    more than STEP_SHARE contact radii per step (`structure_speed(s)` bounds a structure's surface
+    speed near the ice, model.structure_speed), and more history rows than memory holds."""
+    _history_memory(case, dt, steps)
     live = [i for i in infos if i.particles]
     if not live:
         return
@@ -51,3 +57,19 @@ def check(case, infos, dt, structure_speed):
                             f"moves up to {v * dt:.3g} m in one step of {dt:.3g} s, more than the contact radius "
                             f"{radius:.3g} m of the finest body: it could pass through particles between two "
                             "contact evaluations; lower its speed or give a smaller time.dt")
+
+
+def _history_memory(case, dt, steps):
+    """Refuse an output.history_every that keeps more rows than half the memory available."""
+    from .history import columns
+    from .model import available_memory
+
+    if case.history_every is None:
+        return
+    rows = steps // max(1, round(case.history_every / dt)) + 2
+    need, avail = rows * len(columns(case)) * ROW_VALUE_BYTES, available_memory()
+    if avail is not None and need > avail / 2:
+        raise CaseError(case.path.name, "output.history_every",
+                        f"{case.history_every:g} s gives {rows:.3g} history rows of {len(columns(case))} columns, "
+                        f"~{need / 2**30:.1f} GiB held until the run ends, more than half the {avail / 2**30:.1f} GiB "
+                        "available; write rows less often")

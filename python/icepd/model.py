@@ -354,7 +354,7 @@ def survey(case: Case, threads: int = 0):
         else:
             stable = min([stable] + [d for d, i in zip(auto_dt, infos) if i.particles])
     dt, steps = time_step(case, stable)
-    limits.check(case, infos, dt, structure_speed)
+    limits.check(case, infos, dt, steps, structure_speed)
     return infos, stable, dt, steps, nbytes
 
 
@@ -379,7 +379,7 @@ def build(case: Case, threads: int = 0) -> Model:
     if case.contact.short_range:
         sim.enable_short_range(case.contact.short_range_factor, case.contact.reference_factor)
     dt, steps = time_step(case, sim.stable_dt)
-    limits.check(case, infos, dt, structure_speed)
+    limits.check(case, infos, dt, steps, structure_speed)
     sim.dt = dt
 
     x0, body = sim.reference_positions(), sim.body_ids()
