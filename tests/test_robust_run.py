@@ -477,3 +477,23 @@ def test_more_history_rows_than_memory_holds_are_refused(tmp_path):
     text = SMALL.replace("end = 4.0e-5", "end = 1.0e3").replace("history_every = 2.0e-6", "history_every = 1.0e-9")
     rc, _, err = run_cli("check", case_file(tmp_path, text))
     assert rc == 2 and "output.history_every: 1e-09 s gives" in err and "GiB available" in err, err
+
+
+def test_the_wall_clock_checkpoint_trigger(tmp_path, reference):
+    """Without checkpoint_every, output.checkpoint_wall_seconds alone writes checkpoints as the run
+    goes (here every 0.2 s of wall-clock time); killed after two, the run resumes to the same
+    history as the uninterrupted one."""
+    text = LONG.replace("checkpoint_every = 2.0e-4", "checkpoint_wall_seconds = 0.2")
+    case = case_file(tmp_path, text)
+    out = tmp_path / "run"
+    p = subprocess.Popen([*ICEPD, "run", str(case), "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: len(list((out / "checkpoints").glob("ckpt_*.json"))) >= 2 if (out / "checkpoints").is_dir()
+             else False)
+    p.kill()
+    p.communicate(timeout=60)
+    steps = [json.loads(m.read_text())["step"] for m in (out / "checkpoints").glob("ckpt_*.json")]
+    assert len(steps) == 2 and all(0 < s < 4900 for s in steps), steps
+    r = icepd("run", case, "--out", out, "--quiet", "--resume")
+    assert r.returncode == 0, r.stderr
+    assert (out / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
