@@ -113,6 +113,25 @@ fn crossing_bonds_and_calibration() {
     assert!(sim.add_interface(&spec(Strength::Energy(1.0), Strength::Energy(0.4))).is_err());
 }
 
+/// `shear_calibration = "slip"` (docs/theory.md §11): the shear sum counts only the share of the
+/// shear bonds a slip stretches, so G_S = slip_share · k_S s_S² and the shear stretch is that of
+/// "all" over √slip_share; the tensile sum still solves G_T = k_T s_T² + k_S s_S².
+#[test]
+fn the_slip_calibration_counts_the_shear_bonds_a_slip_stretches() {
+    let (gt, gs) = (2.0, 0.4);
+    let all = stack(8, 4, 3).add_interface(&spec(Strength::Energy(gt), Strength::Energy(gs))).unwrap();
+    let slip_spec =
+        InterfaceSpec { shear_calibration: ShearCalibration::Slip, ..spec(Strength::Energy(gt), Strength::Energy(gs)) };
+    let slip = stack(8, 4, 3).add_interface(&slip_spec).unwrap();
+    assert_eq!(slip.slip_share, all.slip_share);
+    let ks = slip.shear_energy_coefficient;
+    assert!((slip.slip_share * ks * slip.shear_stretch.powi(2) - gs).abs() < 1e-12, "{slip:?}");
+    assert!((slip.shear_stretch * slip.slip_share.sqrt() - all.shear_stretch).abs() < 1e-12 * all.shear_stretch);
+    let g = slip.tensile_energy_coefficient * slip.tensile_stretch.powi(2) + ks * slip.shear_stretch.powi(2);
+    assert!((g - gt).abs() < 1e-12, "{g}");
+    assert!(slip.tensile_stretch < all.tensile_stretch, "the shear bonds take more of G_T");
+}
+
 #[test]
 fn tensile_energy_below_the_shear_share_is_refused() {
     let mut sim = stack(6, 3, 3);
