@@ -367,6 +367,8 @@ def test_an_interrupt_while_starting_is_quiet(small_case):
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
+        if "init_import_site" in err:  # so early that Python itself was still starting: not icepd's to answer
+            continue
         assert "Traceback" not in err and p.returncode in (130, -signal.SIGINT, 0), (delay, p.returncode, err)
         seen.append((p.returncode, err))
     assert (130, "interrupted\n") in seen, seen
