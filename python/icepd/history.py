@@ -65,7 +65,7 @@ class HistoryWriter:
     def __init__(self, path, cols, keep=None):
         """`keep`: continue a file from these of its data lines (a resume), else start it afresh."""
         self.cols = cols
-        self.rows = []
+        self.rows = [[float(x) for x in line.split(",")] for line in keep or []]
         if path and keep is not None:
             write_text(path, ",".join(cols) + "\n" + "".join(keep))
         self.file = Appender(path, append=keep is not None) if path else None

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .errors import CaseError
 
 # A body, boundary or structure at half the slowest body's bar wave speed sqrt(E/ρ) is already a
@@ -26,10 +28,23 @@ def peak_factor(fn) -> float:
     return max(abs(x) for x in fn.b) if fn.kind == "table" else 1.0
 
 
-def check(case, infos, dt, steps, structure_speed):
+def structure_speed(s):
+    """A bound on the speed of a structure's points near the particles (also for the runaway limit,
+    model.build)."""
+    reach = 0.0
+    if s.shape.kind == "mesh":
+        verts = s.shape.points[0]
+        reach = float(np.linalg.norm(verts - np.asarray(s.pivot), axis=1).max())
+    elif s.shape.kind in ("sphere", "cylinder", "box"):
+        p = s.shape.params
+        reach = {"sphere": lambda: p[3], "cylinder": lambda: math.hypot(p[6], p[7]),
+                 "box": lambda: math.dist(p[:3], p[3:6])}[s.shape.kind]() + math.dist(s.pivot, p[:3])
+    return peak_factor(s.time) * (math.hypot(*s.velocity) + math.hypot(*s.angular_velocity) * reach)
+
+
+def check(case, infos, dt, steps):
     """Refuse prescribed speeds beyond SPEED_SHARE of the slowest wave speed, structures that move
-    more than STEP_SHARE contact radii per step (`structure_speed(s)` bounds a structure's surface
-    speed near the ice, model.structure_speed), and more history rows than memory holds."""
+    more than STEP_SHARE contact radii per step, and more history rows than memory holds."""
     _history_memory(case, dt, steps)
     live = [i for i in infos if i.particles]
     if not live:
@@ -66,10 +81,10 @@ def _history_memory(case, dt, steps):
 
     if case.history_every is None:
         return
-    rows = steps // max(1, round(case.history_every / dt)) + 2
-    need, avail = rows * len(columns(case)) * ROW_VALUE_BYTES, available_memory()
+    rows, cols = steps // max(1, round(case.history_every / dt)) + 2, len(columns(case))
+    need, avail = rows * cols * ROW_VALUE_BYTES, available_memory()
     if avail is not None and need > avail / 2:
         raise CaseError(case.path.name, "output.history_every",
-                        f"{case.history_every:g} s gives {rows:.3g} history rows of {len(columns(case))} columns, "
+                        f"{case.history_every:g} s gives {rows:.3g} history rows of {cols} columns, "
                         f"~{need / 2**30:.1f} GiB held until the run ends, more than half the {avail / 2**30:.1f} GiB "
                         "available; write rows less often")

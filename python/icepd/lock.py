@@ -24,6 +24,12 @@ class FolderLock:
         self.fd = None
 
     def __enter__(self):
+        return self.acquire()
+
+    def __exit__(self, *exc):
+        self.release()
+
+    def acquire(self):
         """Take the lock; FolderBusy if another run holds it, OSError if the folder cannot hold the
         lock file (a full disk: no file is left behind)."""
         while True:
@@ -46,11 +52,11 @@ class FolderLock:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         except OSError:
-            self.__exit__()
+            self.release()
             raise
         return self
 
-    def __exit__(self, *exc):
+    def release(self):
         if self.fd is not None:
             # removed while still held, so that whoever opens the path next locks a new file
             # (`__enter__` checks it locked the file the path names); a killed run leaves it, unlocked

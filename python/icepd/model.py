@@ -354,7 +354,7 @@ def survey(case: Case, threads: int = 0):
         else:
             stable = min([stable] + [d for d, i in zip(auto_dt, infos) if i.particles])
     dt, steps = time_step(case, stable)
-    limits.check(case, infos, dt, steps, structure_speed)
+    limits.check(case, infos, dt, steps)
     return infos, stable, dt, steps, nbytes
 
 
@@ -379,7 +379,7 @@ def build(case: Case, threads: int = 0) -> Model:
     if case.contact.short_range:
         sim.enable_short_range(case.contact.short_range_factor, case.contact.reference_factor)
     dt, steps = time_step(case, sim.stable_dt)
-    limits.check(case, infos, dt, steps, structure_speed)
+    limits.check(case, infos, dt, steps)
     sim.dt = dt
 
     x0, body = sim.reference_positions(), sim.body_ids()
@@ -404,7 +404,7 @@ def build(case: Case, threads: int = 0) -> Model:
         sel = select(case, ld.region, ld.body, ld.key, x0, body, index)
         sim.add_load(sel.tolist(), ld.force, float(vol[sel].sum()), ld.time.kind, ld.time.a, ld.time.b)
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
-    max_speed = max([max_speed] + [structure_speed(s) for s in case.structures.values()])
+    max_speed = max([max_speed] + [limits.structure_speed(s) for s in case.structures.values()])
     sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
     model = Model(case, sim, infos, named, dt, steps, structure_names=list(case.structures),
                   contact_stiffness=stiffness, interfaces=interfaces)
@@ -425,19 +425,6 @@ def add_interfaces(case: Case, sim, infos):
         except ValueError as e:
             raise CaseError(case.path.name, itf.key, str(e)) from None
     return out
-
-
-def structure_speed(s):
-    """A bound on the speed of a structure's points near the particles (for the runaway limit)."""
-    reach = 0.0
-    if s.shape.kind == "mesh":
-        verts = s.shape.points[0]
-        reach = float(np.linalg.norm(verts - np.asarray(s.pivot), axis=1).max())
-    elif s.shape.kind in ("sphere", "cylinder", "box"):
-        p = s.shape.params
-        reach = {"sphere": lambda: p[3], "cylinder": lambda: math.hypot(p[6], p[7]),
-                 "box": lambda: math.dist(p[:3], p[3:6])}[s.shape.kind]() + math.dist(s.pivot, p[:3])
-    return limits.peak_factor(s.time) * (math.hypot(*s.velocity) + math.hypot(*s.angular_velocity) * reach)
 
 
 def add_structures(case: Case, sim):

@@ -211,8 +211,8 @@ def _output_failure(e: OSError, out: Path) -> str:
                     "move the folder to a larger disk) and continue with --resume")
         return (f"no space left on the device of {out}, before any checkpoint was written: free some space and "
                 "start afresh with --overwrite")
-    if e.errno == errno.ENOENT and not out.is_dir():
-        return f"the run folder {out} was deleted during the run"
+    if e.errno == errno.ENOENT:  # a file of the run vanished under it: history.csv, or the whole folder
+        return f"the run folder {out} was deleted during the run (history.csv is gone)"
     return f"cannot write the run folder {out}: {e.strerror or e}"
 
 
@@ -289,7 +289,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
                                                  f"{out} is not a folder")
     lock = FolderLock(out, case.path.name)
     try:
-        lock.__enter__()
+        lock.acquire()
     except OSError as e:
         raise OutputError(_output_failure(e, out)) from None
     try:
@@ -310,7 +310,7 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         return _drive(model, out, restored, t_start, progress)
     finally:
         (out / RESERVE).unlink(missing_ok=True)
-        lock.__exit__()
+        lock.release()
 
 
 def _drive(model: Model, out, restored, t_start, progress) -> Result:
@@ -329,7 +329,6 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
             meta, state, old_rows = restored
             sim.set_state(state)
             hist = HistoryWriter(out / "history.csv", cols, keep=old_rows)
-            hist.rows = [[float(x) for x in line.strip().split(",")] for line in old_rows]
             frames.restore(meta["frames"])
         else:
             hist = HistoryWriter(out / "history.csv" if out else None, cols)
@@ -461,36 +460,40 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
 
 def _finish(model, out, status, message, hist, lines, frames):
     """The last frame (of a run that did not complete), plots and fragments. Returns the message (with
-    any plot that failed said in it) and why the run folder was lost or could not be written
+    any of them that failed said in it) and why the run folder was lost or could not be written
     meanwhile (None if it was not)."""
     case, sim = model.case, model.sim
+    gone = FileNotFoundError(errno.ENOENT, "history.csv")
+
+    def attempt(what, write):
+        nonlocal message
+        try:
+            write()
+        except OSError:
+            raise
+        except Exception as e:  # pictures must never hide the run's own outcome
+            message += f" ({what} failed: {e})"
+
+    def plots():
+        write_all(out / "plots", hist.arrays(), sim, case.title, model)
+        if lines:
+            line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
+                           out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
+        if case.fragments:
+            model.fragment_stats = fragments.write(out, model, case.title)
+
     if not hist.present():
-        return message, _output_failure(FileNotFoundError(errno.ENOENT, "history.csv"), out)
+        return message, _output_failure(gone, out)
     try:
         if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
             # the state it stopped in, to look at (a resume continues from the checkpoint and removes
             # this frame again)
-            try:
-                frames.write(sim)
-            except OSError:
-                raise
-            except Exception as e:
-                message += f" (last frame failed: {e})"
-        try:
-            write_all(out / "plots", hist.arrays(), sim, case.title, model)
-            if lines:
-                line_load_plot(np.array(lines.times), lines.centres, np.array(lines.profiles),
-                               out / "plots" / "line_load.png", case.title, lines.label(), lines.held(model))
-            if case.fragments:
-                model.fragment_stats = fragments.write(out, model, case.title)
-        except OSError:
-            raise
-        except Exception as e:  # plots must never hide the run's own outcome
-            message += f" (plots failed: {e})"
+            attempt("last frame", lambda: frames.write(sim))
+        attempt("plots", plots)
     except OSError as e:
         return message, _output_failure(e, out)
     if not hist.present():  # deleted while the plots were drawn (which made the folders again)
-        return message, f"the run folder {out} was deleted during the run (history.csv is gone)"
+        return message, _output_failure(gone, out)
     return message, None
 
 
