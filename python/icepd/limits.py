@@ -10,8 +10,8 @@ import numpy as np
 from .errors import CaseError
 
 # A body, boundary or structure at half the slowest body's bar wave speed sqrt(E/ρ) is already a
-# hypervelocity impact (1.6 km/s in ice): shocks, which linear bonds and penalty contact do not
-# model. Faster prescribed motion is refused.
+# hypervelocity impact (1.4 km/s in ice of E = 7 GPa, 1.6 at 9.5 GPa): shocks, which linear bonds
+# and penalty contact do not model. Faster prescribed motion is refused.
 SPEED_SHARE = 0.5
 # A structure may move at most this share of the finest body's contact radius (half its spacing)
 # in one step; further, it could pass through a particle between two contact evaluations.
@@ -19,7 +19,7 @@ STEP_SHARE = 1.0
 
 
 # A history row is kept in memory as Python floats until the run ends (for the plots and the summary):
-# about this many bytes per value.
+# 40 B per value measured (tracemalloc, rows of 12 floats), plus the 8 B array copy of `arrays()`.
 ROW_VALUE_BYTES = 48
 
 
