@@ -11,6 +11,8 @@ import time
 import numpy as np
 
 from . import _core
+from .case import Body, Material, Shape
+from .spec import body_model, spec
 
 BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in docs/performance.md ("Design notes")
 
@@ -35,13 +37,13 @@ def machine():
 
 def block(n, threads, dx=1e-3, model="pmb", nu=0.25):
     """A cube of n³ ice particles (E = 7 GPa) ready to step; `model` "pmb" or "lps" (with ν)."""
-    pts = _core.lattice_points("box", [0, 0, 0, n * dx, n * dx, n * dx], dx)
-    k = _core.bulk_modulus(7e9, nu)
-    g = 7e9 / (2 * (1 + nu))
-    d = 3.015 * dx
-    c = _core.bond_constant(k if model == "pmb" else (k + 4 * g / 3) / 1.8, d)
+    shape = Shape("box", [0, 0, 0, n * dx, n * dx, n * dx])
+    pts = _core.lattice_points(spec(shape), dx)
+    # the LAMMPS examples' micromodulus (analytical); s0 = 1 so that nothing breaks
+    ice = Material("ice", model, 900.0, 7e9, nu, None, 1.0, None)
+    body = Body("block", "ice", dx, 3.015, shape, [0.0, 0.0, 0.0], bond_constant="analytical")
     sim = _core.Simulation(pts, np.full(len(pts), dx**3), np.zeros(len(pts), np.uint16),
-                           [(model, 900.0, c, k, g, False, d, dx, 1.0, float("inf"), float("inf"), False)], threads)
+                           [body_model(ice, body)], threads)
     sim.dt = 0.5 * sim.stable_dt
     # a small homogeneous stretching so that bonds carry force (nothing breaks: s0 = 1)
     x = sim.reference_positions()

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ._toml import tomllib
 from .errors import CaseError
+from .spec import spec
 
 # Input sizes: a case file is a few kB, points, table and mesh files what memory can hold; a valid case
 # nests tables and arrays 5 deep at most.
@@ -60,14 +61,14 @@ class TimeFunction:
         """f(t), evaluated by the engine (time_fn.rs) so Python and the run agree exactly."""
         from . import _core
 
-        return _core.time_function(self.kind, list(self.a), list(self.b), [float(t)], False)[0]
+        return _core.time_function(spec(self), [float(t)], False)[0]
 
     def integral(self, t):
         """∫₀ᵗ f, closed form (the distance a structure with this time function has travelled per unit
         velocity)."""
         from . import _core
 
-        return _core.time_function(self.kind, list(self.a), list(self.b), [float(t)], True)[0]
+        return _core.time_function(spec(self), [float(t)], True)[0]
 
 
 @dataclass
@@ -565,6 +566,29 @@ def from_dict(raw: dict, path=None) -> Case:
 
 
 def _from_dict(v, raw, path):
+    """The case section by section, in a fixed order that sets which error a bad file reports first (keep
+    it); later sections refer to earlier ones: bodies to materials, boundaries, loads and interfaces to bodies."""
+    _top_level(v, raw)
+    title = v.string(raw.get("title", ""), "title")
+    end, dt, safety = _time_section(v, raw)
+    o, output = _output_section(v, raw)
+    materials = _materials_section(v, raw)
+    bodies = _bodies_section(v, raw, materials)
+    names = set()  # boundary and load names: they, structures and interfaces name history columns
+    boundaries = _boundaries_section(v, raw, bodies, names)
+    loads = _loads_section(v, raw, bodies, names)
+    structures = _structures_section(v, raw, names)
+    contact = _contact_section(v, raw)
+    interfaces = _interfaces_section(v, raw, bodies, names | set(structures))
+    watches, line_load, frags = _output_references(v, o, bodies, contact, end, output["pictures_at"])
+    return Case(path=Path(path) if path else Path("<case>"), title=title, end=end, dt=dt, safety=safety, **output,
+                materials=materials, bodies=bodies, boundaries=boundaries, loads=loads, raw=raw,
+                structures=structures, contact=contact, interfaces=interfaces, max_displacement=watches,
+                line_load=line_load, fragments=frags)
+
+
+def _top_level(v, raw):
+    """The nesting depth, the top-level keys and the sections every case has."""
     deep = next((k for k, x, d in _walk(raw) if d > MAX_DEPTH), None)
     if deep is not None:
         v.err(deep, f"tables and arrays nested more than {MAX_DEPTH} deep")
@@ -574,15 +598,22 @@ def _from_dict(v, raw, path):
     for k, why in NOT_YET.items():
         if k in raw:
             v.err(k, why)
-    title = v.string(raw.get("title", ""), "title")
 
+
+def _time_section(v, raw):
+    """[time] → (end, dt or None for automatic, safety)."""
     t = v.table(raw["time"], "time", {"end", "dt", "safety"}, ("end",))
     end = v.number(t["end"], "time.end", positive=True)
     dt = v.number(t["dt"], "time.dt", positive=True) if "dt" in t else None
     safety = v.number(t.get("safety", 0.7), "time.safety", positive=True)
     if safety > 1:
         v.err("time.safety", f"must be at most 1, got {safety:g}")
+    return end, dt, safety
 
+
+def _output_section(v, raw):
+    """[output] → (the table, the Case fields of its keys that refer to no other section); the others are
+    checked by _output_references once the sections they refer to are read."""
     o = v.table(raw.get("output", {}), "output", {"history_every", "frame_every", "fields", "checkpoint_every",
                                                   "checkpoint_wall_seconds", "pictures_at", "max_displacement",
                                                   "line_load", "fragments"})
@@ -601,130 +632,22 @@ def _from_dict(v, raw, path):
         v.string(f, f"output.fields[{i}]", FIELDS)
         if f in fields[:i]:
             v.err(f"output.fields[{i}]", f"{f!r} is listed twice")
+    return o, dict(history_every=hist, frame_every=frame, fields=list(fields), checkpoint_every=ckpt,
+                   checkpoint_wall=ckpt_wall, pictures_at=pictures_at)
 
-    mats = {}
-    mt = raw["materials"]
-    if not isinstance(mt, dict):
-        v.err("materials", f"must be a table of named materials, got {_kind(mt)}")
-    if not mt:
-        v.err("materials", "needs at least one material")
-    for name, m in mt.items():
-        k = f"materials.{_name(v, name, 'materials')}"
-        mats[name] = _material(v, name, m, k)
 
-    bodies = {}
-    bt = raw["bodies"]
-    if not isinstance(bt, dict):
-        v.err("bodies", f"must be a table of named bodies, got {_kind(bt)}")
-    if not bt:
-        v.err("bodies", "needs at least one body")
-    for name, b in bt.items():
-        k = f"bodies.{_name(v, name, 'bodies')}"
-        v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
-                       "surface_correction", "floating"},
-                ("material", "spacing", "horizon", "shape"))
-        mat = v.string(b["material"], f"{k}.material")
-        if mat not in mats:
-            v.err(f"{k}.material", f"no material named {mat!r} (have: {', '.join(mats)})")
-        spacing = v.number(b["spacing"], f"{k}.spacing", positive=True)
-        if spacing < 1e-9:
-            v.err(f"{k}.spacing", f"must be at least 1e-9 m, got {spacing:g}")
-        horizon = v.number(b["horizon"], f"{k}.horizon", positive=True)
-        if horizon < 1.0:
-            v.err(f"{k}.horizon", f"is in multiples of spacing and must be at least 1 (3.015 is usual), got {horizon:g}")
-        if horizon > 10:
-            v.err(f"{k}.horizon", f"is in multiples of spacing; {horizon:g} is unreasonably large (3.015 is usual)")
-        holes = b.get("holes", [])
-        if not isinstance(holes, list):
-            v.err(f"{k}.holes", f"must be a list of shapes, got {_kind(holes)}")
-        if mats[mat].model == "lps" and b.get("surface_correction") is True:
-            v.err(f"{k}.surface_correction", "is not supported with the state-based model (lps) yet")
-        bodies[name] = Body(name, mat, spacing, horizon, v.shape(b["shape"], f"{k}.shape"),
-                            v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
-                            [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
-                            v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant",
-                                     ("calibrated", "analytical")),
-                            v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"),
-                            _floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
+def _output_references(v, o, bodies, contact, end, pictures_at):
+    """The [output] keys that refer to other sections → (max_displacement watches, line_load, fragments)."""
+    watches = _max_displacement(v, o, bodies)
+    line_load = _line_load(v, o["line_load"], "output.line_load", bodies, contact) if "line_load" in o else None
+    for p_t in pictures_at:
+        if p_t > end:
+            v.err("output.pictures_at", f"asks for a picture at {p_t:g} s, after time.end = {end:g} s")
+    return watches, line_load, v.boolean(o.get("fragments", True), "output.fragments")
 
-    boundaries, names = [], set()
-    bl = raw.get("boundaries", [])
-    if not isinstance(bl, list):
-        v.err("boundaries", "must be an array of tables ([[boundaries]])")
-    for i, b in enumerate(bl):
-        k = f"boundaries[{i}]"
-        v.table(b, k, {"name", "body", "region", "fixed", "velocity", "time"}, ("body", "region"))
-        name = _unique(v, b, k, names)
-        body = _body_ref(v, b, k, bodies)
-        region = v.shape(b["region"], f"{k}.region", allow_points=False)
-        if ("fixed" in b) == ("velocity" in b):
-            v.err(k, "needs exactly one of fixed or velocity")
-        if "fixed" in b:
-            if "time" in b:
-                v.err(f"{k}.time", "applies to a prescribed velocity, not to fixed components")
-            fx = b["fixed"]
-            if not isinstance(fx, list) or not fx:
-                v.err(f"{k}.fixed", 'must be a non-empty list of components, e.g. ["x", "y", "z"]')
-            for j, c in enumerate(fx):
-                v.string(c, f"{k}.fixed[{j}]", COMPONENTS)
-                if c in fx[:j]:
-                    v.err(f"{k}.fixed[{j}]", f"{c!r} is listed twice")
-            mask, vel = [c in fx for c in COMPONENTS], [0.0, 0.0, 0.0]
-        else:
-            vv = b["velocity"]
-            if isinstance(vv, dict):
-                v.table(vv, f"{k}.velocity", set(COMPONENTS))
-                if not vv:
-                    v.err(f"{k}.velocity", "names no component")
-                mask = [c in vv for c in COMPONENTS]
-                vel = [v.number(vv[c], f"{k}.velocity.{c}") if c in vv else 0.0 for c in COMPONENTS]
-            else:
-                mask, vel = [True] * 3, v.vec3(vv, f"{k}.velocity")
-        tf = v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant")
-        boundaries.append(Boundary(name, body, region, mask, vel, tf, k))
 
-    loads = []
-    ll = raw.get("loads", [])
-    if not isinstance(ll, list):
-        v.err("loads", "must be an array of tables ([[loads]])")
-    for i, b in enumerate(ll):
-        k = f"loads[{i}]"
-        v.table(b, k, {"name", "body", "region", "force", "time"}, ("body", "region", "force"))
-        name = _unique(v, b, k, names)
-        loads.append(Load(name, _body_ref(v, b, k, bodies), v.shape(b["region"], f"{k}.region", allow_points=False),
-                          v.vec3(b["force"], f"{k}.force"),
-                          v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant"), k))
-
-    structures = {}
-    st = raw.get("structures", {})
-    if not isinstance(st, dict):
-        v.err("structures", f"must be a table of named structures, got {_kind(st)}")
-    for name, s in st.items():
-        k = f"structures.{_name(v, name, 'structures')}"
-        if name in names:
-            v.err(k, f"{name!r} is also the name of a boundary or load; history columns need distinct names")
-        structures[name] = _structure(v, name, s, k)
-
-    c = v.table(raw.get("contact", {}), "contact", {"short_range", "short_range_factor", "reference_factor"})
-    contact = Contact(v.boolean(c.get("short_range", True), "contact.short_range"),
-                      v.number(c.get("short_range_factor", 15.0), "contact.short_range_factor", positive=True),
-                      v.number(c.get("reference_factor", 0.9), "contact.reference_factor", positive=True))
-    if contact.reference_factor > 1:
-        v.err("contact.reference_factor", f"must be at most 1 (particles would repel at their reference distance), "
-                                          f"got {contact.reference_factor:g}")
-
-    interfaces = []
-    il = raw.get("interfaces", [])
-    if not isinstance(il, list):
-        v.err("interfaces", "must be an array of tables ([[interfaces]])")
-    pairs, taken = set(), names | set(structures)
-    for i, b in enumerate(il):
-        k = f"interfaces[{i}]"
-        interfaces.append(_interface(v, b, k, bodies, taken))
-        pair = frozenset(interfaces[-1].bodies)
-        if pair in pairs:
-            v.err(f"{k}.bodies", "these two bodies already have an interface")
-        pairs.add(pair)
+def _max_displacement(v, o, bodies):
+    """output.max_displacement → Watch entries, their column names distinct."""
     max_disp = o.get("max_displacement", [])
     if not isinstance(max_disp, list):
         v.err("output.max_displacement", f"must be a list of body names or tables, got {_kind(max_disp)}")
@@ -742,14 +665,148 @@ def _from_dict(v, raw, path):
         if any(x.name == w.name for x in watches):
             v.err(k, f"the column name {w.name!r} is used twice (give a `name`)")
         watches.append(w)
-    line_load = _line_load(v, o["line_load"], "output.line_load", bodies, contact) if "line_load" in o else None
-    for p_t in pictures_at:
-        if p_t > end:
-            v.err("output.pictures_at", f"asks for a picture at {p_t:g} s, after time.end = {end:g} s")
+    return watches
 
-    return Case(Path(path) if path else Path("<case>"), title, end, dt, safety, hist, frame, list(fields),
-                mats, bodies, boundaries, loads, raw, ckpt, ckpt_wall, structures, contact, interfaces, pictures_at,
-                watches, line_load, v.boolean(o.get("fragments", True), "output.fragments"))
+
+def _named_tables(v, raw, key, one=None):
+    """The table of named tables `raw[key]` (materials, bodies, structures) as (dotted key, name, table),
+    each name checked as its turn comes; `one`: what the table must hold at least one of."""
+    t = raw.get(key, {})
+    if not isinstance(t, dict):
+        v.err(key, f"must be a table of named {key}, got {_kind(t)}")
+    if one and not t:
+        v.err(key, f"needs at least one {one}")
+    return ((f"{key}.{_name(v, name, key)}", name, x) for name, x in t.items())
+
+
+def _array(v, raw, key):
+    """The array of tables `raw[key]` (boundaries, loads, interfaces), [] if absent."""
+    a = raw.get(key, [])
+    if not isinstance(a, list):
+        v.err(key, f"must be an array of tables ([[{key}]])")
+    return a
+
+
+def _materials_section(v, raw):
+    return {name: _material(v, name, m, k) for k, name, m in _named_tables(v, raw, "materials", "material")}
+
+
+def _bodies_section(v, raw, materials):
+    return {name: _body(v, name, b, k, materials) for k, name, b in _named_tables(v, raw, "bodies", "body")}
+
+
+def _body(v, name, b, k, mats):
+    v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
+                   "surface_correction", "floating"},
+            ("material", "spacing", "horizon", "shape"))
+    mat = v.string(b["material"], f"{k}.material")
+    if mat not in mats:
+        v.err(f"{k}.material", f"no material named {mat!r} (have: {', '.join(mats)})")
+    spacing = v.number(b["spacing"], f"{k}.spacing", positive=True)
+    if spacing < 1e-9:
+        v.err(f"{k}.spacing", f"must be at least 1e-9 m, got {spacing:g}")
+    horizon = v.number(b["horizon"], f"{k}.horizon", positive=True)
+    if horizon < 1.0:
+        v.err(f"{k}.horizon", f"is in multiples of spacing and must be at least 1 (3.015 is usual), got {horizon:g}")
+    if horizon > 10:
+        v.err(f"{k}.horizon", f"is in multiples of spacing; {horizon:g} is unreasonably large (3.015 is usual)")
+    holes = b.get("holes", [])
+    if not isinstance(holes, list):
+        v.err(f"{k}.holes", f"must be a list of shapes, got {_kind(holes)}")
+    if mats[mat].model == "lps" and b.get("surface_correction") is True:
+        v.err(f"{k}.surface_correction", "is not supported with the state-based model (lps) yet")
+    return Body(name, mat, spacing, horizon, v.shape(b["shape"], f"{k}.shape"),
+                v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
+                [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
+                v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant", ("calibrated", "analytical")),
+                v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"),
+                _floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
+
+
+def _boundaries_section(v, raw, bodies, names):
+    """[[boundaries]]; their names are added to `names`."""
+    return [_boundary(v, b, f"boundaries[{i}]", bodies, names) for i, b in enumerate(_array(v, raw, "boundaries"))]
+
+
+def _boundary(v, b, k, bodies, names):
+    v.table(b, k, {"name", "body", "region", "fixed", "velocity", "time"}, ("body", "region"))
+    name = _unique(v, b, k, names)
+    body = _body_ref(v, b, k, bodies)
+    region = v.shape(b["region"], f"{k}.region", allow_points=False)
+    mask, vel = _boundary_motion(v, b, k)
+    tf = v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant")
+    return Boundary(name, body, region, mask, vel, tf, k)
+
+
+def _boundary_motion(v, b, k):
+    """A boundary's `fixed` components or prescribed `velocity` → (mask, velocity)."""
+    if ("fixed" in b) == ("velocity" in b):
+        v.err(k, "needs exactly one of fixed or velocity")
+    if "fixed" in b:
+        if "time" in b:
+            v.err(f"{k}.time", "applies to a prescribed velocity, not to fixed components")
+        fx = b["fixed"]
+        if not isinstance(fx, list) or not fx:
+            v.err(f"{k}.fixed", 'must be a non-empty list of components, e.g. ["x", "y", "z"]')
+        for j, c in enumerate(fx):
+            v.string(c, f"{k}.fixed[{j}]", COMPONENTS)
+            if c in fx[:j]:
+                v.err(f"{k}.fixed[{j}]", f"{c!r} is listed twice")
+        return [c in fx for c in COMPONENTS], [0.0, 0.0, 0.0]
+    vv = b["velocity"]
+    if not isinstance(vv, dict):
+        return [True] * 3, v.vec3(vv, f"{k}.velocity")
+    v.table(vv, f"{k}.velocity", set(COMPONENTS))
+    if not vv:
+        v.err(f"{k}.velocity", "names no component")
+    return [c in vv for c in COMPONENTS], [v.number(vv[c], f"{k}.velocity.{c}") if c in vv else 0.0 for c in COMPONENTS]
+
+
+def _loads_section(v, raw, bodies, names):
+    """[[loads]]; their names are added to `names` (shared with the boundaries')."""
+    return [_load(v, b, f"loads[{i}]", bodies, names) for i, b in enumerate(_array(v, raw, "loads"))]
+
+
+def _load(v, b, k, bodies, names):
+    v.table(b, k, {"name", "body", "region", "force", "time"}, ("body", "region", "force"))
+    name = _unique(v, b, k, names)
+    return Load(name, _body_ref(v, b, k, bodies), v.shape(b["region"], f"{k}.region", allow_points=False),
+                v.vec3(b["force"], f"{k}.force"),
+                v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant"), k)
+
+
+def _structures_section(v, raw, names):
+    """[structures.NAME], none named like a boundary or load."""
+    structures = {}
+    for k, name, s in _named_tables(v, raw, "structures"):
+        if name in names:
+            v.err(k, f"{name!r} is also the name of a boundary or load; history columns need distinct names")
+        structures[name] = _structure(v, name, s, k)
+    return structures
+
+
+def _contact_section(v, raw):
+    c = v.table(raw.get("contact", {}), "contact", {"short_range", "short_range_factor", "reference_factor"})
+    contact = Contact(v.boolean(c.get("short_range", True), "contact.short_range"),
+                      v.number(c.get("short_range_factor", 15.0), "contact.short_range_factor", positive=True),
+                      v.number(c.get("reference_factor", 0.9), "contact.reference_factor", positive=True))
+    if contact.reference_factor > 1:
+        v.err("contact.reference_factor", f"must be at most 1 (particles would repel at their reference distance), "
+                                          f"got {contact.reference_factor:g}")
+    return contact
+
+
+def _interfaces_section(v, raw, bodies, taken):
+    """[[interfaces]], at most one per pair of bodies; `taken`: the history column names used so far."""
+    interfaces, pairs = [], set()
+    for i, b in enumerate(_array(v, raw, "interfaces")):
+        k = f"interfaces[{i}]"
+        interfaces.append(_interface(v, b, k, bodies, taken))
+        pair = frozenset(interfaces[-1].bodies)
+        if pair in pairs:
+            v.err(f"{k}.bodies", "these two bodies already have an interface")
+        pairs.add(pair)
+    return interfaces
 
 
 def _line_load(v, t, k, bodies, contact):

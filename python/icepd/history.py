@@ -7,50 +7,57 @@ import numpy as np
 from .atomic import Appender, write_text
 
 BASE = ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
+RESULTANT = ("fx", "fy", "fz", "mx", "my", "mz")
+
+
+def _groups(case):
+    """The columns of history.csv as groups in file order: each group's names, and its getter
+    `get(model, obs, span)` of the values (obs: the engine's Observation, observe/mod.rs; span: the
+    time since the previous row). The one list both the header and every row come from."""
+    xyz = lambda name, what: [f"{name}.{what}{a}" for a in "xyz"]  # noqa: E731
+    groups = [(["time", "step"], lambda m, o, span: [m.sim.time, m.sim.step]),
+              (BASE[2:], lambda m, o, span: [o[c] for c in BASE[2:]])]
+    for b in case.boundaries:  # named boundaries, in case order (model.boundary_names)
+        if b.name:
+            groups.append((xyz(b.name, "f"), lambda m, o, span, n=b.name: list(o["reactions"][dict(m.boundary_names)[n]])))
+    if case.structures:
+        groups.append(([f"{n}.{c}" for n in case.structures for c in RESULTANT],
+                       lambda m, o, span: [x for r in o["structures"] for x in r]))
+        # means over the interval since the previous row (impulse / time)
+        groups.append(([f"{n}.mean_{c}" for n in case.structures for c in RESULTANT],
+                       lambda m, o, span: [x / span if span > 0 else 0.0 for j in m.sim.take_impulses() for x in j]))
+    if case.interfaces:
+        groups.append(([f"{i.name}.stripping_rate" for i in case.interfaces], lambda m, o, span: list(o["interfaces"])))
+    if case.contact.short_range and len(case.bodies) > 1:  # the short-range force on each body from the others
+        groups.append(([c for n in case.bodies for c in xyz(n, "contact_f")],
+                       lambda m, o, span: [x for f in o["body_contact"] for x in f]))
+    if case.max_displacement:
+        groups.append(([f"{w.name}.max_displacement" for w in case.max_displacement], _max_displacements))
+    return groups
+
+
+def _max_displacements(model, obs, span):
+    """The largest |u| over each watched region's particles."""
+    u = model.sim.displacements()
+    return [float(np.sqrt((u[model.watch_mask(w)] ** 2).sum(axis=1)).max()) for w in model.case.max_displacement]
 
 
 def columns(model_or_case):
     """The header of history.csv, from the case alone (a built model's case is used as is)."""
     case = getattr(model_or_case, "case", model_or_case)
-    cols = list(BASE)
-    for b in case.boundaries:  # named boundaries, in case order (model.boundary_names)
-        if b.name:
-            cols += [f"{b.name}.fx", f"{b.name}.fy", f"{b.name}.fz"]
-    for name in case.structures:
-        cols += [f"{name}.{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
-    for name in case.structures:  # means over the interval since the previous row (impulse / time)
-        cols += [f"{name}.mean_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
-    for itf in case.interfaces:
-        cols.append(f"{itf.name}.stripping_rate")
-    if case.contact.short_range and len(case.bodies) > 1:
-        for name in case.bodies:  # the short-range force on each body from the others
-            cols += [f"{name}.contact_fx", f"{name}.contact_fy", f"{name}.contact_fz"]
-    cols += [f"{w.name}.max_displacement" for w in case.max_displacement]
-    return cols
+    return [c for names, _ in _groups(case) for c in names]
 
 
 def row(model, previous_time=None):
     """The values of one row; `previous_time` is the time of the row before (None for the first)."""
-    sim = model.sim
-    obs = sim.observe()
-    vals = [sim.time, sim.step, obs["kinetic_energy"], obs["strain_energy"], obs["broken_bond_fraction"],
-            obs["damage_mean"]]
-    for _, k in model.boundary_names:
-        vals += list(obs["reactions"][k])
-    for r in obs["structures"]:
-        vals += list(r)
-    if model.structure_names:
-        span = sim.time - previous_time if previous_time is not None else 0.0
-        for j in sim.take_impulses():
-            vals += [x / span if span > 0 else 0.0 for x in j]
-    vals += list(obs["interfaces"])
-    if model.case.contact.short_range and len(model.bodies) > 1:
-        for f in obs["body_contact"]:
-            vals += list(f)
-    if model.case.max_displacement:
-        u = sim.displacements()
-        for w in model.case.max_displacement:  # the largest |u| over the selected particles
-            vals.append(float(np.sqrt((u[model.watch_mask(w)] ** 2).sum(axis=1)).max()))
+    obs = model.sim.observe()
+    span = model.sim.time - previous_time if previous_time is not None else 0.0
+    vals = []
+    for names, get in _groups(model.case):
+        v = get(model, obs, span)
+        if len(v) != len(names):
+            raise RuntimeError(f"history columns {names[0]}..: {len(v)} values for {len(names)} names")
+        vals += v
     return vals
 
 

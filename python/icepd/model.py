@@ -10,6 +10,7 @@ import numpy as np
 from . import _core, limits
 from .case import Case, Shape
 from .errors import CaseError
+from .spec import body_model, spec
 
 
 @dataclass
@@ -63,40 +64,39 @@ class Model:
         if w.name not in masks:
             m = self.mask(w.body)
             if w.region is not None:
-                m = m & _core.contains(w.region.kind, w.region.params, self.sim.reference_positions())
+                m = m & inside(w.region, self.sim.reference_positions())
                 if not m.any():
                     raise CaseError(self.case.path.name, f"{w.key}.region", f"selects no particle of body {w.body!r}")
             masks[w.name] = m
         return masks[w.name]
 
 
+def inside(shape: Shape, points):
+    """Which of `points` lie inside `shape` (shape.rs)."""
+    return _core.contains(spec(shape), points)
+
+
+def refused(case: Case, e: ValueError, key: str):
+    """An engine refusal as a CaseError naming the case key the engine gave (`_core.Refused.key`),
+    else `key`."""
+    return CaseError(case.path.name, getattr(e, "key", "") or key, str(e))
+
+
 def derived(case: Case):
-    """Per-body derived constants (docs/physics.md §2) in case order."""
+    """Per-body derived constants (docs/physics.md §2, computed by the engine, material/calibrate.rs)
+    in case order."""
     out = []
     for idx, (name, b) in enumerate(case.bodies.items()):
         m = case.materials[b.material]
-        delta = b.horizon * b.spacing
-        k = _core.bulk_modulus(m.youngs_modulus, m.poissons_ratio)
-        g = m.youngs_modulus / (2 * (1 + m.poissons_ratio))
-        if m.model == "pmb":
-            c = _core.bond_constant(k, delta)
-            s0 = _core.critical_stretch(m.fracture_energy, k, delta) if m.critical_stretch is None else m.critical_stretch
-        else:
-            if b.bond_constant == "calibrated":  # docs/theory.md §8: exact moduli along the lattice axes
-                g /= _core.lps_lattice_shear_ratio(b.horizon, m.influence == "inverse_length")
-            # the PMB micromodulus of equal P-wave modulus K + 4G/3 (= 1.8 k of PMB) bounds the stable
-            # step of the LPS body (docs/physics.md §3, docs/theory.md §8)
-            c = _core.bond_constant((k + 4 * g / 3) / 1.8, delta)
-            s0 = (_core.lps_critical_stretch(m.fracture_energy, k, g, delta)
-                  if m.critical_stretch is None else m.critical_stretch)
-        if b.bond_constant == "calibrated":
-            c /= _core.lattice_modulus_ratio(b.horizon)  # docs/theory.md "Lattice-calibrated micromodulus"
-        wc = math.inf
-        if m.failure == "energy":  # docs/theory.md §9: w_c from G0 on the actual lattice
-            wc, s0 = _core.critical_bond_energy(m.fracture_energy, b.horizon, b.spacing), math.inf
-        info = BodyInfo(name, idx, 0, b.spacing, delta, c, s0, m.compressive_critical_stretch, m.density,
-                        math.sqrt(m.youngs_modulus / m.density), b.surface_correction)
-        info.model, info.bulk, info.shear, info.influence, info.wc = m.model, k, g, m.influence, wc
+        try:
+            d = _core.body_constants(body_model(m, b))
+        except ValueError as e:
+            raise refused(case, e, f"bodies.{name}") from None
+        sc = d["compressive_critical_stretch"]
+        info = BodyInfo(name, idx, 0, b.spacing, d["horizon"], d["bond_constant"], d["critical_stretch"],
+                        None if math.isinf(sc) else sc, d["density"], d["wave_speed"], b.surface_correction)
+        info.model, info.bulk, info.shear, info.influence = m.model, d["bulk"], d["shear"], m.influence
+        info.wc = d["critical_bond_energy"]
         out.append(info)
     return out
 
@@ -168,10 +168,10 @@ def body_points(case: Case, infos):
         if b.shape.kind == "points":
             p, v = b.shape.points[:, :3], b.shape.points[:, 3]
         else:
-            p = _core.lattice_points(b.shape.kind, b.shape.params, b.spacing)
+            p = _core.lattice_points(spec(b.shape, omit=("points",)), b.spacing)
             v = np.full(len(p), b.spacing ** 3)
         for h in b.holes:
-            keep = ~_core.contains(h.kind, h.params, p)
+            keep = ~inside(h, p)
             p, v = p[keep], v[keep]
         if len(p) == 0:
             raise CaseError(case.path.name, f"bodies.{name}.shape",
@@ -185,12 +185,9 @@ def body_points(case: Case, infos):
     return np.concatenate(pts), np.concatenate(vols), np.concatenate(ids)
 
 
-def core_params(infos):
-    return [(i.model, i.density, i.bond_constant, i.bulk, i.shear, i.influence == "inverse_length", i.horizon,
-             i.spacing, i.critical_stretch,
-             i.compressive_critical_stretch if i.compressive_critical_stretch is not None else math.inf,
-             i.wc, i.surface_correction)
-            for i in infos]
+def body_models(case: Case):
+    """Each body with its material, as the engine builds it (spec.body_model), in case order."""
+    return [body_model(case.materials[b.material], b) for b in case.bodies.values()]
 
 
 def time_step(case: Case, stable_dt: float):
@@ -233,7 +230,7 @@ def step_count(end: float, dt: float):
 def select(case: Case, region: Shape, body_name, key, x0, body, index):
     """The particles of body `body_name` (reference positions `x0`, body ids `body`, `index` the
     bodies' ids by name) inside `region`; an error if none."""
-    sel = np.flatnonzero(_core.contains(region.kind, region.params, x0) & (body == index[body_name]))
+    sel = np.flatnonzero(inside(region, x0) & (body == index[body_name]))
     if len(sel) == 0:
         raise CaseError(case.path.name, f"{key}.region", f"selects no particle of body {body_name!r}")
     return sel.astype(np.uint32)
@@ -265,11 +262,6 @@ def boundary_selections(case: Case, x0, body, index):
     return sels
 
 
-def mesh_arrays(s):
-    """A structure's mesh vertices and triangles, or (None, None) for a primitive."""
-    return s.shape.points if s.shape.kind == "mesh" else (None, None)
-
-
 # Particles of two bodies placed closer than this share of r_i + r_j (touching: 1) overlap: the
 # contact distance of a pair follows where it was placed (docs/physics.md §4), so overlapping bodies would
 # sit inside each other, pushed apart by nothing.
@@ -286,11 +278,11 @@ def overlap_check(case: Case, infos, pts, ids):
         if shape.kind == "points":
             continue
         others = np.flatnonzero(ids != b.index)
-        inside = _core.contains(shape.kind, shape.params, pts[others])
+        hit = inside(shape, pts[others])
         for h in case.bodies[b.name].holes:
-            inside &= ~_core.contains(h.kind, h.params, pts[others])
-        if inside.any():
-            k = others[np.argmax(inside)]
+            hit &= ~inside(h, pts[others])
+        if hit.any():
+            k = others[np.argmax(hit)]
             p = pts[k]
             raise CaseError(case.path.name, f"bodies.{b.name}.shape",
                             f"overlaps body {infos[ids[k]].name!r}: its particle at ({p[0]:.4g}, {p[1]:.4g}, "
@@ -321,10 +313,8 @@ def start_checks(case: Case, infos, pts, ids):
             select(case, w.region, w.body, w.key, pts, ids, index)
     radius = np.array([0.5 * i.spacing for i in infos])[ids]
     for name, s in case.structures.items():
-        verts, tris = mesh_arrays(s)
         try:
-            why = _core.structure_refusal(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity,
-                                          s.pivot, s.time.kind, s.time.a, s.time.b, verts, tris, pts, radius.tolist())
+            why = _core.structure_refusal(spec(s), pts, radius.tolist())
         except ValueError as e:
             why = str(e)
         if why:
@@ -336,7 +326,8 @@ def survey(case: Case, threads: int = 0):
     infos = derived(case)
     pts, vols, ids = body_points(case, infos)
     start_checks(case, infos, pts, ids)
-    body_bonds, stable, nbytes, auto_k, auto_dt = _core.survey(pts, vols, ids, core_params(infos), threads)
+    sv = _core.survey(pts, vols, ids, body_models(case), threads)
+    body_bonds, stable, nbytes, auto_dt = sv["body_bonds"], sv["stable_dt"], sv["bytes"], sv["contact_stable_dt"]
     for info, nb in zip(infos, body_bonds):
         info.bonds = int(nb)
     if case.interfaces:
@@ -369,9 +360,9 @@ def build(case: Case, threads: int = 0) -> Model:
     pts, vols, ids = body_points(case, infos)
     overlap_check(case, infos, pts, ids)
     try:
-        sim = _core.Simulation(pts, vols, ids, core_params(infos), threads)
+        sim = _core.Simulation(pts, vols, ids, body_models(case), threads)
     except ValueError as e:
-        raise CaseError(case.path.name, "bodies", str(e)) from None
+        raise refused(case, e, "bodies") from None
     for info, nb in zip(infos, sim.body_bonds()):
         info.bonds = int(nb)
     interfaces = add_interfaces(case, sim, infos)
@@ -391,7 +382,7 @@ def build(case: Case, threads: int = 0) -> Model:
     named = []
     max_speed = max([math.hypot(*b.velocity) for b in case.bodies.values()] + [0.0])
     for bc, sel in zip(case.boundaries, boundary_selections(case, x0, body, index)):
-        k = sim.add_constraint(sel.tolist(), bc.mask, bc.velocity, bc.time.kind, bc.time.a, bc.time.b)
+        k = sim.add_constraint(sel.tolist(), spec(bc, omit=("region",)))
         if bc.name:
             named.append((bc.name, k))
         max_speed = max(max_speed, math.hypot(*bc.velocity) * limits.peak_factor(bc.time))
@@ -402,7 +393,7 @@ def build(case: Case, threads: int = 0) -> Model:
     vol = sim.volumes()
     for ld in case.loads:
         sel = select(case, ld.region, ld.body, ld.key, x0, body, index)
-        sim.add_load(sel.tolist(), ld.force, float(vol[sel].sum()), ld.time.kind, ld.time.a, ld.time.b)
+        sim.add_load(sel.tolist(), float(vol[sel].sum()), spec(ld, omit=("region",)))
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
     max_speed = max([max_speed] + [limits.structure_speed(s) for s in case.structures.values()])
     sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
@@ -419,11 +410,9 @@ def add_interfaces(case: Case, sim, infos):
     out = {}
     for itf in case.interfaces:
         try:
-            out[itf.name] = sim.add_interface(itf.name, [index[b] for b in itf.bodies], itf.normal,
-                                              itf.tensile[0], itf.tensile[1], itf.shear[0], itf.shear[1],
-                                              itf.shear_calibration)
+            out[itf.name] = sim.add_interface(spec(itf), [index[b] for b in itf.bodies])
         except ValueError as e:
-            raise CaseError(case.path.name, itf.key, str(e)) from None
+            raise refused(case, e, itf.key) from None
     return out
 
 
@@ -433,11 +422,9 @@ def add_structures(case: Case, sim):
     used = {}
     for name, s in case.structures.items():
         k = list(auto) if s.stiffness is None else [s.stiffness] * len(auto)
-        verts, tris = mesh_arrays(s)
         try:
-            sim.add_structure(name, s.shape.kind, list(s.shape.params), s.velocity, s.angular_velocity, s.pivot,
-                              s.friction, k, s.time.kind, s.time.a, s.time.b, verts, tris)
+            sim.add_structure(spec(s), k)
         except ValueError as e:
-            raise CaseError(case.path.name, f"{s.key}.shape", str(e)) from None
+            raise refused(case, e, f"{s.key}.shape") from None
         used[name] = k
     return used

@@ -282,6 +282,17 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     model.threads = threads
     if out is None:
         return _drive(model, None, None, t_start, progress)
+    lock = _lock_folder(out, case, resume)
+    try:
+        restored = _ready_folder(model, out, overwrite, resume)
+        return _drive(model, out, restored, t_start, progress)
+    finally:
+        (out / RESERVE).unlink(missing_ok=True)
+        lock.release()
+
+
+def _lock_folder(out: Path, case: Case, resume: bool) -> FolderLock:
+    """The run folder `out` made (a resume needs it there already) and locked."""
     if not resume:
         make_folder(out, case.path.name)
     elif not out.is_dir():
@@ -292,37 +303,69 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
         lock.acquire()
     except OSError as e:
         raise OutputError(_output_failure(e, out)) from None
+    return lock
+
+
+def _ready_folder(model: Model, out: Path, overwrite: bool, resume: bool):
+    """The locked run folder made ready to write, its reserve in place: the checkpoint a resume continues
+    from, or (None) the folder emptied of a previous run's outputs (prepare_folder)."""
+    restored = None
     try:
-        try:
-            restored = None
-            if resume:
-                restored = _resume_point(case, out, columns(model))
-                if restored[0]["step"] > model.steps:
-                    raise CaseError(case.path.name, "time.end",
-                                    f"{case.end:g} s ends before the checkpoint it would resume from (step "
-                                    f"{restored[0]['step']}, t = {restored[0]['step'] * model.dt:.6g} s); give a "
-                                    "later end, or start afresh with --overwrite")
-            else:
-                prepare_folder(out, overwrite, case)
-            _reserve(out)
-        except OSError as e:
-            raise OutputError(_output_failure(e, out)) from None
-        return _drive(model, out, restored, t_start, progress)
-    finally:
-        (out / RESERVE).unlink(missing_ok=True)
-        lock.release()
+        if resume:
+            restored = _resume_from(model, out)
+        else:
+            prepare_folder(out, overwrite, model.case)
+        _reserve(out)
+    except OSError as e:
+        raise OutputError(_output_failure(e, out)) from None
+    return restored
+
+
+def _resume_from(model: Model, out: Path):
+    """The checkpoint to resume from (_resume_point), refused if time.end comes before it."""
+    case = model.case
+    restored = _resume_point(case, out, columns(model))
+    if restored[0]["step"] > model.steps:
+        raise CaseError(case.path.name, "time.end",
+                        f"{case.end:g} s ends before the checkpoint it would resume from (step "
+                        f"{restored[0]['step']}, t = {restored[0]['step'] * model.dt:.6g} s); give a "
+                        "later end, or start afresh with --overwrite")
+    return restored
 
 
 def _drive(model: Model, out, restored, t_start, progress) -> Result:
     """Advance the built model to its end, writing the run folder `out` (None: nothing) from the
     checkpoint `restored` (None: from the start)."""
+    sim = model.sim
+    r = _Run(model, out, restored, t_start)
+    bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=r.start_step)
+    with _Signals() as sig:
+        try:
+            r.begin()
+            r.advance(bar, sig)
+            bar.update(sim.step, sim.time, force=True)
+            r.status, r.message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
+        except KeyboardInterrupt:
+            if r.status == "running":
+                r.status, r.message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
+            raise
+        except OSError as e:
+            if out is None:
+                raise
+            r.status, r.message, r.output_failed = "failed", _output_failure(e, out), True
+            raise OutputError(r.message) from None
+        finally:
+            bar.close()
+            r.close()
+    return Result(r.hist.arrays(), r.summarize(), model, out)
+
+
+def _open_outputs(model: Model, out, restored):
+    """(frames, history, line load) writers of the run folder `out` (None: history and line load kept in
+    memory, no frames); from the checkpoint `restored`, whose state the engine takes first, they continue
+    the files it counted. OutputError if the folder cannot be written."""
     case, sim = model.case, model.sim
-    fp = checkpoint.fingerprint(case)
     cols = columns(model)
-    h_stride = _stride(case.history_every, model.dt, model.steps, 200)
-    f_stride = _stride(case.frame_every, model.dt, model.steps, 0)
-    c_stride = _stride(case.checkpoint_every, model.dt, model.steps, 0) if case.checkpoint_every else model.steps + 1
-    status, message = "running", ""
     try:
         frames = FrameWriter(out / "frames", case.fields) if out else None
         if restored:
@@ -342,120 +385,142 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
             (out / "line_load.csv").unlink(missing_ok=True)  # the case no longer asks for it
     except OSError as e:
         raise OutputError(_output_failure(e, out)) from None
+    return frames, hist, lines
 
-    def add_row():
-        hist.add(row(model, hist.rows[-1][0] if hist.rows else None))
-        if lines:
-            lines.add(sim)
-    start_step = sim.step
-    advance_wall = 0.0
-    last_ckpt_wall = time.perf_counter()
 
-    # wall time of the earlier segments of a resumed run (at its checkpoint), so summaries count it all
-    wall_before = float(restored[0].get("wall_seconds") or 0.0) if restored else 0.0
+class _Run:
+    """A run in progress (for _drive): the built model, the writers of its run folder `out` (None: nothing
+    written), what falls due when, and the outcome so far (status and message, as summary.json says them)."""
 
-    def write_summary():
-        if out:
-            write_json(out / "summary.json", summary(model, status, message,
-                                                     wall_before + time.perf_counter() - t_start,
-                                                     advance_wall, hist.arrays(), sim.step - start_step))
+    def __init__(self, model: Model, out, restored, t_start):
+        case, sim = model.case, model.sim
+        self.model, self.case, self.sim, self.out, self.restored = model, case, sim, out, restored
+        self.t_start = t_start
+        self.fp = checkpoint.fingerprint(case)
+        self.h_stride = _stride(case.history_every, model.dt, model.steps, 200)
+        self.f_stride = _stride(case.frame_every, model.dt, model.steps, 0)
+        self.c_stride = (_stride(case.checkpoint_every, model.dt, model.steps, 0) if case.checkpoint_every
+                         else model.steps + 1)
+        self.status, self.message, self.output_failed = "running", "", False
+        self.frames, self.hist, self.lines = _open_outputs(model, out, restored)
+        self.start_step = sim.step
+        self.advance_wall = 0.0  # s spent in the engine this segment
+        self.last_ckpt_wall = time.perf_counter()
+        # wall time of the earlier segments of a resumed run (at its checkpoint), so summaries count it all
+        self.wall_before = float(restored[0].get("wall_seconds") or 0.0) if restored else 0.0
+        # (step, t) of the extra top-view pictures still ahead (plots.snapshot), in step order
+        pics = sorted({(min(model.steps, round(t / model.dt)), t) for t in case.pictures_at})
+        self.pics = [p for p in pics if p[0] > sim.step or (p[0] == 0 and not restored)]
 
-    def write_checkpoint():
-        nonlocal last_ckpt_wall
-        checkpoint.write(out / "checkpoints", sim, fp, len(hist.rows), frames.entries,
-                         wall_before + time.perf_counter() - t_start)
-        last_ckpt_wall = time.perf_counter()
+    def summarize(self):
+        return summary(self.model, self.status, self.message, self.wall_before + time.perf_counter() - self.t_start,
+                       self.advance_wall, self.hist.arrays(), self.sim.step - self.start_step)
 
-    bar = Progress(model.steps, model.steps * model.dt, enabled=progress, start=start_step)
-    # steps at which extra top-view pictures are drawn (plots.snapshot), those still ahead
-    pics = sorted({(min(model.steps, round(t / model.dt)), t) for t in case.pictures_at})
-    pics = [p for p in pics if p[0] > sim.step or (p[0] == 0 and not restored)]
-    pic_steps = [p[0] for p in pics]
-    output_failed = False
-    with _Signals() as sig:
+    def write_summary(self):
+        if self.out:
+            write_json(self.out / "summary.json", self.summarize())
+
+    def write_checkpoint(self):
+        checkpoint.write(self.out / "checkpoints", self.sim, self.fp, len(self.hist.rows), self.frames.entries,
+                         self.wall_before + time.perf_counter() - self.t_start)
+        self.last_ckpt_wall = time.perf_counter()
+
+    def add_row(self):
+        self.hist.add(row(self.model, self.hist.rows[-1][0] if self.hist.rows else None))
+        if self.lines:
+            self.lines.add(self.sim)
+
+    def draw_pictures(self, step):
+        while self.out and self.pics and self.pics[0][0] == step:
+            snapshot(self.out / "plots", self.model, self.pics.pop(0)[1])
+
+    def begin(self):
+        """case.toml and the "running" summary; then, from the start, row 0, frame 0 and the pictures at 0."""
+        if self.out:
+            write_text(self.out / "case.toml", tomli_w.dumps(resolved_case(self.model, self.out)))
+            self.write_summary()
+        if not self.restored:
+            self.sim.advance(0)  # the forces (and reactions) of the initial state, for row 0 and frame 0
+            self.add_row()
+            if self.frames and self.case.frame_every is not None:
+                self.frames.write(self.sim)
+        self.draw_pictures(0)
+
+    def advance(self, bar, sig):
+        """To the end, in engine calls that stop where a row, frame, checkpoint or picture falls due (written
+        then); SimulationFailed if the run becomes unstable, KeyboardInterrupt after a signal."""
+        model, sim = self.model, self.sim
+        chunk = 1
+        while sim.step < model.steps:
+            s = sim.step
+            nxt = min(model.steps, (s // self.h_stride + 1) * self.h_stride, (s // self.f_stride + 1) * self.f_stride,
+                      (s // self.c_stride + 1) * self.c_stride, s + chunk, *[p[0] for p in self.pics[:1]])
+            t0 = time.perf_counter()
+            try:
+                sim.advance(nxt - s)
+            except _core.InstabilityError as e:
+                self.advance_wall += time.perf_counter() - t0
+                self.status, self.message = "failed", str(e.args[0])
+                raise SimulationFailed(self.message) from None
+            dtw = time.perf_counter() - t0
+            self.advance_wall += dtw
+            # aim at about 0.25 s of work per call so the progress bar and signals stay live
+            chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
+            if not self.hist.present():
+                raise FileNotFoundError(errno.ENOENT, "history.csv is gone")
+            self.write_due(sim.step)
+            bar.update(sim.step, sim.time)
+            if sig.caught:
+                self.interrupt(sig.caught)
+
+    def write_due(self, step):
+        """The history row, frame, pictures and checkpoint that fall due at `step`."""
+        model, out = self.model, self.out
+        if step % self.h_stride == 0 or step == model.steps:
+            self.add_row()
+        if self.frames and (step % self.f_stride == 0 or step == model.steps):
+            self.frames.write(self.sim)
+        self.draw_pictures(step)
+        if out and step < model.steps and (
+                step % self.c_stride == 0 or time.perf_counter() - self.last_ckpt_wall > self.case.checkpoint_wall):
+            self.write_checkpoint()
+
+    def interrupt(self, caught):
+        """Stop on the signal `caught`, after a checkpoint."""
+        sim = self.sim
+        if self.out:
+            self.write_checkpoint()
+        self.status = "interrupted"
+        self.message = (f"{caught} at step {sim.step} (t = {sim.time:.6g} s); checkpoint written, "
+                        "continue with --resume" if self.out else f"{caught} at step {sim.step}")
+        raise KeyboardInterrupt
+
+    def close(self):
+        """Close the writers; once the run has an outcome, write its last frame, plots and final summary
+        (_finish). OutputError if the run folder was lost or could not be written."""
+        out = self.out
+        self.hist.close()
+        if self.lines:
+            self.lines.close()
+        if not (out and self.status != "running"):
+            return
+        if not self.output_failed:
+            self.message, lost = _finish(self.model, out, self.status, self.message, self.hist, self.lines,
+                                         self.frames)
+            if lost and self.status == "completed":
+                self.status, self.message, self.output_failed = "failed", lost, True
+            elif lost:  # the run's own outcome (unstable, interrupted) stays the news
+                self.message += f" ({lost})"
+        (out / RESERVE).unlink(missing_ok=True)  # room for the summary on a full disk
         try:
-            if out:
-                write_text(out / "case.toml", tomli_w.dumps(resolved_case(model, out)))
-                write_summary()
-            if not restored:
-                sim.advance(0)  # the forces (and reactions) of the initial state, for row 0 and frame 0
-                add_row()
-                if frames and case.frame_every is not None:
-                    frames.write(sim)
-            while out and pic_steps and pic_steps[0] == 0:
-                snapshot(out / "plots", model, pics.pop(0)[1])
-                pic_steps.pop(0)
-            chunk = 1
-            while sim.step < model.steps:
-                s = sim.step
-                nxt = min(model.steps, (s // h_stride + 1) * h_stride, (s // f_stride + 1) * f_stride,
-                          (s // c_stride + 1) * c_stride, s + chunk, *pic_steps[:1])
-                t0 = time.perf_counter()
-                try:
-                    sim.advance(nxt - s)
-                except _core.InstabilityError as e:
-                    advance_wall += time.perf_counter() - t0
-                    status, message = "failed", str(e.args[0])
-                    raise SimulationFailed(message) from None
-                dtw = time.perf_counter() - t0
-                advance_wall += dtw
-                # aim at about 0.25 s of work per call so the progress bar and signals stay live
-                chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
-                if not hist.present():
-                    raise FileNotFoundError(errno.ENOENT, "history.csv is gone")
-                step = sim.step
-                if step % h_stride == 0 or step == model.steps:
-                    add_row()
-                if frames and (step % f_stride == 0 or step == model.steps):
-                    frames.write(sim)
-                while out and pic_steps and step == pic_steps[0]:
-                    snapshot(out / "plots", model, pics.pop(0)[1])
-                    pic_steps.pop(0)
-                if out and step < model.steps and (
-                        step % c_stride == 0 or time.perf_counter() - last_ckpt_wall > case.checkpoint_wall):
-                    write_checkpoint()
-                bar.update(step, sim.time)
-                if sig.caught:
-                    if out:
-                        write_checkpoint()
-                    status = "interrupted"
-                    message = (f"{sig.caught} at step {sim.step} (t = {sim.time:.6g} s); checkpoint written, "
-                               "continue with --resume" if out else f"{sig.caught} at step {sim.step}")
-                    raise KeyboardInterrupt
-            bar.update(sim.step, sim.time, force=True)
-            status, message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
-        except KeyboardInterrupt:
-            if status == "running":
-                status, message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
-            raise
-        except OSError as e:
-            if out is None:
-                raise
-            status, message, output_failed = "failed", _output_failure(e, out), True
-            raise OutputError(message) from None
-        finally:
-            bar.close()
-            hist.close()
-            if lines:
-                lines.close()
-            if out and status != "running":
-                if not output_failed:
-                    message, lost = _finish(model, out, status, message, hist, lines, frames)
-                    if lost and status == "completed":
-                        status, message, output_failed = "failed", lost, True
-                    elif lost:  # the run's own outcome (unstable, interrupted) stays the news
-                        message += f" ({lost})"
-                (out / RESERVE).unlink(missing_ok=True)  # room for the summary on a full disk
-                try:
-                    write_summary()
-                except OSError as e:  # the folder is gone, or full even so
-                    if not output_failed:
-                        why = _output_failure(e, out)
-                        message, output_failed = (why if status == "completed" else f"{message}; {why}"), True
-                if output_failed:
-                    raise OutputError(message)
-    return Result(hist.arrays(), summary(model, status, message, wall_before + time.perf_counter() - t_start, advance_wall,
-                                         hist.arrays(), sim.step - start_step), model, out)
+            self.write_summary()
+        except OSError as e:  # the folder is gone, or full even so
+            if not self.output_failed:
+                why = _output_failure(e, out)
+                self.message = why if self.status == "completed" else f"{self.message}; {why}"
+                self.output_failed = True
+        if self.output_failed:
+            raise OutputError(self.message)
 
 
 def _finish(model, out, status, message, hist, lines, frames):

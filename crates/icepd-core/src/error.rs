@@ -3,8 +3,9 @@ use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Error {
-    /// The model cannot be built as asked (message says why).
-    Invalid(String),
+    /// The model cannot be built as asked: `key` names the case key at fault (empty where no one
+    /// key is), `reason` says why.
+    Invalid { key: String, reason: String },
     /// The integration blew up: a non-finite or runaway velocity.
     Unstable { step: u64, time: f64, particle: usize, position: [f64; 3], speed: f64 },
     /// A particle sank deeper into a structure than contact allows (it could pass through).
@@ -22,7 +23,7 @@ pub enum Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Invalid(m) => write!(f, "{m}"),
+            Error::Invalid { reason, .. } => write!(f, "{reason}"),
             Error::Unstable { step, time, particle, position, speed } => write!(
                 f,
                 "unstable at step {step} (t = {time:.6e} s): particle {particle} at ({:.4e}, {:.4e}, {:.4e}) m has speed {speed:.3e} m/s",
@@ -38,3 +39,10 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+impl Error {
+    /// A refusal naming case key `key` ("" for none).
+    pub fn invalid(key: impl Into<String>, reason: impl Into<String>) -> Error {
+        Error::Invalid { key: key.into(), reason: reason.into() }
+    }
+}

@@ -3,12 +3,12 @@
 
 mod common;
 
-use icepd_core::lattice::lattice;
+use icepd_core::contact::structure::{Geometry, Structure};
+use icepd_core::geometry::lattice::lattice;
+use icepd_core::geometry::shape::Shape;
 use icepd_core::observe;
-use icepd_core::shape::Shape;
-use icepd_core::simulation::{BodyParams, Simulation};
-use icepd_core::structure::{Geometry, Structure};
-use icepd_core::time_fn::TimeFn;
+use icepd_core::solver::simulation::{BodyParams, Simulation};
+use icepd_core::spec::StructureSpec;
 use icepd_core::Error;
 
 const DX: f64 = 1e-3;
@@ -41,7 +41,7 @@ fn two_bodies(a: Shape, b: Shape, va: [f64; 3], vb: [f64; 3]) -> Simulation {
 
 fn structure(name: &str, g: Geometry, sim: &Simulation, k_scale: f64, friction: f64) -> Structure {
     let k = sim.auto_contact_stiffness().iter().map(|k| k * k_scale).collect();
-    Structure::new(name.into(), &g, [0.0; 3], [0.0; 3], [0.0; 3], TimeFn::Constant, friction, k).unwrap()
+    Structure::new(StructureSpec { friction, ..StructureSpec::fixed(name, g) }, k).unwrap()
 }
 
 /// The particles' momentum changes by exactly minus the impulse they give the structure (velocity
@@ -279,8 +279,8 @@ fn skins_change_nothing() {
         sim.add_structure(s).unwrap();
         let k = sim.auto_contact_stiffness();
         let g = Geometry::Box { min: [0.006, -0.003, 0.0], max: [0.009, 0.003, 0.004] };
-        let pusher =
-            Structure::new("box".into(), &g, [-40.0, 0.0, 0.0], [0.0; 3], [0.0; 3], TimeFn::Constant, 0.2, k).unwrap();
+        let spec = StructureSpec { velocity: [-40.0, 0.0, 0.0], friction: 0.2, ..StructureSpec::fixed("box", g) };
+        let pusher = Structure::new(spec, k).unwrap();
         sim.add_structure(pusher).unwrap();
         sim.enable_short_range(15.0, 0.9);
         sim.dt = 0.7 * sim.stable_dt;
@@ -317,9 +317,9 @@ fn skins_change_nothing_for_a_rotating_structure() {
         // a paddle along +x from the pivot at the origin, just under the block (particles from y = 2
         // mm), spinning about z at 5000 rad/s (tip 40 m/s) up into it
         let g = Geometry::Box { min: [0.0005, 0.0, -0.002], max: [0.008, 0.0012, 0.002] };
-        let paddle =
-            Structure::new("paddle".into(), &g, [0.0; 3], [0.0, 0.0, 5000.0], [0.0; 3], TimeFn::Constant, 0.3, k)
-                .unwrap();
+        let spec =
+            StructureSpec { angular_velocity: [0.0, 0.0, 5000.0], friction: 0.3, ..StructureSpec::fixed("paddle", g) };
+        let paddle = Structure::new(spec, k).unwrap();
         sim.add_structure(paddle).unwrap();
         sim.enable_short_range(15.0, 0.9);
         sim.dt = 0.7 * sim.stable_dt;
@@ -352,8 +352,7 @@ fn moments_about_the_pivot_by_hand() {
     let k = vec![2.0e5]; // N/m (particles without bonds have no automatic stiffness)
     let pivot = [0.01, -0.02, 0.005];
     let plane = Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] };
-    let s =
-        Structure::new("plane".into(), &plane, [0.0; 3], [0.0; 3], pivot, TimeFn::Constant, 0.0, k.clone()).unwrap();
+    let s = Structure::new(StructureSpec { pivot, ..StructureSpec::fixed("plane", plane) }, k.clone()).unwrap();
     sim.add_structure(s).unwrap();
     sim.dt = 1e-9;
     let r = 0.5 * DX;

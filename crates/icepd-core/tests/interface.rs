@@ -3,11 +3,11 @@
 
 mod common;
 
-use icepd_core::interface::{InterfaceSpec, ShearCalibration, Strength};
-use icepd_core::lattice::lattice;
+use icepd_core::forces::interface::{InterfaceSpec, ShearCalibration, Strength};
+use icepd_core::geometry::lattice::lattice;
+use icepd_core::geometry::shape::Shape;
 use icepd_core::observe;
-use icepd_core::shape::Shape;
-use icepd_core::simulation::{BodyParams, Simulation};
+use icepd_core::solver::simulation::{BodyParams, Simulation};
 
 const DX: f64 = 1e-3;
 
@@ -29,6 +29,7 @@ fn stack(n: usize, bottom: usize, top: usize) -> Simulation {
 fn spec(tensile: Strength, shear: Strength) -> InterfaceSpec {
     InterfaceSpec {
         name: "adhesion".into(),
+        key: "interfaces[0]".into(),
         bodies: [0, 1],
         normal: [0.0, 0.0, -1.0], // either orientation: the build points it from the first body to the second
         tensile,

@@ -2,11 +2,12 @@
 
 mod common;
 
-use icepd_core::lattice::lattice;
+use icepd_core::geometry::lattice::lattice;
+use icepd_core::geometry::shape::Shape;
+use icepd_core::material::failure::Criterion;
 use icepd_core::material::{self, pmb, BondParams, Kernel, Model};
 use icepd_core::observe;
-use icepd_core::shape::Shape;
-use icepd_core::simulation::{BodyParams, Simulation};
+use icepd_core::solver::simulation::{BodyParams, Simulation};
 
 fn block(n: usize, s0: f64) -> Simulation {
     block_with(n, common::pmb_body(7e9, 900.0, 1e-3, s0))
@@ -43,11 +44,11 @@ fn simd_and_portable_kernels_agree() {
         assert!(Kernel::available().contains(&Kernel::Avx2));
     }
     kernels_agree(14);
-    // 52³ particles: 4.5 MB of records, above simd::PREFETCH_ABOVE, so the AVX-512 kernel's
+    // 52³ particles: 4.5 MB of records, above avx512::lanes::PREFETCH_ABOVE, so the AVX-512 kernel's
     // prefetching path runs (the other kernels have none)
     #[cfg(target_arch = "x86_64")]
     if Kernel::available().contains(&Kernel::Avx512) {
-        assert!(52usize.pow(3) * 32 > icepd_core::material::simd::PREFETCH_ABOVE);
+        assert!(52usize.pow(3) * 32 > icepd_core::material::avx512::lanes::PREFETCH_ABOVE);
         kernels_agree(52);
     }
 }
@@ -61,9 +62,14 @@ fn kernels_agree(side: usize) {
     let sc = &sim.root_lambda;
     // the tensile criterion alone, with a compressive one, and the energy criterion alone
     let p = sim.bodies[0].bond;
-    let wc = 0.5 * p.c * p.s0 * p.s0 * 1e-3;
-    for (k, bond) in
-        [p, BondParams { s0c: 0.5 * p.s0, ..p }, BondParams { s0: f64::INFINITY, wc, ..p }].into_iter().enumerate()
+    let (f, wc) = (p.failure, 0.5 * p.c * p.failure.s0 * p.failure.s0 * 1e-3);
+    for (k, bond) in [
+        p,
+        BondParams { failure: Criterion { s0c: 0.5 * f.s0, ..f }, ..p },
+        BondParams { failure: Criterion { s0: f64::INFINITY, wc, ..f }, ..p },
+    ]
+    .into_iter()
+    .enumerate()
     {
         let mut fa = sim.fam.clone();
         material::forces_with(&sim.cur, sc, None, &mut fa, &sim.body, &[bond], &mut a, Kernel::Portable);
@@ -178,7 +184,7 @@ fn compressive_critical_stretch_vectors() {
     for (f, expect_all) in [(0.99, false), (1.01, true)] {
         let s0c = 2.0e-3;
         let mut bp = common::pmb_body(7e9, 900.0, 1e-3, 1.0);
-        bp.bond.s0c = s0c;
+        bp.bond.failure.s0c = s0c;
         let mut sim = block_with(8, bp);
         dilate(&mut sim, -f * s0c);
         sim.advance(1).unwrap();
@@ -194,14 +200,14 @@ fn compressive_critical_stretch_vectors() {
 fn energy_criterion_cuts_at_the_bond_length_it_implies() {
     let (dx, s) = (1e-3, 1.0e-3);
     let mut bp = common::pmb_body(7e9, 900.0, dx, 1.0);
-    bp.bond.wc = 0.5 * bp.bond.c * s * s * 1.9 * dx;
+    bp.bond.failure.wc = 0.5 * bp.bond.c * s * s * 1.9 * dx;
     for sign in [1.0, -1.0] {
         let mut sim = block_with(8, bp);
         dilate(&mut sim, sign * s);
         sim.advance(1).unwrap();
         let (mut held, mut real) = (0u64, 0u64);
         for i in 0..sim.len() {
-            let first = sim.fam.group_start[i] as usize * icepd_core::neighbors::GROUP;
+            let first = sim.fam.group_start[i] as usize * icepd_core::discretization::neighbors::GROUP;
             for slot in first..first + sim.fam.real_len(i) {
                 let short = (sim.fam.len[slot] as f64) < 1.9 * dx;
                 let expect = sign < 0.0 || short;
@@ -236,7 +242,7 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
     let k = pmb::bulk_modulus(7e9, 0.25);
     let g = 0.6 * k;
     let d = 3.015 * dx;
-    let c_iso = 18.0 * k / icepd_core::surface::bulk_moment(3.015, dx);
+    let c_iso = 18.0 * k / icepd_core::discretization::surface::bulk_moment(3.015, dx);
     let base = BondParams {
         model: Model::Pmb,
         c: c_iso,
@@ -245,9 +251,7 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
         inverse_length: true,
         horizon: d,
         spacing: dx,
-        s0: 1.0,
-        s0c: f64::INFINITY,
-        wc: f64::INFINITY,
+        failure: Criterion { s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY },
     };
     let forces = |model: Model| {
         let bp = BodyParams { density: 900.0, bond: BondParams { model, ..base }, surface_correction: false };
@@ -289,8 +293,12 @@ fn lps_simd_and_portable_kernels_agree() {
         sim.advance(20).unwrap();
         let np = sim.len();
         // the tensile criterion alone (as run), with a compressive one, and the energy one alone
-        let wc = 0.5 * bond.c * bond.s0 * bond.s0 * dx;
-        let variants = [bond, BondParams { s0c: 0.5 * bond.s0, ..bond }, BondParams { s0: f64::INFINITY, wc, ..bond }];
+        let (f, wc) = (bond.failure, 0.5 * bond.c * bond.failure.s0 * bond.failure.s0 * dx);
+        let variants = [
+            bond,
+            BondParams { failure: Criterion { s0c: 0.5 * f.s0, ..f }, ..bond },
+            BondParams { failure: Criterion { s0: f64::INFINITY, wc, ..f }, ..bond },
+        ];
         for (v, bond) in variants.into_iter().enumerate() {
             let mut out = Vec::new();
             // every kernel this processor runs, the portable one first

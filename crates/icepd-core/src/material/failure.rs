@@ -1,7 +1,39 @@
 //! Bond failure criteria (docs/physics.md §2, §5): critical stretch, and the energy criterion of
 //! Foster, Silling & Chen 2011 calibrated on the actual lattice.
 
-use crate::neighbors::partial_volume;
+use crate::discretization::neighbors::partial_volume;
+
+/// When a bond breaks: the one criterion every kernel applies (the portable ones through `broken`,
+/// the vector ones lane-wise with the same comparisons). Infinite limits are off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Criterion {
+    /// Tensile critical stretch: a bond breaks when `s > s0`.
+    pub s0: f64,
+    /// Compressive critical stretch (positive): a bond breaks when `s < −s0c`.
+    pub s0c: f64,
+    /// Critical bond energy (docs/theory.md §9): a stretched bond breaks when its energy measure
+    /// (`½ c e²/l` for PMB, `½ t e` for LPS, per unit volume squared) exceeds this.
+    pub wc: f64,
+}
+
+impl Criterion {
+    /// Whether a bond of elongation `e = r − l` and reference length `l` breaks; `energy` gives
+    /// its energy measure, asked only for a stretched bond under an energy criterion.
+    #[inline(always)]
+    pub fn broken(&self, e: f64, l: f64, energy: impl FnOnce() -> f64) -> bool {
+        e > self.s0 * l || e < -self.s0c * l || (e > 0.0 && energy() > self.wc)
+    }
+
+    /// Whether a compressive limit is set.
+    pub fn compressive(&self) -> bool {
+        self.s0c.is_finite()
+    }
+
+    /// Whether the energy criterion is on.
+    pub fn energy(&self) -> bool {
+        self.wc.is_finite()
+    }
+}
 
 /// `Σ_{n: n_z > 0} n_z β(|n|)` over the lattice offsets of a horizon of `m` spacings: the bonds
 /// (both ends' volumes Δx³) that cross a unit area of a lattice plane number `Δx⁴ ·` this

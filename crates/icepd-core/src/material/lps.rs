@@ -6,8 +6,8 @@
 //! pass then gathers `[P_j, B_j]` beside the neighbour's position.
 
 use super::{BondParams, Inputs, Model};
-use crate::neighbors::{partial_volume, Families, BLOCK, GROUP};
-use crate::record::Rec;
+use crate::discretization::neighbors::{partial_volume, Families, BLOCK, GROUP};
+use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
 /// Influence function ω(|ξ|): 1, or δ/|ξ|.
@@ -106,10 +106,10 @@ pub fn dilatation_with(
                 super::Kernel::Portable => theta_row(i, cur, fam, p, m[i]),
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: Avx2 is only chosen when the processor reports avx2 and fma.
-                super::Kernel::Avx2 => 3.0 * unsafe { super::lps_avx2::theta_sum(i, cur, fam, p) } / m[i],
+                super::Kernel::Avx2 => 3.0 * unsafe { super::avx2::lps::theta_sum(i, cur, fam, p) } / m[i],
                 // SAFETY: Avx512 is only chosen when the processor reports avx512f.
                 #[cfg(target_arch = "x86_64")]
-                super::Kernel::Avx512 => 3.0 * unsafe { super::lps_simd::theta_sum(i, cur, fam, p) } / m[i],
+                super::Kernel::Avx512 => 3.0 * unsafe { super::avx512::lps::theta_sum(i, cur, fam, p) } / m[i],
             };
             [th * (3.0 * p.bulk - 5.0 * p.shear) / m[i], 15.0 * p.shear / m[i]]
         } else {
@@ -159,7 +159,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 f[0] += w * d[0];
                 f[1] += w * d[1];
                 f[2] += w * d[2];
-                if e > p.s0 * l || e < -p.s0c * l || (e > 0.0 && 0.5 * t * e > p.wc) {
+                if p.failure.broken(e, l, || 0.5 * t * e) {
                     broke |= 1 << lane;
                 }
             }

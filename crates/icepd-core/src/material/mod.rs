@@ -1,29 +1,23 @@
 //! Material models: one file per formulation, and the force evaluation that dispatches to them.
-//! Rows use the AVX-512 kernels where the processor has them, else the AVX2 ones where it has
-//! those, else the portable ones (`pmb.rs`, `lps.rs`).
+//! Rows use the AVX-512 kernels (`avx512/`) where the processor has them, else the AVX2 ones
+//! (`avx2/`) where it has those, else the portable ones (`pmb.rs`, `lps.rs`).
 
+#[cfg(target_arch = "x86_64")]
+pub mod avx2;
+#[cfg(target_arch = "x86_64")]
+pub mod avx512;
+pub mod calibrate;
 pub mod failure;
 pub mod lps;
-#[cfg(target_arch = "x86_64")]
-pub mod lps_avx2;
-#[cfg(target_arch = "x86_64")]
-pub mod lps_simd;
 pub mod pmb;
-#[cfg(target_arch = "x86_64")]
-pub mod pmb_avx2;
-#[cfg(target_arch = "x86_64")]
-pub mod pmb_simd;
-#[cfg(target_arch = "x86_64")]
-pub mod simd;
-#[cfg(target_arch = "x86_64")]
-pub mod simd_avx2;
 
-use crate::neighbors::{split_mut, Families, BLOCK};
-use crate::record::Rec;
+use crate::discretization::neighbors::{split_mut, Families, BLOCK};
+use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
-/// The material model of a body.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The material model of a body (`model = "pmb" | "lps"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Model {
     /// Bond-based prototype microelastic brittle (docs/physics.md §2).
     Pmb,
@@ -44,13 +38,8 @@ pub struct BondParams {
     pub inverse_length: bool,
     pub horizon: f64,
     pub spacing: f64,
-    /// Tensile critical stretch; bonds break when s > s0.
-    pub s0: f64,
-    /// Compressive critical stretch (positive); bonds break when s < −s0c. Infinity for none.
-    pub s0c: f64,
-    /// Energy-based failure (failure.rs): a stretched bond breaks when its energy per unit volume
-    /// squared, `½ f e`, exceeds this. Infinity for the stretch criterion alone.
-    pub wc: f64,
+    /// When a bond breaks (failure.rs).
+    pub failure: failure::Criterion,
 }
 
 /// The read-only inputs of one force evaluation.
@@ -88,7 +77,7 @@ pub fn forces(
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kernel {
     Portable,
-    /// AVX2 and FMA (`pmb_avx2.rs`, `lps_avx2.rs`).
+    /// AVX2 and FMA (`avx2/`).
     #[cfg(target_arch = "x86_64")]
     Avx2,
     #[cfg(target_arch = "x86_64")]
@@ -166,14 +155,16 @@ pub fn forces_with(
             #[cfg(target_arch = "x86_64")]
             // SAFETY (both): Avx2 is only chosen when the processor reports avx2 and fma.
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 if lps_block(&inp, blk) => unsafe { lps_avx2::block_avx2(&inp, blk * BLOCK, alive, fblk) },
+            Kernel::Avx2 if lps_block(&inp, blk) => unsafe { avx2::lps::block_avx2(&inp, blk * BLOCK, alive, fblk) },
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => unsafe { pmb_avx2::block_avx2(&inp, blk * BLOCK, alive, fblk) },
+            Kernel::Avx2 => unsafe { avx2::pmb::block_avx2(&inp, blk * BLOCK, alive, fblk) },
             // SAFETY (both): Avx512 is only chosen when the processor reports avx512f.
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 if lps_block(&inp, blk) => unsafe { lps_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
+            Kernel::Avx512 if lps_block(&inp, blk) => unsafe {
+                avx512::lps::block_avx512(&inp, blk * BLOCK, alive, fblk)
+            },
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => unsafe { pmb_simd::block_avx512(&inp, blk * BLOCK, alive, fblk) },
+            Kernel::Avx512 => unsafe { avx512::pmb::block_avx512(&inp, blk * BLOCK, alive, fblk) },
         }
     });
 }
@@ -195,11 +186,11 @@ pub fn each_living_bond(i: usize, cur: &[Rec], fam: &Families, mut f: impl FnMut
     let xi = cur[i];
     for g in fam.groups(i) {
         let a = fam.alive[g];
-        for lane in 0..crate::neighbors::GROUP {
+        for lane in 0..crate::discretization::neighbors::GROUP {
             if a >> lane & 1 == 0 {
                 continue;
             }
-            let slot = g * crate::neighbors::GROUP + lane;
+            let slot = g * crate::discretization::neighbors::GROUP + lane;
             let q = &cur[fam.nbr[slot] as usize];
             let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
             f(q, r, fam.len[slot] as f64);

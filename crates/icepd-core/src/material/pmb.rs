@@ -1,8 +1,8 @@
 //! Bond-based prototype microelastic brittle model (docs/physics.md §2, Silling & Askari 2005).
 
 use super::{BondParams, Inputs};
-use crate::neighbors::{partial_volume, Families, GROUP};
-use crate::record::Rec;
+use crate::discretization::neighbors::{partial_volume, Families, GROUP};
+use crate::discretization::record::Rec;
 use std::f64::consts::PI;
 
 /// Bulk modulus from E and ν.
@@ -76,7 +76,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 f[0] += w * d[0];
                 f[1] += w * d[1];
                 f[2] += w * d[2];
-                if e > p.s0 * l || e < -p.s0c * l || (e > 0.0 && 0.5 * p.c * e * e / l > p.wc) {
+                if p.failure.broken(e, l, || 0.5 * p.c * e * e / l) {
                     broke |= 1 << lane;
                 }
             }

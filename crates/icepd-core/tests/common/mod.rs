@@ -1,46 +1,55 @@
-//! Shared test fixtures.
+//! Shared test fixtures: bodies built the way a case builds them, from a material and a lattice
+//! (spec/body.rs, material/calibrate.rs).
 
-use icepd_core::material::{pmb, BondParams, Model};
-use icepd_core::simulation::BodyParams;
+use icepd_core::material::calibrate::body_params;
+use icepd_core::material::{BondParams, Model};
+use icepd_core::solver::simulation::BodyParams;
+use icepd_core::spec::{BodyModel, BodySpec, BondConstant, Failure, Influence, MaterialSpec};
 
-/// A PMB body (ν = 0.25, δ = 3.015 Δx) of modulus `e`, density `density`, spacing `dx` and critical
-/// stretch `s0`, without surface correction.
-pub fn pmb_body(e: f64, density: f64, dx: f64, s0: f64) -> BodyParams {
-    let k = pmb::bulk_modulus(e, 0.25);
-    let d = 3.015 * dx;
-    let bond = BondParams {
-        model: Model::Pmb,
-        c: pmb::bond_constant(k, d),
-        bulk: k,
-        shear: 0.6 * k,
-        inverse_length: false,
-        horizon: d,
-        spacing: dx,
-        s0,
-        s0c: f64::INFINITY,
-        wc: f64::INFINITY,
-    };
-    BodyParams { density, bond, surface_correction: false }
+/// A material of modulus `e`, ratio `nu` and density `density` breaking at critical stretch `s0`.
+#[allow(dead_code)]
+pub fn material(model: Model, e: f64, nu: f64, density: f64, s0: f64) -> MaterialSpec {
+    MaterialSpec {
+        name: "ice".into(),
+        model,
+        density,
+        youngs_modulus: e,
+        poissons_ratio: nu,
+        fracture_energy: None,
+        critical_stretch: Some(s0),
+        compressive_critical_stretch: None,
+        influence: Influence::Constant,
+        failure: Failure::Stretch,
+    }
 }
 
-/// LPS bond parameters (E = 7 GPa, ν = 0.33, δ = 3.015 Δx) of spacing `dx`, critical stretch `s0`,
-/// influence ω = δ/|ξ| if `inverse_length` else 1; the stable-step micromodulus from the P-wave
-/// modulus.
+/// A body of spacing `dx`, δ = 3.015 Δx, with the analytical micromodulus (as the LAMMPS examples).
+#[allow(dead_code)]
+pub fn lattice_body(dx: f64) -> BodySpec {
+    BodySpec {
+        name: "block".into(),
+        spacing: dx,
+        horizon: 3.015,
+        bond_constant: BondConstant::Analytical,
+        surface_correction: false,
+    }
+}
+
+/// A PMB body (ν = 0.25, δ = 3.015 Δx, analytical micromodulus) of modulus `e`, density `density`,
+/// spacing `dx` and critical stretch `s0`, without surface correction.
+#[allow(dead_code)]
+pub fn pmb_body(e: f64, density: f64, dx: f64, s0: f64) -> BodyParams {
+    let m = BodyModel { material: material(Model::Pmb, e, 0.25, density, s0), body: lattice_body(dx) };
+    body_params(&m).unwrap()
+}
+
+/// LPS bond parameters (E = 7 GPa, ν = 0.33, δ = 3.015 Δx, analytical) of spacing `dx`, critical
+/// stretch `s0`, influence ω = δ/|ξ| if `inverse_length` else 1.
 #[allow(dead_code)]
 pub fn lps_bond(dx: f64, s0: f64, inverse_length: bool) -> BondParams {
-    let (e, nu) = (7e9, 0.33);
-    let (k, g) = (e / (3.0 * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)));
-    let d = 3.015 * dx;
-    BondParams {
-        model: Model::Lps,
-        c: pmb::bond_constant((k + 4.0 * g / 3.0) / 1.8, d),
-        bulk: k,
-        shear: g,
-        inverse_length,
-        horizon: d,
-        spacing: dx,
-        s0,
-        s0c: f64::INFINITY,
-        wc: f64::INFINITY,
+    let mut mat = material(Model::Lps, 7e9, 0.33, 900.0, s0);
+    if inverse_length {
+        mat.influence = Influence::InverseLength;
     }
+    body_params(&BodyModel { material: mat, body: lattice_body(dx) }).unwrap().bond
 }

@@ -1,0 +1,342 @@
+//! Neighbour search (cell list) and the families of bonds in padded CSR form.
+//!
+//! Families are full (both directions) and gather-style: row i lists every j of the same body with
+//! |x_j − x_i| ≤ δ (docs/physics.md §1), sorted by j. Rows are padded to a multiple of [`GROUP`] with dead
+//! self-bonds so kernels never handle tails; one alive bit per bond, one byte per group.
+
+use crate::contact::cell_pairs::grid_size;
+use rayon::prelude::*;
+
+/// Bonds per group: the SIMD width of an f64 AVX-512 register.
+pub const GROUP: usize = 8;
+/// Particles per parallel work item (fixed, so results never depend on the thread count).
+pub const BLOCK: usize = 512;
+
+/// Partial-volume factor β of a neighbour at distance `r` (docs/physics.md §1, Madenci & Oterkus 2014).
+#[inline(always)]
+pub fn partial_volume(r: f64, horizon: f64, spacing: f64) -> f64 {
+    ((horizon + 0.5 * spacing - r) / spacing).clamp(0.0, 1.0)
+}
+
+/// A uniform cell grid over one contiguous range of particles (one body).
+pub struct Grid<'a> {
+    points: &'a [[f64; 3]],
+    first: usize,
+    origin: [f64; 3],
+    h: f64,
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    horizon2: f64,
+}
+
+impl<'a> Grid<'a> {
+    /// Grid of cell size `horizon` over `points[range]`.
+    pub fn new(points: &'a [[f64; 3]], range: std::ops::Range<usize>, horizon: f64) -> Self {
+        let pts = &points[range.clone()];
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in pts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        // cells one horizon wide, coarser where points lie far apart (a points file's outlier must
+        // not size the grid)
+        let (h, dims) = grid_size(lo, hi, horizon, 64.0 * pts.len() as f64 + (1 << 20) as f64);
+        let mut g = Grid {
+            points,
+            first: range.start,
+            origin: lo,
+            h,
+            dims,
+            cell_start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            sorted: vec![0; pts.len()],
+            horizon2: horizon * horizon,
+        };
+        let cells: Vec<usize> = pts.iter().map(|p| g.cell_index(g.cell_of(*p))).collect();
+        for &c in &cells {
+            g.cell_start[c + 1] += 1;
+        }
+        for c in 0..g.cell_start.len() - 1 {
+            g.cell_start[c + 1] += g.cell_start[c];
+        }
+        let mut fill = g.cell_start.clone();
+        for (local, &c) in cells.iter().enumerate() {
+            g.sorted[fill[c] as usize] = (range.start + local) as u32;
+            fill[c] += 1;
+        }
+        g
+    }
+
+    fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
+        let mut c = [0; 3];
+        for k in 0..3 {
+            c[k] = (((p[k] - self.origin[k]) / self.h).floor().max(0.0) as usize).min(self.dims[k] - 1);
+        }
+        c
+    }
+
+    fn cell_index(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// Calls `f(j, r)` for every j ≠ i of this grid with r = |x_j − x_i| ≤ horizon (any order).
+    pub fn visit(&self, i: usize, mut f: impl FnMut(u32, f64)) {
+        let p = self.points[i];
+        let c = self.cell_of(p);
+        for a in c[0].saturating_sub(1)..(c[0] + 2).min(self.dims[0]) {
+            for b in c[1].saturating_sub(1)..(c[1] + 2).min(self.dims[1]) {
+                for d in c[2].saturating_sub(1)..(c[2] + 2).min(self.dims[2]) {
+                    let ci = self.cell_index([a, b, d]);
+                    for &j in &self.sorted[self.cell_start[ci] as usize..self.cell_start[ci + 1] as usize] {
+                        if j as usize == i {
+                            continue;
+                        }
+                        let q = self.points[j as usize];
+                        let r2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+                        if r2 <= self.horizon2 {
+                            f(j, r2.sqrt());
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    pub fn first(&self) -> usize {
+        self.first
+    }
+}
+
+/// Bond families in padded CSR form.
+#[derive(Clone, Debug, Default)]
+pub struct Families {
+    /// Row i spans groups `group_start[i]..group_start[i+1]`.
+    pub group_start: Vec<u32>,
+    /// Neighbour index per bond slot (padding slots point at the particle itself).
+    pub nbr: Vec<u32>,
+    /// Reference bond length |ξ| per slot (padding: 1.0).
+    pub len: Vec<f32>,
+    /// Alive bits, one byte per group: bit k is slot k of the group.
+    pub alive: Vec<u8>,
+    /// Number of real (non-padding) bonds, directed.
+    pub bonds: u64,
+}
+
+/// A body's particle range, horizon and lattice spacing, as the neighbour search needs them.
+pub struct BodyRange {
+    pub range: std::ops::Range<usize>,
+    pub horizon: f64,
+    pub spacing: f64,
+}
+
+/// Per particle: the number of neighbours, `Σ_j β_ij V_j w_j / |ξ_ij|` (the stiffness sum of the
+/// stable time step, docs/physics.md §3, with neighbour weights w, 1 without surface correction) and the
+/// moment `Σ_j β_ij V_j |ξ_ij|` (surface.rs), found without storing any bond.
+pub struct Survey {
+    pub counts: Vec<u32>,
+    pub stiffness: Vec<f64>,
+    pub moment: Vec<f64>,
+}
+
+pub fn survey(points: &[[f64; 3]], volumes: &[f64], weights: Option<&[f64]>, bodies: &[BodyRange]) -> Survey {
+    let n = points.len();
+    let (mut counts, mut stiffness, mut moment) = (vec![0u32; n], vec![0.0f64; n], vec![0.0f64; n]);
+    for b in bodies {
+        let grid = Grid::new(points, b.range.clone(), b.horizon);
+        let r = b.range.clone();
+        counts[r.clone()]
+            .par_iter_mut()
+            .zip(&mut stiffness[r.clone()])
+            .zip(&mut moment[r.clone()])
+            .enumerate()
+            .for_each(|(local, ((c, k), s))| {
+                let mut row: Vec<(u32, f64)> = Vec::new();
+                grid.visit(grid.first() + local, |j, r| row.push((j, r)));
+                row.sort_unstable_by_key(|e| e.0); // fixed summation order
+                *c = row.len() as u32;
+                let bv = |j: u32, r: f64| partial_volume(r, b.horizon, b.spacing) * volumes[j as usize];
+                let w = |j: u32| weights.map_or(1.0, |w| w[j as usize]);
+                *k = row.iter().map(|&(j, r)| bv(j, r) * w(j) / r).sum();
+                *s = row.iter().map(|&(j, r)| bv(j, r) * r).sum();
+            });
+    }
+    Survey { counts, stiffness, moment }
+}
+
+fn bodies_contain(bodies: &[BodyRange], first: usize, i: usize) -> bool {
+    bodies.iter().any(|b| b.range.start == first && b.range.contains(&i))
+}
+
+/// Split `data` into consecutive mutable pieces of the given lengths.
+pub fn split_mut<T>(mut data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut out = Vec::new();
+    for l in lens {
+        let (a, b) = std::mem::take(&mut data).split_at_mut(l);
+        out.push(a);
+        data = b;
+    }
+    out
+}
+
+impl Families {
+    /// Build the families of all bodies. Particles of each body must be contiguous.
+    pub fn build(points: &[[f64; 3]], counts: &[u32], bodies: &[BodyRange]) -> Families {
+        let n = points.len();
+        let mut group_start = vec![0u32; n + 1];
+        let mut bonds = 0u64;
+        for i in 0..n {
+            bonds += counts[i] as u64;
+            group_start[i + 1] = group_start[i] + (counts[i] as usize).div_ceil(GROUP) as u32;
+        }
+        let slots = group_start[n] as usize * GROUP;
+        let mut nbr = vec![0u32; slots];
+        let mut len = vec![1.0f32; slots];
+        let mut alive = vec![0u8; group_start[n] as usize];
+        let nblocks = n.div_ceil(BLOCK);
+        let block_slots = |blk: usize| {
+            let a = blk * BLOCK;
+            let b = ((blk + 1) * BLOCK).min(n);
+            (group_start[b] - group_start[a]) as usize * GROUP
+        };
+        let grids: Vec<Grid> = bodies.iter().map(|b| Grid::new(points, b.range.clone(), b.horizon)).collect();
+        let grid_of = |i: usize| grids.iter().find(|g| bodies_contain(bodies, g.first(), i)).unwrap();
+        let nbr_blocks = split_mut(&mut nbr, (0..nblocks).map(block_slots));
+        let len_blocks = split_mut(&mut len, (0..nblocks).map(block_slots));
+        let alive_blocks = split_mut(&mut alive, (0..nblocks).map(|b| block_slots(b) / GROUP));
+        nbr_blocks.into_par_iter().zip(len_blocks).zip(alive_blocks).enumerate().for_each(|(blk, ((nb, ln), al))| {
+            let base = group_start[blk * BLOCK] as usize;
+            let mut row: Vec<(u32, f64)> = Vec::new();
+            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
+                row.clear();
+                grid_of(i).visit(i, |j, r| row.push((j, r)));
+                row.sort_unstable_by_key(|e| e.0);
+                let g0 = group_start[i] as usize - base;
+                let g1 = group_start[i + 1] as usize - base;
+                for s in 0..(g1 - g0) * GROUP {
+                    let slot = g0 * GROUP + s;
+                    if let Some(&(j, r)) = row.get(s) {
+                        nb[slot] = j;
+                        ln[slot] = r as f32;
+                        al[slot / GROUP] |= 1 << (slot % GROUP);
+                    } else {
+                        nb[slot] = i as u32;
+                        ln[slot] = 1.0;
+                    }
+                }
+            }
+        });
+        Families { group_start, nbr, len, alive, bonds }
+    }
+
+    pub fn groups(&self, i: usize) -> std::ops::Range<usize> {
+        self.group_start[i] as usize..self.group_start[i + 1] as usize
+    }
+
+    /// Calls `f(slot, j)` for every real (non-padding) bond of particle i, alive or not.
+    #[inline]
+    pub fn each_bond(&self, i: usize, mut f: impl FnMut(usize, usize)) {
+        for g in self.groups(i) {
+            for lane in 0..GROUP {
+                let slot = g * GROUP + lane;
+                let j = self.nbr[slot] as usize;
+                if j != i {
+                    f(slot, j);
+                }
+            }
+        }
+    }
+
+    /// The number of real (non-padding) bonds of particle i.
+    pub fn real_len(&self, i: usize) -> usize {
+        let g = self.groups(i);
+        let row = &self.nbr[g.start * GROUP..g.end * GROUP];
+        row.len() - row.iter().rev().take(GROUP).take_while(|&&k| k as usize == i).count()
+    }
+
+    /// The slot of bond (i, j), if j is in i's family (rows are sorted by j, padding at the end).
+    pub fn slot_of(&self, i: usize, j: usize) -> Option<usize> {
+        self.slot_among(i, self.real_len(i), j)
+    }
+
+    /// `slot_of` for a caller that already knows `real = real_len(i)`.
+    pub fn slot_among(&self, i: usize, real: usize, j: usize) -> Option<usize> {
+        let start = self.group_start[i] as usize * GROUP;
+        self.nbr[start..start + real].binary_search(&(j as u32)).ok().map(|k| start + k)
+    }
+
+    #[inline(always)]
+    pub fn is_alive(&self, slot: usize) -> bool {
+        self.alive[slot / GROUP] >> (slot % GROUP) & 1 == 1
+    }
+
+    /// Number of bonds still alive.
+    pub fn alive_bonds(&self) -> u64 {
+        self.alive.iter().map(|m| m.count_ones() as u64).sum()
+    }
+
+    /// Bytes held by the families.
+    pub fn bytes(&self) -> usize {
+        self.group_start.capacity() * 4 + self.nbr.capacity() * 4 + self.len.capacity() * 4 + self.alive.capacity()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::lattice::lattice;
+    use crate::geometry::shape::Shape;
+
+    #[test]
+    fn bulk_particle_has_122_neighbours() {
+        let dx = 1.0;
+        let pts = lattice(&Shape::Box { min: [0.0; 3], max: [9.0; 3] }, dx);
+        let bodies = [BodyRange { range: 0..pts.len(), horizon: 3.015 * dx, spacing: dx }];
+        let sv = survey(&pts, &vec![1.0; pts.len()], None, &bodies);
+        let fam = Families::build(&pts, &sv.counts, &bodies);
+        let centre = pts.iter().position(|p| *p == [4.5, 4.5, 4.5]).unwrap();
+        let g = fam.groups(centre);
+        let real: u32 = fam.alive[g.clone()].iter().map(|m| m.count_ones()).sum();
+        assert_eq!(real, 122);
+        assert_eq!(g.len(), 16);
+        // families are symmetric
+        for i in 0..pts.len() {
+            for s in fam.groups(i).start * GROUP..fam.groups(i).end * GROUP {
+                if fam.alive[s / GROUP] >> (s % GROUP) & 1 == 1 {
+                    let j = fam.nbr[s] as usize;
+                    let back = (fam.groups(j).start * GROUP..fam.groups(j).end * GROUP)
+                        .any(|t| fam.nbr[t] as usize == i && fam.alive[t / GROUP] >> (t % GROUP) & 1 == 1);
+                    assert!(back);
+                }
+            }
+        }
+        assert_eq!(fam.alive_bonds(), fam.bonds);
+    }
+
+    #[test]
+    fn bodies_do_not_bond_to_each_other() {
+        let mut pts = lattice(&Shape::Box { min: [0.0; 3], max: [4.0; 3] }, 1.0);
+        let n0 = pts.len();
+        pts.extend(lattice(&Shape::Box { min: [4.0, 0.0, 0.0], max: [8.0, 4.0, 4.0] }, 1.0));
+        let bodies = [
+            BodyRange { range: 0..n0, horizon: 3.015, spacing: 1.0 },
+            BodyRange { range: n0..pts.len(), horizon: 3.015, spacing: 1.0 },
+        ];
+        let sv = survey(&pts, &vec![1.0; pts.len()], None, &bodies);
+        let fam = Families::build(&pts, &sv.counts, &bodies);
+        for i in 0..n0 {
+            for s in fam.groups(i).start * GROUP..fam.groups(i).end * GROUP {
+                assert!((fam.nbr[s] as usize) < n0);
+            }
+        }
+    }
+
+    #[test]
+    fn partial_volume_factor() {
+        assert_eq!(partial_volume(2.0, 3.015, 1.0), 1.0);
+        assert!((partial_volume(3.0, 3.015, 1.0) - 0.515).abs() < 1e-12);
+        assert!((partial_volume(2.828, 3.015, 1.0) - 0.687).abs() < 1e-12);
+    }
+}

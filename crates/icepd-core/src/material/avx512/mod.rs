@@ -1,0 +1,5 @@
+//! AVX-512 row kernels: eight bonds per vector (`lanes.rs` the shared gathers and masks).
+
+pub mod lanes;
+pub mod lps;
+pub mod pmb;

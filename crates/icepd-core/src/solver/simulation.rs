@@ -1,0 +1,549 @@
+//! A model ready to advance: particles (sorted along a Morton curve, bodies contiguous), their
+//! families, boundary conditions and loads, and the velocity-Verlet loop.
+
+use crate::contact::short_range::ShortRange;
+use crate::contact::structure::Structure;
+use crate::contact::structures::{ParticleView, StructureContact};
+use crate::discretization::neighbors::{survey, BodyRange, Families};
+use crate::discretization::record::Rec;
+use crate::discretization::surface;
+use crate::error::Error;
+use crate::forces::boundary::Constraint;
+use crate::forces::buoyancy::Buoyancy;
+use crate::forces::interface::{Calibration, Interface, InterfaceSpec, Side};
+use crate::forces::load::Load;
+use crate::geometry::morton;
+use crate::material::{self, lps, BondParams, Model};
+use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
+use rayon::prelude::*;
+
+/// One body's material and discretisation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyParams {
+    pub density: f64,
+    pub bond: BondParams,
+    /// Scale bonds near free surfaces (surface.rs).
+    pub surface_correction: bool,
+}
+
+pub struct Simulation {
+    /// Current position and kernel weight `V sqrt(λ)` per particle (surface.rs; `V` without correction).
+    pub cur: Vec<Rec>,
+    /// Particle volumes.
+    pub vol: Vec<f64>,
+    /// `sqrt(λ_i)`, the particle's surface-correction factor (1 without correction).
+    pub root_lambda: Vec<f64>,
+    pub x0: Vec<[f64; 3]>,
+    pub vel: Vec<[f64; 3]>,
+    /// Total force density (internal + loads) at the current step.
+    pub force: Vec<[f64; 3]>,
+    pub body: Vec<u16>,
+    pub bodies: Vec<BodyParams>,
+    pub body_ranges: Vec<std::ops::Range<usize>>,
+    /// Directed bonds per body at the start.
+    pub body_bonds: Vec<u64>,
+    pub fam: Families,
+    /// `order[k]` is the input index of sorted particle k.
+    pub order: Vec<u32>,
+    pub constraints: Vec<Constraint>,
+    pub loads: Vec<Load>,
+    /// Floating bodies' weight and buoyancy (buoyancy.rs).
+    pub buoyancy: Vec<Buoyancy>,
+    pub dt: f64,
+    pub step: u64,
+    /// Stable time step estimate (docs/physics.md §3), minimum over particles.
+    pub stable_dt: f64,
+    /// A speed above this counts as a runaway (instability).
+    pub speed_limit: f64,
+    params: Vec<BondParams>,
+    inv_rho: Vec<f64>,
+    /// Whether the forces of the current step have been computed.
+    pub initialised: bool,
+    /// LPS weighted volumes (0 for PMB particles; empty without LPS bodies).
+    pub lps_m: Vec<f64>,
+    /// LPS per-particle factors of the current step (lps.rs).
+    lps_pb: Vec<[f64; 2]>,
+    /// Rigid structures and their contact with the particles (contact/structures.rs).
+    pub contact: StructureContact,
+    /// Repulsion between unbonded particles (short_range.rs), when switched on.
+    pub short_range: Option<ShortRange>,
+    /// Bonds across bodies' shared surfaces (interface.rs).
+    pub interfaces: Vec<Interface>,
+    /// Per body: the largest stiffness sum `Σ β V_j/|ξ|` (with surface factors) and smallest volume,
+    /// for contact stiffness defaults and the stable step with contact.
+    body_stiffness: Vec<f64>,
+    body_volume: Vec<f64>,
+    /// Per body: contact radius (half the spacing) and density, as the contact pass reads them.
+    contact_radius: Vec<f64>,
+    body_density: Vec<f64>,
+    /// Wall-clock seconds spent in structure contact and short-range forces (for `icepd bench`).
+    pub contact_seconds: f64,
+}
+
+/// Verlet skin of the structure candidate lists, in lattice spacings of the finest body.
+const SKIN_SPACINGS: f64 = 0.3;
+/// Verlet skin of the short-range pair lists, in lattice spacings of the finest body.
+const SHORT_RANGE_SKIN_SPACINGS: f64 = 0.5;
+
+/// Particles sorted by (body, Morton code), with each body's contiguous range.
+struct Prepared {
+    order: Vec<u32>,
+    x0: Vec<[f64; 3]>,
+    vols: Vec<f64>,
+    body: Vec<u16>,
+    body_ranges: Vec<std::ops::Range<usize>>,
+    ranges: Vec<BodyRange>,
+}
+
+fn prepare(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> Prepared {
+    let h = bodies.iter().map(|b| b.bond.spacing).fold(f64::INFINITY, f64::min);
+    let order = morton::order(points, body, h);
+    let x0: Vec<[f64; 3]> = order.iter().map(|&k| points[k as usize]).collect();
+    let vols: Vec<f64> = order.iter().map(|&k| volumes[k as usize]).collect();
+    let body: Vec<u16> = order.iter().map(|&k| body[k as usize]).collect();
+    let mut body_ranges = vec![0..0; bodies.len()];
+    let mut start = 0;
+    for (b, r) in body_ranges.iter_mut().enumerate() {
+        let end = start + body[start..].iter().take_while(|&&x| x as usize == b).count();
+        *r = start..end;
+        start = end;
+    }
+    let ranges = body_ranges
+        .iter()
+        .zip(bodies)
+        .map(|(r, b)| BodyRange { range: r.clone(), horizon: b.bond.horizon, spacing: b.bond.spacing })
+        .collect();
+    Prepared { order, x0, vols, body, body_ranges, ranges }
+}
+
+/// Neighbour counts, stable-step stiffness sums and surface factors of prepared particles.
+struct Families0 {
+    counts: Vec<u32>,
+    stiffness: Vec<f64>,
+    root_lambda: Vec<f64>,
+}
+
+fn families0(p: &Prepared, bodies: &[BodyParams]) -> Families0 {
+    let sv = survey(&p.x0, &p.vols, None, &p.ranges);
+    if !bodies.iter().any(|b| b.surface_correction) {
+        return Families0 { root_lambda: vec![1.0; p.x0.len()], counts: sv.counts, stiffness: sv.stiffness };
+    }
+    let bulk: Vec<f64> =
+        bodies.iter().map(|b| surface::bulk_moment(b.bond.horizon / b.bond.spacing, b.bond.spacing)).collect();
+    let root: Vec<f64> = (0..p.x0.len())
+        .map(|i| {
+            let b = p.body[i] as usize;
+            if bodies[b].surface_correction {
+                surface::root_factor(bulk[b], sv.moment[i])
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let weighted = survey(&p.x0, &p.vols, Some(&root), &p.ranges);
+    let stiffness = weighted.stiffness.iter().zip(&root).map(|(k, r)| k * r).collect();
+    Families0 { counts: sv.counts, stiffness, root_lambda: root }
+}
+
+/// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
+/// step and the bytes a full model would hold.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ModelSurvey {
+    pub body_bonds: Vec<u64>,
+    /// Per body: largest stiffness sum and smallest particle volume (for contact, see Simulation).
+    pub body_stiffness: Vec<f64>,
+    pub body_volume: Vec<f64>,
+    /// Per body: the default contact stiffness (N/m) and the stable step with that penalty spring (s).
+    pub contact_stiffness: Vec<f64>,
+    pub contact_stable_dt: Vec<f64>,
+    pub stable_dt: f64,
+    pub bytes: usize,
+}
+
+pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> ModelSurvey {
+    let p = prepare(points, volumes, body, bodies);
+    let sv = families0(&p, bodies);
+    let mut body_bonds = vec![0u64; bodies.len()];
+    let mut body_stiffness = vec![0.0f64; bodies.len()];
+    let mut body_volume = vec![f64::INFINITY; bodies.len()];
+    let mut groups = 0usize;
+    let mut stable = f64::INFINITY;
+    for i in 0..p.x0.len() {
+        let b = p.body[i] as usize;
+        body_bonds[b] += sv.counts[i] as u64;
+        body_stiffness[b] = body_stiffness[b].max(sv.stiffness[i]);
+        body_volume[b] = body_volume[b].min(p.vols[i]);
+        groups += (sv.counts[i] as usize).div_ceil(crate::discretization::neighbors::GROUP);
+        stable = stable.min(stable_dt(bodies[b].density, &bodies[b].bond, sv.stiffness[i]));
+    }
+    let n = p.x0.len();
+    let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
+    let bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
+    let contact_stiffness: Vec<f64> =
+        (0..bodies.len()).map(|b| auto_contact_stiffness(&bodies[b].bond, body_stiffness[b], body_volume[b])).collect();
+    let contact_stable_dt = (0..bodies.len())
+        .map(|b| {
+            let bp = &bodies[b];
+            stable_dt_with_contact(bp.density, &bp.bond, body_stiffness[b], body_volume[b], contact_stiffness[b])
+        })
+        .collect();
+    ModelSurvey {
+        body_bonds,
+        body_stiffness,
+        body_volume,
+        contact_stiffness,
+        contact_stable_dt,
+        stable_dt: stable,
+        bytes,
+    }
+}
+
+/// Bytes of per-particle state: position+weight, reference position, velocity, force, volume,
+/// surface factor, body id.
+const PARTICLE_BYTES: usize = 32 + 24 + 24 + 24 + 8 + 8 + 2;
+
+/// How many steps pass between instability checks inside `advance`.
+const CHECK_EVERY: u64 = 32;
+
+impl Simulation {
+    /// Build from points in any order; `body[i]` indexes `bodies`.
+    pub fn new(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> Result<Self, Error> {
+        let n = points.len();
+        if volumes.len() != n || body.len() != n {
+            return Err(Error::invalid("bodies", "points, volumes and body ids differ in length"));
+        }
+        if n == 0 {
+            return Err(Error::invalid("bodies", "the model has no particles"));
+        }
+        if n > u32::MAX as usize {
+            return Err(Error::invalid("bodies", "more than 2^32 particles"));
+        }
+        if let Some(&b) = body.iter().find(|&&b| b as usize >= bodies.len()) {
+            return Err(Error::invalid("bodies", format!("body id {b} has no parameters")));
+        }
+        let prep = prepare(points, volumes, body, bodies);
+        let sv = families0(&prep, bodies);
+        let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
+        let fam = Families::build(&x0, &sv.counts, &ranges);
+        let body_bonds = body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();
+        let stable = (0..n)
+            .map(|i| {
+                let b = &bodies[body[i] as usize];
+                stable_dt(b.density, &b.bond, sv.stiffness[i])
+            })
+            .fold(f64::INFINITY, f64::min);
+        let cur: Vec<Rec> =
+            x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
+        let mut body_stiffness = vec![0.0f64; bodies.len()];
+        let mut body_volume = vec![f64::INFINITY; bodies.len()];
+        for i in 0..n {
+            let b = body[i] as usize;
+            body_stiffness[b] = body_stiffness[b].max(sv.stiffness[i]);
+            body_volume[b] = body_volume[b].min(vols[i]);
+        }
+        let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
+        let h = bodies.iter().map(|b| b.bond.spacing).fold(f64::INFINITY, f64::min);
+        let params: Vec<BondParams> = bodies.iter().map(|b| b.bond).collect();
+        let contact_radius = params.iter().map(|p| 0.5 * p.spacing).collect();
+        let has_lps = params.iter().any(|p| p.model == Model::Lps);
+        let lps_m = if has_lps { lps::weighted_volume(&vols, &fam, &body, &params) } else { vec![0.0; n] };
+        let lps_pb = if has_lps { vec![[0.0; 2]; n] } else { Vec::new() };
+        Ok(Simulation {
+            cur,
+            vol: vols,
+            root_lambda: sv.root_lambda,
+            x0,
+            vel: vec![[0.0; 3]; n],
+            force: vec![[0.0; 3]; n],
+            body,
+            params,
+            lps_m,
+            lps_pb,
+            bodies: bodies.to_vec(),
+            body_ranges,
+            body_bonds,
+            fam,
+            order,
+            constraints: Vec::new(),
+            loads: Vec::new(),
+            buoyancy: Vec::new(),
+            dt: 0.0,
+            step: 0,
+            stable_dt: stable,
+            speed_limit: f64::INFINITY,
+            inv_rho,
+            initialised: false,
+            contact: StructureContact::new(SKIN_SPACINGS * h),
+            short_range: None,
+            interfaces: Vec::new(),
+            body_stiffness,
+            body_volume,
+            contact_radius,
+            body_density: bodies.iter().map(|b| b.density).collect(),
+            contact_seconds: 0.0,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.cur.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cur.is_empty()
+    }
+
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    fn compute_forces(&mut self, t: f64) {
+        let lps = if self.lps_pb.is_empty() {
+            None
+        } else {
+            lps::dilatation(&self.cur, &self.fam, &self.body, &self.params, &self.lps_m, &mut self.lps_pb);
+            Some(self.lps_pb.as_slice())
+        };
+        material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.params, &mut self.force);
+        for itf in &mut self.interfaces {
+            itf.add_forces(&self.cur, &self.vel, self.dt, &mut self.force);
+        }
+        for load in &self.loads {
+            let b = load.density_at(t);
+            for &i in &load.indices {
+                let f = &mut self.force[i as usize];
+                for k in 0..3 {
+                    f[k] += b[k];
+                }
+            }
+        }
+        for b in &self.buoyancy {
+            let cur = &self.cur;
+            b.add(|i| cur[i][2], &self.x0, &mut self.force);
+        }
+        let t0 = std::time::Instant::now();
+        if !self.contact.is_empty() {
+            let view = ParticleView {
+                cur: &self.cur,
+                vel: &self.vel,
+                vol: &self.vol,
+                body: &self.body,
+                radius: &self.contact_radius,
+                density: &self.body_density,
+            };
+            self.contact.apply(&view, t, self.dt, self.step, &mut self.force);
+        }
+        if let Some(sr) = &mut self.short_range {
+            sr.apply(&self.cur, &self.x0, &self.vol, &self.body, &self.fam, &mut self.force);
+        }
+        if !self.contact.is_empty() || self.short_range.is_some() {
+            self.contact_seconds += t0.elapsed().as_secs_f64();
+        }
+    }
+
+    /// The default penalty stiffness per particle (N/m) of each body (case-format.md
+    /// `contact_stiffness = "auto"`): a share of the particle's own bond stiffness.
+    pub fn auto_contact_stiffness(&self) -> Vec<f64> {
+        self.params
+            .iter()
+            .zip(&self.body_stiffness)
+            .zip(&self.body_volume)
+            .map(|((p, &s), &v)| auto_contact_stiffness(p, s, v))
+            .collect()
+    }
+
+    /// Add a structure; the stable step shrinks to account for its penalty springs
+    /// (`Δt < sqrt(2 ρ / (c Σ β V_j/|ξ| + k/V))`, docs/physics.md §3 with the contact spring added).
+    /// Fails if particles start inside it, or pressed into it (`StartOverlap::refusal`).
+    pub fn add_structure(&mut self, s: Structure) -> Result<usize, Error> {
+        if s.stiffness.len() != self.bodies.len() {
+            return Err(Error::invalid(&s.spec.key, "one contact stiffness per body is needed"));
+        }
+        for (b, (&k, bp)) in s.stiffness.iter().zip(&self.bodies).enumerate() {
+            if self.body_ranges[b].is_empty() {
+                continue;
+            }
+            let dt = stable_dt_with_contact(bp.density, &bp.bond, self.body_stiffness[b], self.body_volume[b], k);
+            self.stable_dt = self.stable_dt.min(dt);
+        }
+        let (name, key) = (s.spec.name.clone(), format!("{}.shape", s.spec.key));
+        self.contact.push(s);
+        let k = self.contact.structures.len() - 1;
+        let (cur, n) = (&self.cur, self.cur.len());
+        let radius = |i: usize| self.contact_radius[self.body[i] as usize];
+        let meet =
+            self.contact.structures[k].start_overlap(self.time(), n, |i| [cur[i][0], cur[i][1], cur[i][2]], radius);
+        if let Some(why) = meet.refusal(&name, &self.x0) {
+            self.contact.structures.pop();
+            self.contact.resultant.pop();
+            return Err(Error::invalid(key, why));
+        }
+        self.initialised = false;
+        Ok(k)
+    }
+
+    /// Bond two bodies across their shared surface (docs/physics.md §7); the stable step shrinks to what
+    /// the interface particles allow (their body bonds, at the body's largest stiffness sum, plus the
+    /// interface bonds).
+    pub fn add_interface(&mut self, spec: &InterfaceSpec) -> Result<Calibration, Error> {
+        for &b in &spec.bodies {
+            if b as usize >= self.bodies.len() {
+                return Err(Error::invalid(&spec.key, format!("interface {:?}: no body {b}", spec.name)));
+            }
+        }
+        if self.interfaces.iter().any(|i| i.bodies.contains(&spec.bodies[0]) && i.bodies.contains(&spec.bodies[1])) {
+            return Err(Error::invalid(
+                &spec.key,
+                format!("interface {:?}: these two bodies already have an interface", spec.name),
+            ));
+        }
+        let side = |b: u16| {
+            let p = &self.params[b as usize];
+            Side { c: p.c, horizon: p.horizon, spacing: p.spacing }
+        };
+        let itf = Interface::build(
+            spec,
+            &self.x0,
+            &self.vol,
+            &self.body_ranges,
+            [side(spec.bodies[0]), side(spec.bodies[1])],
+        )?;
+        for i in itf.particles() {
+            let b = self.body[i] as usize;
+            let (bp, p) = (&self.bodies[b], &self.params[b]);
+            let denom = p.c * self.body_stiffness[b]
+                + self.interfaces.iter().map(|o| o.stiffness(i)).sum::<f64>()
+                + itf.stiffness(i);
+            self.stable_dt = self.stable_dt.min((2.0 * bp.density / denom).sqrt());
+        }
+        let cal = itf.calibration.clone();
+        self.interfaces.push(itf);
+        self.initialised = false;
+        Ok(cal)
+    }
+
+    /// Switch on short-range repulsion with `c_S = factor · c` and contact distance
+    /// `d = min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))` across bodies (docs/physics.md §4: 0.9,
+    /// kept within a body).
+    pub fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
+        let stiffness = self.params.iter().map(|p| factor * p.c / p.horizon).collect();
+        let radius = self.params.iter().map(|p| 0.5 * p.spacing).collect();
+        let h = self.params.iter().map(|p| p.spacing).fold(f64::INFINITY, f64::min);
+        let horizon: Vec<f64> = self.params.iter().map(|p| p.horizon).collect();
+        self.short_range =
+            Some(ShortRange::new(stiffness, radius, &horizon, reference_factor, SHORT_RANGE_SKIN_SPACINGS * h));
+        self.initialised = false;
+    }
+
+    /// Forget derived contact lists (after the state was replaced).
+    pub fn invalidate_contact(&mut self) {
+        self.contact.invalidate();
+        if let Some(sr) = &mut self.short_range {
+            sr.invalidate();
+        }
+    }
+
+    fn initialise(&mut self) {
+        if !self.initialised {
+            let t = self.time();
+            for c in &self.constraints {
+                c.set_velocity(t, &mut self.vel);
+            }
+            self.compute_forces(t);
+            self.initialised = true;
+        }
+    }
+
+    /// Advance `steps` velocity-Verlet steps of `self.dt`.
+    pub fn advance(&mut self, steps: u64) -> Result<(), Error> {
+        if !(self.dt > 0.0) {
+            return Err(Error::invalid("time.dt", "time step not set"));
+        }
+        self.initialise();
+        let dt = self.dt;
+        for s in 0..steps {
+            let t = self.time();
+            let body = &self.body;
+            let inv_rho = &self.inv_rho;
+            self.cur
+                .par_iter_mut()
+                .zip(&mut self.vel)
+                .zip(&self.force)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(i, ((c, v), f))| kick_drift(c, v, f, inv_rho[body[i] as usize], dt));
+            for c in &mut self.constraints {
+                c.drift(t + 0.5 * dt, dt, &self.x0, &mut self.cur, &mut self.vel);
+            }
+            self.step += 1;
+            let t1 = self.time();
+            self.compute_forces(t1);
+            self.contact.accumulate(dt);
+            let body = &self.body;
+            let inv_rho = &self.inv_rho;
+            self.vel
+                .par_iter_mut()
+                .zip(&self.force)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(i, (v, f))| kick(v, f, inv_rho[body[i] as usize], dt));
+            for c in &self.constraints {
+                c.set_velocity(t1, &mut self.vel);
+            }
+            // a penetration stops the run at its own step (the state kept is the one it names)
+            if (s + 1) % CHECK_EVERY == 0 || s + 1 == steps || self.contact.penetration.is_some() {
+                self.check_stability()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The first particle (in sorted order) with a non-finite or runaway velocity, as an error.
+    pub fn check_stability(&self) -> Result<(), Error> {
+        if let Some(p) = &self.contact.penetration {
+            let b = self.body[p.particle] as usize;
+            return Err(Error::Penetration {
+                step: p.step,
+                time: p.step as f64 * self.dt,
+                particle: self.order[p.particle] as usize,
+                position: self.x0[p.particle],
+                structure: self.contact.structures[p.structure].spec.name.clone(),
+                depth: p.depth,
+                radius: 0.5 * self.params[b].spacing,
+            });
+        }
+        let lim2 = self.speed_limit * self.speed_limit;
+        let bad = self.vel.par_iter().zip(&self.cur).position_first(|(v, c)| {
+            let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            !(v2 <= lim2) || !c[0].is_finite() || !c[1].is_finite() || !c[2].is_finite()
+        });
+        match bad {
+            None => Ok(()),
+            Some(i) => {
+                let v = self.vel[i];
+                Err(Error::Unstable {
+                    step: self.step,
+                    time: self.time(),
+                    particle: self.order[i] as usize,
+                    position: self.x0[i],
+                    speed: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+                })
+            }
+        }
+    }
+
+    pub fn params(&self) -> &[BondParams] {
+        &self.params
+    }
+
+    /// Bytes held by the model's arrays.
+    pub fn bytes(&self) -> usize {
+        let n = self.cur.capacity();
+        self.fam.bytes()
+            + n * PARTICLE_BYTES
+            + self.lps_m.capacity() * 8
+            + self.lps_pb.capacity() * 16
+            + self.contact.bytes()
+            + self.short_range.as_ref().map_or(0, |s| s.bytes())
+            + self.interfaces.iter().map(|i| i.bytes()).sum::<usize>()
+    }
+}

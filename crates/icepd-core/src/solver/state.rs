@@ -1,0 +1,87 @@
+//! The dynamic state of a run: everything that is not rebuilt from the case. A checkpoint is this
+//! (docs/case-format.md "Checkpoints"); `Simulation::state` takes it, `Simulation::restore` puts it
+//! back into a model built from the same case.
+
+use crate::discretization::record::Rec;
+use crate::error::Error;
+use crate::solver::simulation::Simulation;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// Position and kernel weight per particle, in the engine's (sorted) order.
+    pub cur: Vec<Rec>,
+    pub vel: Vec<[f64; 3]>,
+    /// Force density of the current step (the second half kick of the next step needs it).
+    pub force: Vec<[f64; 3]>,
+    /// Alive bits of the body bonds, one byte per bond group.
+    pub alive: Vec<u8>,
+    /// Alive flags of the interface bonds, interfaces in order (empty in checkpoints older than
+    /// interfaces).
+    pub interface_alive: Vec<u8>,
+    /// Each constraint's accumulated prescribed displacement.
+    pub constraint_displacement: Vec<[f64; 3]>,
+    /// Each structure's impulse since the last history row; `None` in checkpoints older than
+    /// impulses (the first mean after a resume is then short).
+    pub impulse: Option<Vec<[f64; 6]>>,
+    pub step: u64,
+    pub dt: f64,
+    /// Whether the forces of the current step were computed.
+    pub initialised: bool,
+}
+
+impl Simulation {
+    pub fn state(&self) -> State {
+        State {
+            cur: self.cur.clone(),
+            vel: self.vel.clone(),
+            force: self.force.clone(),
+            alive: self.fam.alive.clone(),
+            interface_alive: self.interfaces.iter().flat_map(|i| i.alive.iter().copied()).collect(),
+            constraint_displacement: self.constraints.iter().map(|c| c.displacement).collect(),
+            impulse: Some(self.contact.impulse.clone()),
+            step: self.step,
+            dt: self.dt,
+            initialised: self.initialised,
+        }
+    }
+
+    /// Put back a state taken from a model built from the same case; refused (the model unchanged)
+    /// if its sizes differ.
+    pub fn restore(&mut self, s: State) -> Result<(), Error> {
+        let bad = |what: &str| Err(Error::invalid("", format!("checkpoint has another {what}")));
+        let n = self.len();
+        if s.cur.len() != n || s.vel.len() != n || s.force.len() != n {
+            return bad("number of particles");
+        }
+        if s.alive.len() != self.fam.alive.len() || s.constraint_displacement.len() != self.constraints.len() {
+            return bad("set of bonds or boundaries");
+        }
+        if s.interface_alive.len() != self.interfaces.iter().map(|i| i.alive.len()).sum::<usize>() {
+            return bad("set of interface bonds");
+        }
+        if s.impulse.as_ref().is_some_and(|j| j.len() != self.contact.impulse.len()) {
+            return bad("set of structures");
+        }
+        self.cur = s.cur;
+        self.vel = s.vel;
+        self.force = s.force;
+        self.fam.alive = s.alive;
+        let mut at = 0;
+        for itf in &mut self.interfaces {
+            let k = itf.alive.len();
+            itf.alive.copy_from_slice(&s.interface_alive[at..at + k]);
+            at += k;
+        }
+        for (c, d) in self.constraints.iter_mut().zip(s.constraint_displacement) {
+            c.displacement = d;
+        }
+        if let Some(j) = s.impulse {
+            self.contact.impulse = j;
+        }
+        self.step = s.step;
+        self.dt = s.dt;
+        self.initialised = s.initialised;
+        self.invalidate_contact();
+        Ok(())
+    }
+}

@@ -1,0 +1,118 @@
+//! `[materials.NAME]` and `[bodies.NAME]`: what a body is made of and how it is discretised
+//! (docs/case-format.md). The constants the kernels need follow from them in one place,
+//! `material::calibrate`.
+
+use crate::material::Model;
+use serde::Deserialize;
+
+/// The LPS influence function ω(|ξ|).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Influence {
+    /// ω = 1 (the default).
+    Constant,
+    /// ω = δ/|ξ|.
+    InverseLength,
+}
+
+/// When a bond breaks (docs/physics.md §2, §5; docs/theory.md §9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Failure {
+    /// At a critical stretch, given or calibrated from the fracture energy (the default).
+    Stretch,
+    /// At a critical bond energy calibrated from the fracture energy on the actual lattice.
+    Energy,
+}
+
+/// How the micromodulus is set (docs/theory.md "Lattice-calibrated micromodulus").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BondConstant {
+    /// Scaled so that the discrete lattice has the continuum's moduli (the default).
+    Calibrated,
+    /// The continuum value `18K/(πδ⁴)` exactly, as the LAMMPS examples use.
+    Analytical,
+}
+
+/// `[materials.NAME]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct MaterialSpec {
+    pub name: String,
+    /// `pmb` or `lps`; required.
+    pub model: Model,
+    /// kg/m³; required.
+    pub density: f64,
+    /// Young's modulus E, Pa; required.
+    pub youngs_modulus: f64,
+    /// ν; 0.25 for PMB (the only value bond-based PD admits in 3-D), required for LPS.
+    pub poissons_ratio: f64,
+    /// Critical energy release rate G0, J/m²; exactly one of it and `critical_stretch`.
+    pub fracture_energy: Option<f64>,
+    /// Tensile critical stretch s0 (dimensionless).
+    pub critical_stretch: Option<f64>,
+    /// Compressive critical stretch (positive, dimensionless); none by default.
+    pub compressive_critical_stretch: Option<f64>,
+    /// LPS only; `constant` by default.
+    #[serde(default = "constant")]
+    pub influence: Influence,
+    /// `stretch` by default.
+    #[serde(default = "stretch")]
+    pub failure: Failure,
+}
+
+fn constant() -> Influence {
+    Influence::Constant
+}
+fn stretch() -> Failure {
+    Failure::Stretch
+}
+fn calibrated() -> BondConstant {
+    BondConstant::Calibrated
+}
+
+impl MaterialSpec {
+    pub fn key(&self) -> String {
+        format!("materials.{}", self.name)
+    }
+
+    /// Bar wave speed `sqrt(E/ρ)`, m/s.
+    pub fn wave_speed(&self) -> f64 {
+        (self.youngs_modulus / self.density).sqrt()
+    }
+}
+
+/// `[bodies.NAME]`: the discretisation of one body (its shape and placement are the lattice's, made
+/// before the engine sees the points).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct BodySpec {
+    pub name: String,
+    /// Lattice spacing Δx, m; required.
+    pub spacing: f64,
+    /// Horizon δ in multiples of the spacing (3.015 by default in the case file).
+    pub horizon: f64,
+    /// `calibrated` by default.
+    #[serde(default = "calibrated")]
+    pub bond_constant: BondConstant,
+    /// Scale bonds near free surfaces (surface.rs, docs/theory.md §6); off by default.
+    #[serde(default)]
+    pub surface_correction: bool,
+}
+
+impl BodySpec {
+    pub fn key(&self) -> String {
+        format!("bodies.{}", self.name)
+    }
+
+    /// The horizon δ in metres.
+    pub fn horizon_length(&self) -> f64 {
+        self.horizon * self.spacing
+    }
+}
+
+/// A body with its material: what the engine builds a body's constants from.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct BodyModel {
+    pub material: MaterialSpec,
+    pub body: BodySpec,
+}

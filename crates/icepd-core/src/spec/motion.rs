@@ -1,0 +1,38 @@
+//! `[[boundaries]]` and `[[loads]]`: prescribed motion and external forces on a region of a body
+//! (docs/case-format.md). The region's particles are chosen before the engine sees them.
+
+use crate::forces::time_fn::TimeFn;
+use serde::Deserialize;
+
+/// `[[boundaries]]`: the masked velocity components of a region follow `velocity` times `time`.
+#[derive(Clone, Debug, Deserialize)]
+pub struct BoundarySpec {
+    /// The case key, `boundaries[k]`.
+    pub key: String,
+    /// Named boundaries report their reaction force in history.csv; none by default.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Which components (x, y, z) are prescribed.
+    pub mask: [bool; 3],
+    /// m/s (0 for a fixed component).
+    pub velocity: [f64; 3],
+    /// Factor on the velocity over time; constant by default.
+    #[serde(default = "constant")]
+    pub time: TimeFn,
+}
+
+/// `[[loads]]`: a total force spread over a region's volume, times `time`.
+#[derive(Clone, Debug, Deserialize)]
+pub struct LoadSpec {
+    /// The case key, `loads[k]`.
+    pub key: String,
+    /// Total force on the region, N.
+    pub force: [f64; 3],
+    /// Factor on the force over time; constant by default.
+    #[serde(default = "constant")]
+    pub time: TimeFn,
+}
+
+fn constant() -> TimeFn {
+    TimeFn::Constant
+}
