@@ -359,6 +359,7 @@ def test_structure_defaults():
     assert s.angular_velocity == [0.0, 0.0, 0.0]
     assert s.pivot == [0.0, 0.0, -1.0]  # a plane's point
     assert s.friction == 0.0
+    assert s.static_friction is None  # as friction
     assert s.time.kind == "constant"
     assert s.stiffness is None  # "auto"
 
@@ -376,15 +377,15 @@ def test_structure_pivot_defaults_to_the_shape_centre():
 
 def test_structure_given():
     st = {"wall": {"shape": PLANE, "velocity": [0.0, 0.0, 1.0], "angular_velocity": [0.0, 0.0, 2.0],
-                   "pivot": [1.0, 1.0, 1.0], "friction": 0.2, "contact_stiffness": 1.0e6,
+                   "pivot": [1.0, 1.0, 1.0], "friction": 0.2, "static_friction": 0.3, "contact_stiffness": 1.0e6,
                    "time": {"ramp": {"duration": 1.0e-4}}}}
     s = from_dict(base(structures=st)).structures["wall"]
     assert (s.velocity, s.angular_velocity, s.pivot) == ([0.0, 0.0, 1.0], [0.0, 0.0, 2.0], [1.0, 1.0, 1.0])
-    assert (s.friction, s.stiffness) == (0.2, 1.0e6)
+    assert (s.friction, s.static_friction, s.stiffness) == (0.2, 0.3, 1.0e6)
     assert (s.time.kind, s.time.a) == ("ramp", [1.0e-4])
-    st["wall"].update(contact_stiffness="auto")
+    st["wall"].update(static_friction=0.2, contact_stiffness="auto")  # static friction may equal friction
     s = from_dict(base(structures=st)).structures["wall"]
-    assert s.stiffness is None
+    assert (s.friction, s.static_friction, s.stiffness) == (0.2, 0.2, None)
 
 
 @pytest.mark.parametrize("change, key, says", [
@@ -393,6 +394,9 @@ def test_structure_given():
     ({"shape": {"plane": {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 0.0]}}}, "structures.wall.shape.plane.normal",
      "zero vector"),
     ({"friction": -0.1}, "structures.wall.friction", "must not be negative"),
+    ({"friction": 0.3, "static_friction": 0.2}, "structures.wall.static_friction", "must be at least friction (0.3)"),
+    ({"static_friction": -0.1}, "structures.wall.static_friction", "must not be negative"),
+    ({"static_friction": "high"}, "structures.wall.static_friction", "must be a number"),
     ({"contact_stiffness": "automatic"}, "structures.wall.contact_stiffness", "must be \"auto\""),
     ({"contact_stiffness": 0.0}, "structures.wall.contact_stiffness", "must be positive"),
     ({"pivot": [0.0, 0.0]}, "structures.wall.pivot", "list of 3 numbers"),

@@ -199,3 +199,64 @@ def test_mesh_of_several_parts_is_their_union(tmp_path, second, message):
     trimesh.util.concatenate([plate, extra]).export(tmp_path / "plate.stl")
     rc, so, err = run_cli("check", case)
     assert rc == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+
+REST = """
+[time]
+end = 0.05
+dt = 1.0e-5
+[output]
+history_every = 1.0e-3
+max_displacement = ["blk"]
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 6.83e9
+critical_stretch = 0.05
+[contact]
+short_range = false
+[bodies.blk]
+material = "ice"
+spacing = 0.01
+horizon = 3.015
+shape = { box = { min = [0.0, 0.0, 0.0], max = [0.01, 0.01, 0.01] } }
+[[loads]]
+body = "blk"
+region = { box = { min = [-1, -1, -1], max = [1, 1, 1] } }
+force = [0.0, 0.0, -1.0]
+time = { ramp = { duration = 0.02 } }
+[[loads]]
+body = "blk"
+region = { box = { min = [-1, -1, -1], max = [1, 1, 1] } }
+force = [0.3, 0.0, 0.0]
+time = { table = "drive.csv" }
+[structures.floor]
+shape = { plane = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] } }
+friction = 0.2
+contact_stiffness = 1.0e4
+"""
+
+
+@pytest.mark.parametrize("static", [None, 0.5])
+def test_static_friction_holds_a_particle_that_kinetic_friction_lets_slide(tmp_path, static):
+    """One 0.9 g particle pressed onto a floor by N = 1 N (ramped over 20 ms, slowly against the
+    contact spring's 1.9 ms period) and then driven sideways by up to 0.3 N (ramped from 20 to 40 ms,
+    held to 50 ms). With μ = 0.2 alone it holds until the drive passes μ N (33.3 ms), then slides
+    under (drive − μ N)/m: the displacement integrated below. With μ_s = 0.5 it never moves along x."""
+    (tmp_path / "drive.csv").write_text("t,factor\n0,0\n0.02,0\n0.04,1\n")
+    p = tmp_path / "rest.toml"
+    p.write_text(REST + (f"static_friction = {static}\n" if static is not None else ""))
+    h = run(p, tmp_path / "out")
+    t = np.linspace(0.0, 0.05, 50001)
+    drive = 0.3 * np.clip((t - 0.02) / 0.02, 0.0, 1.0)
+    acc = np.where(drive > 0.2, (drive - 0.2) / 9e-4, 0.0)
+    v = np.concatenate([[0.0], np.cumsum((acc[1:] + acc[:-1]) / 2 * np.diff(t))])
+    slid = float(np.sum((v[1:] + v[:-1]) / 2 * np.diff(t)))  # 10.08 mm
+    assert h["floor.fz"][-1] == pytest.approx(-1.0, rel=0.02)  # the normal load, through contact
+    if static is None:
+        assert h["blk.max_displacement"][-1] == pytest.approx(slid, rel=0.02)
+        assert h["floor.fx"][-1] == pytest.approx(0.2, rel=0.02)  # μ F_n drags the floor along +x
+    else:
+        assert h["blk.max_displacement"][-1] < 1.2e-4  # the normal penetration N/k = 1e-4 m only
+        assert h["floor.fx"][-1] == pytest.approx(0.3, rel=0.02)  # the floor holds the whole drive

@@ -131,6 +131,7 @@ class Structure:
     time: TimeFunction
     stiffness: float | None  # N/m per particle, None for "auto"
     key: str
+    static_friction: float | None = None  # None: as friction
 
 
 @dataclass
@@ -945,14 +946,17 @@ def _shape_centre(shape: Shape):
 
 
 def _structure(v, name, s, k):
-    v.table(s, k, {"shape", "velocity", "angular_velocity", "pivot", "friction", "time", "contact_stiffness"},
-            ("shape",))
+    v.table(s, k, {"shape", "velocity", "angular_velocity", "pivot", "friction", "static_friction", "time",
+                   "contact_stiffness"}, ("shape",))
     shape = _structure_shape(v, s["shape"], f"{k}.shape")
     stiff = s.get("contact_stiffness", "auto")
     if isinstance(stiff, str) and stiff != "auto":
         v.err(f"{k}.contact_stiffness", f"must be \"auto\" or a penalty stiffness per particle in N/m, got {stiff!r}")
     stiffness = None if stiff == "auto" else v.number(stiff, f"{k}.contact_stiffness", positive=True)
     friction = v.number(s.get("friction", 0.0), f"{k}.friction", nonneg=True)
+    static = v.number(s["static_friction"], f"{k}.static_friction", nonneg=True) if "static_friction" in s else None
+    if static is not None and static < friction:
+        v.err(f"{k}.static_friction", f"must be at least friction ({friction:g}), got {static:g}")
     if "pivot" in s:
         pivot = v.vec3(s["pivot"], f"{k}.pivot")
     elif isinstance(s["shape"], dict) and "propeller" in s["shape"]:  # its axis centre, not the box centre
@@ -961,7 +965,8 @@ def _structure(v, name, s, k):
         pivot = _shape_centre(shape)
     return Structure(name, shape, v.vec3(s.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
                      v.vec3(s.get("angular_velocity", [0.0, 0.0, 0.0]), f"{k}.angular_velocity"), pivot, friction,
-                     v.time_fn(s["time"], f"{k}.time") if "time" in s else TimeFunction("constant"), stiffness, k)
+                     v.time_fn(s["time"], f"{k}.time") if "time" in s else TimeFunction("constant"), stiffness, k,
+                     static_friction=static)
 
 
 def _material(v, name, m, k):

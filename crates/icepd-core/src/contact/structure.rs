@@ -360,7 +360,7 @@ impl StartOverlap {
 /// particle's centre is closer than its radius `r` to the surface, and Coulomb friction (docs/physics.md
 /// §9): the tangential force that would stop the particle sliding on the surface within the step,
 /// given the tangential part of the other forces on it `f_other` (bonds hold it back or drive it),
-/// at most `μ F_n` (then it slides, against that direction).
+/// while that is at most `μ_s F_n`; beyond, it slides against that direction with `μ F_n`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn contact_force(
@@ -379,14 +379,16 @@ pub fn contact_force(
     }
     let fn_mag = stiffness * pen;
     let mut f = scale(prox.normal, fn_mag);
-    let friction = surface.friction;
-    if friction > 0.0 {
+    let (kinetic, stat) = (surface.friction, surface.static_friction.unwrap_or(surface.friction));
+    if kinetic > 0.0 || stat > 0.0 {
         let n = prox.normal;
         let tangential = |v: V3| sub(v, scale(n, dot(v, n)));
         let stop = add(scale(tangential(v_rel), mass / dt), tangential(f_other));
         let s = norm(stop);
         if s > 0.0 {
-            f = sub(f, scale(stop, (friction * fn_mag).min(s) / s));
+            // sticks while stopping takes at most μ_s F_n, else slides at μ F_n
+            let held = if s <= stat * fn_mag { s } else { kinetic * fn_mag };
+            f = sub(f, scale(stop, held / s));
         }
     }
     f
@@ -505,6 +507,21 @@ mod tests {
         // at rest, a small tangential force is held (static), the normal part of f_other aside
         let f = contact_force(&prox, 0.5, 100.0, &mu, [0.0; 3], 1.0, 1.0, [0.0, 4.0, -7.0]);
         assert!(close(f, [0.0, -4.0, 20.0], 1e-12));
+        // static friction μ_s = 0.8 above μ = 0.5 (F_n = 20): a drive of 12 (over μ F_n, under μ_s F_n)
+        // is held at rest, one of 16 (μ_s F_n) just so; one of 18 slides at μ F_n, and so does a
+        // particle under the drive of 12 sliding so fast that stopping it in the step takes 22
+        let st = StructureSpec { static_friction: Some(0.8), ..mu.clone() };
+        let f = contact_force(&prox, 0.5, 100.0, &st, [0.0; 3], 1.0, 1.0, [12.0, 0.0, 0.0]);
+        assert!(close(f, [-12.0, 0.0, 20.0], 1e-12));
+        let f = contact_force(&prox, 0.5, 100.0, &st, [0.0; 3], 1.0, 1.0, [16.0, 0.0, 0.0]);
+        assert!(close(f, [-16.0, 0.0, 20.0], 1e-12));
+        let f = contact_force(&prox, 0.5, 100.0, &st, [0.0; 3], 1.0, 1.0, [18.0, 0.0, 0.0]);
+        assert!(close(f, [-10.0, 0.0, 20.0], 1e-12), "{f:?}");
+        let f = contact_force(&prox, 0.5, 100.0, &st, [10.0, 0.0, 0.0], 1.0, 1.0, [12.0, 0.0, 0.0]);
+        assert!(close(f, [-10.0, 0.0, 20.0], 1e-12), "{f:?}");
+        // without μ_s, the same resting drive of 12 slides at μ F_n
+        let f = contact_force(&prox, 0.5, 100.0, &mu, [0.0; 3], 1.0, 1.0, [12.0, 0.0, 0.0]);
+        assert!(close(f, [-10.0, 0.0, 20.0], 1e-12));
         let far = Proximity { distance: 0.6, ..prox };
         assert_eq!(contact_force(&far, 0.5, 100.0, &mu, [1.0, 0.0, 0.0], 1.0, 1.0, none), [0.0; 3]);
     }

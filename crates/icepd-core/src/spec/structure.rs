@@ -21,9 +21,13 @@ pub struct StructureSpec {
     /// Centre of rotation, m (the case parser defaults it to the shape's centre).
     #[serde(default)]
     pub pivot: V3,
-    /// Coulomb friction coefficient μ against the particles; 0 by default.
+    /// Coulomb friction coefficient μ against the particles (sliding); 0 by default.
     #[serde(default)]
     pub friction: f64,
+    /// Static friction coefficient μ_s ≥ μ: a particle sticks while holding it takes at most
+    /// μ_s F_n; `None` for μ_s = μ.
+    #[serde(default)]
+    pub static_friction: Option<f64>,
     /// Factor on the velocities over time; constant by default.
     #[serde(default = "constant")]
     pub time: TimeFn,
@@ -47,6 +51,7 @@ impl StructureSpec {
             angular_velocity: [0.0; 3],
             pivot: [0.0; 3],
             friction: 0.0,
+            static_friction: None,
             time: TimeFn::Constant,
             stiffness: None,
         }
