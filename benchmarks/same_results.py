@@ -7,7 +7,8 @@ unchanged by a redesign). Run it once with each build's Python, then compare the
 
 For each bundled example it writes `NAME.check.json` (`icepd check --json`: particles, bonds, the
 stable and chosen time step, the step count) and `NAME.history.csv`, the history of its first 200
-steps on one thread; with `--validation` also each quick validation run's history.csv.
+steps on one thread; with `--validation` also the quick validation's checks as printed, its store
+(validation.json, full precision) and the history.csv of each validation run that writes a folder.
 """
 from __future__ import annotations
 
@@ -58,10 +59,15 @@ def main():
         print(path.stem, flush=True)
     if a.validation:
         runs = out / "validation_runs"
-        subprocess.run([sys.executable, "-m", "icepd", "validate", "--quick", "--threads", "1",
-                        "--output", str(out / "validation"), "--runs", str(runs)], check=False, cwd=ROOT)
+        # the printed checks and the store (validation.json) hold the measured values; runs that
+        # write a run folder leave their history.csv
+        log = subprocess.run([sys.executable, "-m", "icepd", "validate", "--quick", "--threads", "1",
+                              "--output", str(out / "validation.md"), "--runs", str(runs)],
+                             capture_output=True, text=True, check=False, cwd=ROOT).stdout
+        (out / "validation_checks.txt").write_text("".join(x + "\n" for x in log.splitlines() if x[:4] in ("PASS", "FAIL")))
+        (out / "validation_histories").mkdir(exist_ok=True)
         for h in sorted(runs.rglob("history.csv")):
-            dst = out / "validation" / (str(h.parent.relative_to(runs)).replace("/", "__") + ".history.csv")
+            dst = out / "validation_histories" / (str(h.parent.relative_to(runs)).replace("/", "__") + ".csv")
             dst.write_text(h.read_text())
 
 

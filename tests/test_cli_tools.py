@@ -1,4 +1,7 @@
 """`icepd geometry` from the command line, and the sweep's statistics of a history column."""
+import json
+import os
+
 import numpy as np
 import pytest
 import trimesh
@@ -59,3 +62,54 @@ def test_validate_writes_where_the_command_line_says(tmp_path, monkeypatch):
     assert (tmp_path / "r" / "probe").is_dir() and (tmp_path / "out" / "figures" / "probe.png").is_file()
     assert "## probe" in (tmp_path / "out" / "v.md").read_text() and (tmp_path / "out" / "v.json").is_file()
     assert not (tmp_path / "docs").exists() and not (tmp_path / "runs").exists()
+
+
+def test_validate_keeps_finished_cases_when_a_later_one_fails(tmp_path, monkeypatch):
+    """The store and the markdown are written after each case: a later case that raises leaves the
+    finished ones written (they were written only at the end, so one failing case lost the runs
+    before it)."""
+    from icepd import validate
+
+    def good(quick=False, threads=0):
+        return "setup", [validate.Check("one", 1.0, 1.0, 0.01, "itself")], "", {}
+
+    def bad(quick=False, threads=0):
+        raise RuntimeError("deliberate")
+    validate._load_cases()
+    monkeypatch.setitem(validate.REGISTRY, "good", ("good", good))
+    monkeypatch.setitem(validate.REGISTRY, "bad", ("bad", bad))
+    out = tmp_path / "v.md"
+    with pytest.raises(RuntimeError, match="deliberate"):
+        validate.validate(["good", "bad"], out=out, runs=tmp_path / "r", stream=open(os.devnull, "w"))
+    assert "good/full" in json.loads(out.with_suffix(".json").read_text())
+    assert "## good" in out.read_text()
+
+
+def test_validate_without_the_examples_is_one_line(tmp_path, monkeypatch):
+    """Run from outside the repository with a non-editable install, `icepd validate` found no
+    examples/ and ended in a FileNotFoundError traceback midway; now it refuses at once."""
+    from icepd import validation_structures
+    monkeypatch.setattr(validation_structures, "EXAMPLES", tmp_path / "nowhere")
+    rc, _, err = run_cli("validate", "critical_stretch", "--quick", "--output", tmp_path / "v.md")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "examples/" in err, err
+    assert not (tmp_path / "v.md").exists()
+
+
+@pytest.mark.parametrize("args, says", [
+    (["eidi_resolved", "--quick"], "eidi_resolved has no quick variant"),
+    (["no_such_case"], "no validation case 'no_such_case'"),
+])
+def test_validate_refuses_a_case_it_cannot_run_before_running_any(tmp_path, args, says):
+    """`icepd validate --quick` of every case ended in a ValueError traceback at eidi_resolved (it has no
+    quick variant) after an hour of runs, and an unknown name in a KeyError traceback."""
+    rc, _, err = run_cli("validate", "critical_stretch", *args, "--output", tmp_path / "v.md")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and says in err, err
+    assert not (tmp_path / "v.md").exists()
+
+
+def test_validate_quick_of_all_cases_leaves_out_those_without_a_quick_variant():
+    from icepd import validate
+    validate._load_cases()
+    every = validate._names(None, quick=True)
+    assert "eidi_resolved" not in every and "critical_stretch" in every
+    assert "eidi_resolved" in validate._names(None, quick=False)

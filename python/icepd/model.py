@@ -367,8 +367,7 @@ def build(case: Case, threads: int = 0) -> Model:
         info.bonds = int(nb)
     interfaces = add_interfaces(case, sim, infos)
     stiffness = add_structures(case, sim)
-    if case.contact.short_range:
-        sim.enable_short_range(case.contact.short_range_factor, case.contact.reference_factor)
+    sim.enable_contact(spec(case.contact))
     dt, steps = time_step(case, sim.stable_dt)
     limits.check(case, infos, dt, steps)
     sim.dt = dt

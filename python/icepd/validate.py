@@ -22,6 +22,7 @@ import numpy as np
 
 from . import __version__
 from .bench import machine
+from .errors import CaseError
 
 REGISTRY = {}
 
@@ -91,11 +92,29 @@ class Outcome:
         return all(c.passed for c in self.checks)
 
 
-def register(name, title):
+# cases registered with quick=False: no coarse variant exists (each run is too long for CI)
+FULL_ONLY = set()
+
+
+def register(name, title, quick=True):
     def deco(fn):
         REGISTRY[name] = (title, fn)
+        if not quick:
+            FULL_ONLY.add(name)
         return fn
     return deco
+
+
+def _names(names, quick):
+    """The cases to run: `names`, each checked, or all (with `quick`, all that have a quick variant)."""
+    if not names:
+        return [n for n in REGISTRY if not (quick and n in FULL_ONLY)]
+    for n in names:
+        if n not in REGISTRY:
+            raise CaseError("icepd validate", None, f"no validation case {n!r} (have: {', '.join(REGISTRY)})")
+        if quick and n in FULL_ONLY:
+            raise CaseError("icepd validate", None, f"{n} has no quick variant; run it without --quick")
+    return list(names)
 
 
 # Cases live in icepd.validation_cases; importing it fills REGISTRY.
@@ -161,7 +180,11 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout, ru
     its figures beside it, in figures/) and its JSON store; runs go to `runs` (default
     runs/validation)."""
     _load_cases()
-    names = names or list(REGISTRY)
+    from .validation_structures import EXAMPLES
+    if not EXAMPLES.is_dir():
+        raise CaseError("icepd validate", None, f"needs the repository's examples/ folder, found neither beside the "
+                                                f"package nor in {Path.cwd()}; run it from the repository root")
+    names = _names(names, quick)
     out = Path(out or "docs/validation.md")
     store_path = out.with_suffix(".json")
     new = {}
@@ -180,11 +203,16 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout, ru
         for c in o.checks:
             print(f"{'PASS' if c.passed else 'FAIL'}  {n} [{o.variant}]  {c.quantity}: {_fmt(c.measured)} "
                   f"vs {_fmt(c.reference)} {c.unit}", file=stream, flush=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
+        _store(out, store_path, new)  # after each case: a later case that fails keeps the finished ones
+    return ok
+
+
+def _store(out: Path, store_path: Path, new: dict):
+    """Merge `new` results into the JSON store and rewrite the markdown."""
     from .atomic import write_text
+    out.parent.mkdir(parents=True, exist_ok=True)
     # re-read just before writing, so that validations run side by side do not drop each other's results
     store = json.loads(store_path.read_text()) if store_path.exists() else {}
     store.update(new)
     write_text(store_path, json.dumps(store, indent=1, default=float) + "\n")
     write_text(out, markdown(store))
-    return ok

@@ -166,7 +166,8 @@ AMPLITUDES = [500.0, 1000.0, 2000.0, 4000.0, 8000.0]  # N, peak of the half sine
 RESOLVED = [1000.0]  # N: the resolved model (Δx = 1 mm) at a lower amplitude than the example's 2 kN
 
 
-@register("eidi_resolved", "Electro-impulse de-icing: the resolved model (Δx = 1 mm) at a lower pulse amplitude")
+@register("eidi_resolved", "Electro-impulse de-icing: the resolved model (Δx = 1 mm) at a lower pulse amplitude",
+          quick=False)
 def eidi_resolved(quick=False, threads=0):
     from .run import ensure_run
 

@@ -9,7 +9,7 @@ use icepd_core::material::calibrate::body_params;
 use icepd_core::observe;
 use icepd_core::observe::fragments;
 use icepd_core::solver::simulation::{survey_model, BodyParams, Simulation as CoreSim};
-use icepd_core::spec::{BodyModel, BoundarySpec, InterfaceSpec, LoadSpec, StructureSpec};
+use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, StructureSpec};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -114,6 +114,18 @@ fn bodies(bodies: &Bound<'_, PyAny>) -> PyResult<Vec<BodyParams>> {
     models.iter().map(|m| body_params(m).map_err(to_py)).collect()
 }
 
+/// Particles (positions, volumes, body ids) with their bodies' constants.
+type Particles = (Vec<[f64; 3]>, Vec<f64>, Vec<u16>, Vec<BodyParams>);
+
+fn particles(
+    points: PyReadonlyArray2<f64>,
+    volumes: PyReadonlyArray1<f64>,
+    body: PyReadonlyArray1<u16>,
+    models: &Bound<'_, PyAny>,
+) -> PyResult<Particles> {
+    Ok((points3(&points)?, volumes.as_slice()?.to_vec(), body.as_slice()?.to_vec(), bodies(models)?))
+}
+
 /// A body's derived constants (material/calibrate.rs) for `icepd check` and the limits: the
 /// micromodulus, moduli, horizon (m), critical stretches and bond energy, density and bar wave speed.
 #[pyfunction]
@@ -151,10 +163,7 @@ fn survey<'py>(
     models: &Bound<'py, PyAny>,
     threads: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let pts = points3(&points)?;
-    let vols = volumes.as_slice()?.to_vec();
-    let ids = body.as_slice()?.to_vec();
-    let bp = bodies(models)?;
+    let (pts, vols, ids, bp) = particles(points, volumes, body, models)?;
     let pool = pool(threads)?;
     let s = py
         .detach(|| guarded(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp))))
@@ -182,10 +191,7 @@ impl Simulation {
         models: &Bound<'_, PyAny>,
         threads: usize,
     ) -> PyResult<Self> {
-        let pts = points3(&points)?;
-        let vols = volumes.as_slice()?.to_vec();
-        let ids = body.as_slice()?.to_vec();
-        let bp = bodies(models)?;
+        let (pts, vols, ids, bp) = particles(points, volumes, body, models)?;
         let pool = pool(threads)?;
         let sim = py
             .detach(|| guarded(|| pool.install(|| CoreSim::new(&pts, &vols, &ids, &bp))))
@@ -378,11 +384,11 @@ impl Simulation {
         self.sim.contact_seconds
     }
 
-    /// Switch on short-range repulsion between unbonded particles, `c_S = factor · c`, contact
-    /// distance `min(reference_factor |x_j − x_i|, 1.35 (r_i + r_j))`.
-    #[pyo3(signature = (factor, reference_factor=0.9))]
-    fn enable_short_range(&mut self, factor: f64, reference_factor: f64) {
-        self.sim.enable_short_range(factor, reference_factor);
+    /// Switch on the short-range forces of a `[contact]` section (spec/contact.rs).
+    fn enable_contact(&mut self, contact: &Bound<'_, PyAny>) -> PyResult<()> {
+        let c: ContactSpec = spec(contact, "contact")?;
+        self.sim.enable_contact(&c);
+        Ok(())
     }
 
     /// Force and moment of the particles on each structure at the current step.

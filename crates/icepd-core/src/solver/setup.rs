@@ -6,7 +6,7 @@ use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
 use crate::forces::load::Load;
 use crate::solver::simulation::Simulation;
-use crate::spec::{BoundarySpec, LoadSpec};
+use crate::spec::{BoundarySpec, ContactSpec, LoadSpec};
 
 impl Simulation {
     fn check_indices(&self, key: &str, indices: &[u32]) -> Result<(), Error> {
@@ -58,5 +58,12 @@ impl Simulation {
         let ice_density = self.bodies[body].density;
         self.buoyancy.push(Buoyancy { range, water_density, ice_density, gravity, thickness });
         Ok(())
+    }
+
+    /// Switch on the short-range forces a `[contact]` section asks for (none if it switches them off).
+    pub fn enable_contact(&mut self, c: &ContactSpec) {
+        if c.short_range {
+            self.enable_short_range(c.short_range_factor, c.reference_factor);
+        }
     }
 }

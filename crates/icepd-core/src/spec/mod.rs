@@ -5,12 +5,14 @@
 //! field of the same name are the whole path of a parameter.
 
 mod body;
+mod contact;
 mod interface;
 mod motion;
 pub(crate) mod records;
 mod structure;
 
 pub use body::{BodyModel, BodySpec, BondConstant, Failure, Influence, MaterialSpec};
+pub use contact::ContactSpec;
 pub use interface::{InterfaceSpec, ShearCalibration, Strength};
 pub use motion::{BoundarySpec, LoadSpec};
 pub use structure::StructureSpec;
