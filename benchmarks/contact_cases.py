@@ -23,7 +23,7 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args()
     if a.case == "impact":
-        from icepd.validation_structures import ICE_CYLINDER
+        from icepd.validation.structures import ICE_CYLINDER
         raw = copy.deepcopy(ICE_CYLINDER)
         raw["time"]["end"] = 1.0e-4
         raw["bodies"]["ice"]["velocity"] = [0.0, 0.0, -90.0]

@@ -17,7 +17,7 @@ import time
 
 from icepd.case import from_dict
 from icepd.model import build
-from icepd.validation_structures import ICE_CYLINDER
+from icepd.validation.structures import ICE_CYLINDER
 
 
 def main():

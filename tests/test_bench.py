@@ -5,7 +5,7 @@ from icepd.bench import contact_bench
 
 def test_contact_bench_times_the_short_range_pairs():
     r = contact_bench(1, quick=True)
-    # D = 18 mm, H = 42 mm at Δx = 0.72 mm (validation_structures.ICE_CYLINDER)
+    # D = 18 mm, H = 42 mm at Δx = 0.72 mm (icepd.validation.structures.ICE_CYLINDER)
     assert r["case"] == "impact_90mps" and r["particles"] == 28362 and r["steps"] == 150
     # the fragments' short-range pairs take a large part of these first steps; timing only the
     # structure's penalty gives about 8% (benchmarks/contact_share.py --no-short-range)

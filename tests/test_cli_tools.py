@@ -88,7 +88,7 @@ def test_validate_keeps_finished_cases_when_a_later_one_fails(tmp_path, monkeypa
 def test_validate_without_the_examples_is_one_line(tmp_path, monkeypatch):
     """Run from outside the repository with a non-editable install, `icepd validate` found no
     examples/ and ended in a FileNotFoundError traceback midway; now it refuses at once."""
-    from icepd import validation_structures
+    from icepd.validation import structures as validation_structures
     monkeypatch.setattr(validation_structures, "EXAMPLES", tmp_path / "nowhere")
     rc, _, err = run_cli("validate", "critical_stretch", "--quick", "--output", tmp_path / "v.md")
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "examples/" in err, err

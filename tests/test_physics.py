@@ -31,7 +31,7 @@ def test_validate_writes_markdown(tmp_path):
 def test_lps_poisson_ratio_coarse():
     """The Poisson's-ratio study's uniaxial compression at Δx = 2.5 mm: ν = 0.33 comes back within 3% (the full
     Δx = 1 mm table is in docs/validation.md)."""
-    from icepd.validation_cases import compression_poisson
+    from icepd.validation.cases import compression_poisson
 
     nu, spread, _ = compression_poisson(0.33, 0.0025)
     assert abs(nu / 0.33 - 1) < 0.03, nu

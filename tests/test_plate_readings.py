@@ -1,7 +1,7 @@
-"""The stiffened-plate readings (icepd.validation_plate) on hand-made histories and profiles."""
+"""The stiffened-plate readings (icepd.validation.plate) on hand-made histories and profiles."""
 import numpy as np
 
-from icepd.validation_plate import first_peak, span_ratio
+from icepd.validation.plate import first_peak, span_ratio
 
 
 def test_first_peak_is_the_end_of_the_elastic_rise():

@@ -74,7 +74,7 @@ def contact_bench(threads, quick=False):
 
     from .case import from_dict
     from .model import build
-    from .validation_structures import ICE_CYLINDER
+    from .validation.structures import ICE_CYLINDER
 
     raw = copy.deepcopy(ICE_CYLINDER)  # the Poisson's-ratio study's ice cylinder at 90 m/s, the first 0.1 ms of the impact
     raw["time"]["end"] = 1.0e-4

@@ -9,7 +9,6 @@ markdown (and its figures/) and the run folders go comes from the command line (
 from __future__ import annotations
 
 import json
-import math
 import platform
 import sys
 import time
@@ -18,7 +17,6 @@ from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import numpy as np
 
 from . import __version__
 from .bench import machine
@@ -117,10 +115,9 @@ def _names(names, quick):
     return list(names)
 
 
-# Cases live in icepd.validation_cases; importing it fills REGISTRY.
+# Cases live in icepd.validation; importing its modules fills REGISTRY.
 def _load_cases():
-    from . import (validation_cases, validation_eidi, validation_fullscale, validation_interfaces,  # noqa: F401
-                   validation_plate, validation_structures)
+    from .validation import cases, eidi, fullscale, interfaces, plate, structures  # noqa: F401
 
 
 def run_case(name, quick=False, threads=0) -> Outcome:
@@ -180,7 +177,7 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout, ru
     its figures beside it, in figures/) and its JSON store; runs go to `runs` (default
     runs/validation)."""
     _load_cases()
-    from .validation_structures import EXAMPLES
+    from .validation.structures import EXAMPLES
     if not EXAMPLES.is_dir():
         raise CaseError("icepd validate", None, f"needs the repository's examples/ folder, found neither beside the "
                                                 f"package nor in {Path.cwd()}; run it from the repository root")

@@ -7,15 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ._toml import tomllib
-from .case import from_dict
-from .model import build
-from .validate import Check, figure, register, runs_dir
+from .._toml import tomllib
+from ..case import from_dict
+from ..model import build
+from ..validate import Check, figure, register, runs_dir
 
 def _examples() -> Path:
     """The bundled examples: beside the source tree (editable install) or in the working directory
     (the repository root, where `icepd validate` is run to write docs/)."""
-    for p in (Path(__file__).resolve().parents[2] / "examples", Path.cwd() / "examples"):
+    for p in (Path(__file__).resolve().parents[3] / "examples", Path.cwd() / "examples"):
         if p.is_dir():
             return p
     return Path.cwd() / "examples"
@@ -70,7 +70,7 @@ def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0):
 
 
 def _plot_impact(runs, path, title):
-    from .plots import _save, plt
+    from ..plots import _save, plt
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=False)
     for ax, v in zip(axes, sorted({r["v"] for r in runs})):
         for r in (r for r in runs if r["v"] == v):
@@ -204,7 +204,7 @@ def three_point_bending(quick=False, threads=0):
 
 
 def _plot_bending(disp, f, path, raw, quick):
-    from .plots import _save, plt
+    from ..plots import _save, plt
     fig, ax = plt.subplots(figsize=(6, 3.8))
     ax.plot(disp, f, label="icepd")
     ax.axhline(1128, color="k", ls="--", lw=0.8, label="experiment peak 1128 N")
@@ -223,8 +223,8 @@ def _plot_bending(disp, f, path, raw, quick):
 def ice_sheet_cylinder(quick=False, threads=0):
     """Runs examples/ice_sheet_cylinder.toml into runs/validation/ (resuming a cut-off run, reusing a
     finished one of the same case), then reads the channel and the force from the run folder."""
-    from .case import load
-    from .run import ensure_run
+    from ..case import load
+    from ..run import ensure_run
 
     case = load(EXAMPLES / "ice_sheet_cylinder.toml")
     if quick:
@@ -285,7 +285,7 @@ def _sheet_report(out, case, s, quick):
 
 
 def _plot_sheet(t, f, pos, d, x0, path, quick):
-    from .plots import _save, plt
+    from ..plots import _save, plt
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [1.5, 1]})
     a.plot(t, f, lw=0.6)
     a.set_xlabel("time (s)")

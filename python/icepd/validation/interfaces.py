@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import from_dict
-from .model import build
-from .validate import Check, register
+from ..case import from_dict
+from ..model import build
+from ..validate import Check, register
 
 # A 3 mm ice layer on a 2 mm aluminium substrate (the EIDI study's stack), 12 x 12 mm, Δx = 0.5 mm.
 SPEED = 0.1  # m/s, slow enough that bonds overshoot their critical stretch by little in one step

@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
-from .case import from_dict
-from .model import build
-from .validate import Check, figure, register, runs_dir
+from ..case import from_dict
+from ..model import build
+from ..validate import Check, figure, register
 
 ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 7.0e9}
 
@@ -23,7 +22,7 @@ def _case(size, dx, material=None, end=1.0, extra=None, horizon=3.015):
 
 @register("critical_stretch", "Critical stretch from fracture energy (Wang et al. 2018 parameters)")
 def critical_stretch(quick=False, threads=0):
-    from .model import derived
+    from ..model import derived
 
     case = _case((0.1, 0.1, 0.1), 0.004, {"fracture_energy": 30.0})
     s0 = derived(case)[0].critical_stretch
@@ -354,7 +353,7 @@ def lps_poisson(quick=False, threads=0):
 
 
 def _plot_poisson(record, dx, quick):
-    from .plots import plt, _save
+    from ..plots import plt, _save
     fig, ax = plt.subplots(figsize=(7, 4))
     for (model, nu, _), (ts, nus) in sorted(record.items()):
         ax.plot(np.array(ts) * 1e3, nus, label=f"{model.upper()} input {nu}")
@@ -421,8 +420,8 @@ def _separate_notched_block(quick, threads, v, safety):
                             "shape": {"box": {"min": [0, 0, 0], "max": [W, H, T]}},
                             "holes": [{"box": {"min": [-1, 0.5 * H - 0.5 * dx, -1], "max": [notch, 0.5 * H + 0.5 * dx, 1]}}]}},
            "boundaries": bcs}
-    from .case import from_dict as _fd
-    from .run import run as _run
+    from ..case import from_dict as _fd
+    from ..run import run as _run
     res = _run(_fd(raw), threads=threads, progress=False)
     h = res.history
     t = h["time"]

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import from_dict, load
-from .validate import Check, figure, register, runs_dir
-from .validation_structures import EXAMPLES
+from ..case import from_dict, load
+from ..validate import Check, figure, register, runs_dir
+from .structures import EXAMPLES
 
 SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # Wang et al. 2018 §4.1, §4.2
 FRAMES = (-0.3, 0.0, 0.3)  # stiffener lines, m (examples/stiffened_plate.toml)
@@ -38,7 +38,7 @@ def _case(ice_spacing=None, velocity=None, end=None):
 def stable_steps(case):
     """The stable step estimate (docs/physics.md §3) of the case with the lattice-calibrated micromodulus
     (icepd's default) and with `c = 18k/(πδ⁴)` (Silling & Askari's, Wang et al.'s (2018) formula)."""
-    from .model import survey
+    from ..model import survey
 
     raw = copy.deepcopy(case.raw)
     out = {"as run": survey(case)[1]}  # with the plate's surface correction (stiffer surface bonds)
@@ -101,8 +101,8 @@ def _contact_note(k):
 
 def read_run(out):
     """History (time, plate force along x, plate max |u|) and the line-load profiles of a run."""
-    from .history import read
-    from .line_load import read as read_lines
+    from ..history import read
+    from ..line_load import read as read_lines
 
     h = read(Path(out) / "history.csv")
     times, pos, prof = read_lines(Path(out) / "line_load.csv")
@@ -192,7 +192,7 @@ def stiffened_plate(quick=False, threads=0):
     """The full variant is the example itself (ice at 4 mm, about 5.5 h on 2 cores; an interrupted run
     resumes from its checkpoints), quick puts the ice at 20 mm for 8 ms. A finished run at 10 mm
     (`RUNS["coarse"]`, 27 min) joins the notes' table of ice spacings."""
-    from .run import ensure_run
+    from ..run import ensure_run
 
     sp, end, folder = RUNS["quick" if quick else "full"]
     case = _case(sp, end=end)
@@ -252,7 +252,7 @@ def stiffened_plate_speed(quick=False, threads=0):
     speeds in the brittle range. In an elastic rise the ice force grows as (E A / L) v t, so the first
     peak should come at the same drive travel v t and, with rate-independent bond failure, at about
     the same force (Wang et al. 2018 §4.3: the high initial peak is typical of any speed above 0.9 mm/s)."""
-    from .run import ensure_run
+    from ..run import ensure_run
 
     speeds = (50, 100) if quick else tuple(SPEEDS)
     rows, stats = [], {}
@@ -295,7 +295,7 @@ def stiffened_plate_speed(quick=False, threads=0):
 def _speed_figure(stats, path):
     import matplotlib.pyplot as plt
 
-    from .atomic import atomic_path
+    from ..atomic import atomic_path
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for v, k in stats.items():
@@ -333,7 +333,7 @@ def _frame(out, when):
 def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     import matplotlib.pyplot as plt
 
-    from .atomic import atomic_path
+    from ..atomic import atomic_path
 
     fig, axes = plt.subplots(2, 3, figsize=(15, 8))
     ax = axes[0]
@@ -418,7 +418,7 @@ def _strip_case(layers=3, spacing=4.0e-3, corrected=False, force=1.0e3, ramp=8.0
 def plate_bending(quick=False, threads=0):
     """How stiff the stiffened plate's 12 mm steel on 4 mm (3 particle layers) is in bending: the
     mid-span deflection of a clamped–clamped strip, w = q L⁴ / (384 E I), averaged over the hold."""
-    from .run import run
+    from ..run import run
 
     rows, checks = [], []
     variants = [(3, 4.0e-3, False), (3, 4.0e-3, True)] + ([] if quick else [(6, 2.0e-3, False), (6, 2.0e-3, True)])
