@@ -47,7 +47,9 @@ def main():
             print(f"{done + 1:4d}-{done + k:<4d}  {sim.damage().mean():.3f}  {w:7.3f}  {c:9.3f}  {100 * c / w:4.0f}%  "
                   f"{c * ns:26.0f}  {(w - c) * ns:23.0f}")
         wall, done = wall + w, done + k
-    cands, rebuilds, pairs, sr_rebuilds, sr_seconds = sim.contact_stats()
+    st = sim.contact_stats()
+    cands, rebuilds, pairs = st["structure_candidates"], st["structure_rebuilds"], st["short_range_pairs"]
+    sr_rebuilds, sr_seconds = st["short_range_rebuilds"], st["short_range_rebuild_seconds"]
     print(f"v0 {a.velocity:g} m/s, {a.threads} thread(s), short-range {'off' if a.no_short_range else 'on'}: "
           f"{m.steps} steps in {wall:.2f} s; contact {100 * sim.contact_seconds / wall:.1f}% of step time, "
           f"short-range rebuilds {100 * sr_seconds / wall:.1f}% ({sr_rebuilds} rebuilds, {pairs} pairs at the end); "

@@ -401,18 +401,18 @@ impl Simulation {
         self.sim.contact.take_impulses()
     }
 
-    /// Contact bookkeeping: (structure candidates, structure list rebuilds, short-range pairs, their
-    /// rebuilds, seconds spent rebuilding them).
-    fn contact_stats(&self) -> (usize, u64, usize, u64, f64) {
+    /// Contact bookkeeping: structure candidates and list rebuilds, short-range pairs, their rebuilds
+    /// and the seconds spent rebuilding them.
+    fn contact_stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let sr = self.sim.short_range.as_ref();
         let c = &self.sim.contact;
-        (
-            c.candidates(),
-            c.rebuilds,
-            sr.map_or(0, |s| s.pairs()),
-            sr.map_or(0, |s| s.rebuilds),
-            sr.map_or(0.0, |s| s.rebuild_seconds),
-        )
+        let d = PyDict::new(py);
+        d.set_item("structure_candidates", c.candidates())?;
+        d.set_item("structure_rebuilds", c.rebuilds)?;
+        d.set_item("short_range_pairs", sr.map_or(0, |s| s.pairs()))?;
+        d.set_item("short_range_rebuilds", sr.map_or(0, |s| s.rebuilds))?;
+        d.set_item("short_range_rebuild_seconds", sr.map_or(0.0, |s| s.rebuild_seconds))?;
+        Ok(d)
     }
 
     /// Advance `steps` steps without holding the GIL.
