@@ -499,3 +499,24 @@ def test_the_wall_clock_checkpoint_trigger(tmp_path, reference):
     r = icepd("run", case, "--out", out, "--quiet", "--resume")
     assert r.returncode == 0, r.stderr
     assert (out / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def test_a_run_without_a_folder_passes_its_picture_times(tmp_path):
+    """`icepd.run(case)` with no run folder and `output.pictures_at` never ended: the picture due at
+    a step was kept (nothing to draw it into), so the loop advanced 0 steps forever (a review found it
+    on the build before and after the model redesign)."""
+    import signal
+
+    from icepd.case import from_dict
+    from icepd.run import run
+    raw = {"time": {"end": 2.0e-6}, "output": {"pictures_at": [1.0e-6]},
+           "materials": {"ice": {"model": "pmb", "density": 900.0, "youngs_modulus": 9e9, "critical_stretch": 0.01}},
+           "bodies": {"b": {"material": "ice", "spacing": 1e-3, "horizon": 3.015,
+                            "shape": {"box": {"min": [0, 0, 0], "max": [0.004, 0.004, 0.004]}}}}}
+    signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(TimeoutError("the run did not end")))
+    signal.alarm(60)
+    try:
+        res = run(from_dict(raw, tmp_path / "c.toml"), None, threads=1, progress=False)
+    finally:
+        signal.alarm(0)
+    assert res.model.sim.step == res.model.steps

@@ -58,8 +58,9 @@ def build() -> str:
     if not hasattr(build, "id"):
         from . import _core
         h = hashlib.sha256(Path(_core.__file__).read_bytes())
-        for f in sorted(Path(__file__).parent.glob("*.py")):
-            h.update(f.name.encode() + f.read_bytes())
+        root = Path(__file__).parent
+        for f in sorted(root.rglob("*.py")):  # the validation/ subpackage too
+            h.update(f.relative_to(root).as_posix().encode() + f.read_bytes())
         build.id = h.hexdigest()[:16]
     return build.id
 

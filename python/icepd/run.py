@@ -431,8 +431,10 @@ class _Run:
             self.lines.add(self.sim)
 
     def draw_pictures(self, step):
-        while self.out and self.pics and self.pics[0][0] == step:
-            snapshot(self.out / "plots", self.model, self.pics.pop(0)[1])
+        while self.pics and self.pics[0][0] == step:  # due ones go, drawn where there is a folder
+            t = self.pics.pop(0)[1]
+            if self.out:
+                snapshot(self.out / "plots", self.model, t)
 
     def begin(self):
         """case.toml and the "running" summary; then, from the start, row 0, frame 0 and the pictures at 0."""
