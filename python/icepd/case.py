@@ -96,6 +96,7 @@ class Body:
     holes: list = field(default_factory=list)  # shapes whose particles are removed (notches, voids)
     bond_constant: str = "calibrated"  # or "analytical" (c = 18k/(πδ⁴) exactly, as LAMMPS examples)
     surface_correction: bool = False  # scale bonds near free surfaces (docs/theory.md §6)
+    thin: bool = False  # correct bending where 3-16 layers thick (docs/theory.md §6b)
     floating: tuple | None = None  # (water density, gravity): weight and buoyancy on still water (§13)
 
 
@@ -698,7 +699,7 @@ def _bodies_section(v, raw, materials):
 
 def _body(v, name, b, k, mats):
     v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
-                   "surface_correction", "floating"},
+                   "surface_correction", "thin", "floating"},
             ("material", "spacing", "horizon", "shape"))
     mat = v.string(b["material"], f"{k}.material")
     if mat not in mats:
@@ -714,14 +715,18 @@ def _body(v, name, b, k, mats):
     holes = b.get("holes", [])
     if not isinstance(holes, list):
         v.err(f"{k}.holes", f"must be a list of shapes, got {_kind(holes)}")
-    if mats[mat].model == "lps" and b.get("surface_correction") is True:
-        v.err(f"{k}.surface_correction", "is not supported with the state-based model (lps) yet")
+    for key in ("surface_correction", "thin"):
+        if mats[mat].model == "lps" and b.get(key) is True:
+            v.err(f"{k}.{key}", "is not supported with the state-based model (lps) yet")
+    if b.get("thin") is True and isinstance(b["shape"], dict) and "points" in b["shape"]:
+        v.err(f"{k}.thin", "needs a body built on a lattice from a shape, not a points file")
     return Body(name, mat, spacing, horizon, v.shape(b["shape"], f"{k}.shape"),
                 v.vec3(b.get("velocity", [0.0, 0.0, 0.0]), f"{k}.velocity"),
                 [v.shape(h, f"{k}.holes[{i}]", allow_points=False) for i, h in enumerate(holes)],
                 v.string(b.get("bond_constant", "calibrated"), f"{k}.bond_constant", ("calibrated", "analytical")),
                 v.boolean(b.get("surface_correction", False), f"{k}.surface_correction"),
-                _floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
+                thin=v.boolean(b.get("thin", False), f"{k}.thin"),
+                floating=_floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
 
 
 def _boundaries_section(v, raw, bodies, names):

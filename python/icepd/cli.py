@@ -153,11 +153,25 @@ def cmd_check(a):
                     if b.get("critical_bond_energy") is not None else "no bond failure")
             print(f"body {name}: {b['particles']:,} particles, {b['bonds']:,} bonds, horizon {b['horizon']:.4g} m, "
                   f"c = {b['bond_constant']:.4g}, {fail}")
+            if b["plate_moduli"] is not None:
+                print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin)}")
         for name, c in rep["interfaces"].items():
             print(f"interface {name}: {c['tensile_bonds']:,} tensile and {c['shear_bonds']:,} shear bonds over "
                   f"{c['area']:.4g} m², critical stretch {c['tensile_critical_stretch']:.4g} (tensile), "
                   f"{c['shear_critical_stretch']:.4g} (shear)")
     return 0
+
+
+def _bending_note(layers, moduli, thin):
+    """How a body `layers` thick bends (docs/theory.md §6b): the plate moduli the engine computed."""
+    m, b = moduli
+    s = (f"{layers} layer{'s' if layers > 1 else ''} through its thinnest dimension: as a plate it has "
+         f"{b:.2f}x the continuum's bending and {m:.2f}x its membrane stiffness")
+    if thin and layers >= 3:
+        return s + " (thin = true)"
+    if layers < 3:
+        return s + "; at least 3 layers are needed to bend right (docs/theory.md §6b)"
+    return s + "; thin = true corrects it (docs/theory.md §6b)" if abs(b - 1) > 0.05 else s
 
 
 def cmd_bench(a):

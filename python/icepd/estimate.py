@@ -67,7 +67,8 @@ def check_report(case, threads=0):
         "bodies": {i.name: {"particles": i.particles, "bonds": i.bonds, "horizon": i.horizon,
                             "bond_constant": i.bond_constant,
                             "critical_stretch": i.critical_stretch if i.critical_stretch != float("inf") else None,
-                            "critical_bond_energy": i.wc if i.wc != float("inf") else None}
+                            "critical_bond_energy": i.wc if i.wc != float("inf") else None,
+                            "layers": i.layers, "plate_moduli": i.plate}
                    for i in infos},
         "interfaces": interfaces,
     }

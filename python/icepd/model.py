@@ -27,6 +27,8 @@ class BodyInfo:
     wave_speed: float
     surface_correction: bool = False
     bonds: int = 0
+    layers: int = 0  # through the thinnest dimension (thin.rs `layers`; 17 = thicker than 16)
+    plate: list | None = None  # [membrane, bending] moduli of a plate that thick / continuum's
     model: str = "pmb"
     bulk: float = 0.0
     shear: float = 0.0
@@ -328,8 +330,8 @@ def survey(case: Case, threads: int = 0):
     start_checks(case, infos, pts, ids)
     sv = _core.survey(pts, vols, ids, body_models(case), threads)
     body_bonds, stable, nbytes, auto_dt = sv["body_bonds"], sv["stable_dt"], sv["bytes"], sv["contact_stable_dt"]
-    for info, nb in zip(infos, body_bonds):
-        info.bonds = int(nb)
+    for info, nb, n, pm in zip(infos, body_bonds, sv["layers"], sv["plate_moduli"]):
+        info.bonds, info.layers, info.plate = int(nb), int(n), pm
     if case.interfaces:
         # interface bonds change the stable step: build the model for it (and the calibration)
         m = build(case, threads)

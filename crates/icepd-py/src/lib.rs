@@ -167,7 +167,8 @@ fn survey<'py>(
     let pool = pool(threads)?;
     let s = py
         .detach(|| guarded(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp))))
-        .map_err(PyValueError::new_err)?;
+        .map_err(PyValueError::new_err)?
+        .map_err(to_py)?;
     to_python(py, &s)
 }
 

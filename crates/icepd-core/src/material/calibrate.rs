@@ -63,5 +63,6 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
             failure: Criterion { s0, s0c, wc },
         },
         surface_correction: b.surface_correction,
+        thin: b.thin,
     })
 }

@@ -6,7 +6,7 @@ use crate::contact::structure::Structure;
 use crate::contact::structures::{ParticleView, StructureContact};
 use crate::discretization::neighbors::{survey, BodyRange, Families};
 use crate::discretization::record::Rec;
-use crate::discretization::surface;
+use crate::discretization::{surface, thin};
 use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
@@ -24,6 +24,8 @@ pub struct BodyParams {
     pub bond: BondParams,
     /// Scale bonds near free surfaces (surface.rs).
     pub surface_correction: bool,
+    /// Correct bending where the body is a few layers thick (thin.rs).
+    pub thin: bool,
 }
 
 pub struct Simulation {
@@ -123,26 +125,41 @@ struct Families0 {
     root_lambda: Vec<f64>,
 }
 
-fn families0(p: &Prepared, bodies: &[BodyParams]) -> Families0 {
+fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
     let sv = survey(&p.x0, &p.vols, None, &p.ranges);
-    if !bodies.iter().any(|b| b.surface_correction) {
-        return Families0 { root_lambda: vec![1.0; p.x0.len()], counts: sv.counts, stiffness: sv.stiffness };
+    if !bodies.iter().any(|b| b.surface_correction || b.thin) {
+        return Ok(Families0 { root_lambda: vec![1.0; p.x0.len()], counts: sv.counts, stiffness: sv.stiffness });
     }
-    let bulk: Vec<f64> =
-        bodies.iter().map(|b| surface::bulk_moment(b.bond.horizon / b.bond.spacing, b.bond.spacing)).collect();
-    let root: Vec<f64> = (0..p.x0.len())
-        .map(|i| {
-            let b = p.body[i] as usize;
-            if bodies[b].surface_correction {
-                surface::root_factor(bulk[b], sv.moment[i])
-            } else {
-                1.0
-            }
-        })
-        .collect();
+    let mut root = vec![1.0; p.x0.len()];
+    for (b, r) in p.body_ranges.iter().enumerate() {
+        let bp = &bodies[b];
+        if bp.surface_correction || bp.thin {
+            surface_weights(&p.x0[r.clone()], &sv.moment[r.clone()], bp, &mut root[r.clone()])
+                .map_err(|reason| Error::invalid("bodies", format!("body {b}: {reason}")))?;
+        }
+    }
     let weighted = survey(&p.x0, &p.vols, Some(&root), &p.ranges);
     let stiffness = weighted.stiffness.iter().zip(&root).map(|(k, r)| k * r).collect();
-    Families0 { counts: sv.counts, stiffness, root_lambda: root }
+    Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root })
+}
+
+/// One body's particle weights `sqrt(λ_i)`: the thin correction where its runs are 3 to 16 layers
+/// (thin.rs), the surface correction elsewhere (surface.rs).
+fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [f64]) -> Result<(), String> {
+    let (m, h) = (bp.bond.horizon / bp.bond.spacing, bp.bond.spacing);
+    let bulk = surface::bulk_moment(m, h);
+    let runs = if bp.thin {
+        Some(thin::runs(x0, h).ok_or("thin needs particles on the body's lattice (a body built from a shape)")?)
+    } else {
+        None
+    };
+    let mut tables = thin::Tables::new(m);
+    let h4 = h.powi(4);
+    for (i, w) in out.iter_mut().enumerate() {
+        let t = runs.as_ref().and_then(|r| tables.weight(r[i].0 as usize, r[i].1 as usize, moment[i] / h4));
+        *w = t.unwrap_or_else(|| surface::root_factor(bulk, moment[i]));
+    }
+    Ok(())
 }
 
 /// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
@@ -156,13 +173,23 @@ pub struct ModelSurvey {
     /// Per body: the default contact stiffness (N/m) and the stable step with that penalty spring (s).
     pub contact_stiffness: Vec<f64>,
     pub contact_stable_dt: Vec<f64>,
+    /// Per body: the layers through its thinnest dimension (thin.rs `layers`) and, where that is at
+    /// most `thin::MAX_LAYERS`, the membrane and bending moduli of a plate of that many layers with
+    /// the body's weights, relative to the continuum (`thin::plate_moduli`).
+    pub layers: Vec<usize>,
+    pub plate_moduli: Vec<Option<[f64; 2]>>,
     pub stable_dt: f64,
     pub bytes: usize,
 }
 
-pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyParams]) -> ModelSurvey {
+pub fn survey_model(
+    points: &[[f64; 3]],
+    volumes: &[f64],
+    body: &[u16],
+    bodies: &[BodyParams],
+) -> Result<ModelSurvey, Error> {
     let p = prepare(points, volumes, body, bodies);
-    let sv = families0(&p, bodies);
+    let sv = families0(&p, bodies)?;
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
     let mut body_volume = vec![f64::INFINITY; bodies.len()];
@@ -187,15 +214,24 @@ pub fn survey_model(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: 
             stable_dt_with_contact(bp.density, &bp.bond, body_stiffness[b], body_volume[b], contact_stiffness[b])
         })
         .collect();
-    ModelSurvey {
+    let layers: Vec<usize> =
+        p.body_ranges.iter().zip(bodies).map(|(r, b)| thin::layers(&p.x0[r.clone()], b.bond.spacing)).collect();
+    let plate_moduli = layers
+        .iter()
+        .zip(bodies)
+        .map(|(&n, b)| thin::corrected_moduli(b.bond.horizon / b.bond.spacing, n, b.surface_correction, b.thin))
+        .collect();
+    Ok(ModelSurvey {
         body_bonds,
         body_stiffness,
         body_volume,
         contact_stiffness,
         contact_stable_dt,
+        layers,
+        plate_moduli,
         stable_dt: stable,
         bytes,
-    }
+    })
 }
 
 /// Bytes of per-particle state: position+weight, reference position, velocity, force, volume,
@@ -222,7 +258,7 @@ impl Simulation {
             return Err(Error::invalid("bodies", format!("body id {b} has no parameters")));
         }
         let prep = prepare(points, volumes, body, bodies);
-        let sv = families0(&prep, bodies);
+        let sv = families0(&prep, bodies)?;
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
         let body_bonds = body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();

@@ -32,6 +32,7 @@ pub fn lattice_body(dx: f64) -> BodySpec {
         horizon: 3.015,
         bond_constant: BondConstant::Analytical,
         surface_correction: false,
+        thin: false,
     }
 }
 
