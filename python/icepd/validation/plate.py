@@ -41,29 +41,29 @@ def stable_steps(case):
     from ..model import survey
 
     raw = copy.deepcopy(case.raw)
-    out = {"as run": survey(case)[1]}  # with the plate's surface correction (stiffer surface bonds)
+    out = {"as run": survey(case)[1]}  # with the plate's thin correction (stiffer outer-layer bonds)
     for kind in ("calibrated", "analytical"):
         for b in raw["bodies"].values():
             b["bond_constant"] = kind
-            b["surface_correction"] = False
+            b["surface_correction"] = b["thin"] = False
         out[kind] = survey(from_dict(raw, case.path))[1]
     return out
 
 
 def _uncorrected_note(folder="stiffened_plate_nosc"):
-    """The run without the plate's surface correction, where one was kept, beside the corrected run on
-    the same ice lattice (both with the ice at 10 mm, `RUNS["coarse"]`)."""
+    """The run without the plate's correction, where one was kept, beside the corrected run on the
+    same ice lattice (both with the ice at 10 mm, `RUNS["coarse"]`)."""
     out, ref = runs_dir() / folder, runs_dir() / RUNS["coarse"][2]
     if not (out / "history.csv").exists() or not (ref / "history.csv").exists():
         return ""
     k, c = peak_stats(out), peak_stats(ref)
     p, q = k["peak"], c["peak"]
-    return (f" The plate's surface correction, with the ice at 10 mm: without it ({out}) the first peak is "
+    return (f" The plate's correction, with the ice at 10 mm: without it ({out}) the first peak is "
             f"{k['force'][p] / 1e3:.1f} kN at {1e3 * k['t'][p]:.3f} ms with the span deflection then "
             f"{1e3 * k['defl'][p]:.4f} mm, with it ({ref}) {c['force'][q] / 1e3:.1f} kN at {1e3 * c['t'][q]:.3f} ms "
             f"and {1e3 * c['defl'][q]:.4f} mm ({c['defl'][q] / k['defl'][p]:.2f}x), although the corrected plate is "
-            "twice as stiff in static bending (`plate_bending`): at the peak the plate is still ringing from the "
-            "first contact and the load sits on the stiffeners.")
+            "about twice as stiff in static bending (`plate_bending`): at the peak the plate is still ringing from "
+            "the first contact and the load sits on the stiffeners.")
 
 
 def _contact_note(k):
@@ -222,11 +222,12 @@ def stiffened_plate(quick=False, threads=0):
              f"ρ = 7800) held along three rigid stiffeners at y = −0.3, 0, 0.3 m; {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.4e} s, {s['steps']:,} steps to {1e3 * s['end_time']:.3g} ms "
              f"in {s['wall_seconds']:.0f} s.")
-    notes = (f"Time step: without surface correction the stable estimate is {dts['calibrated']:.4e} s with icepd's "
+    notes = (f"Time step: without the plate's correction the stable estimate is {dts['calibrated']:.4e} s with icepd's "
              f"lattice-calibrated micromodulus (c larger by the lattice factor, so dt smaller by its square root) "
              f"and {dts['analytical']:.4e} s with c = 18k/(πδ⁴), Wang et al.'s (2018) formula; the steel plate on 4 mm "
-             f"decides both. The plate's surface correction (its 3 layers are too soft in bending without it, "
-             f"`plate_bending`) stiffens its surface bonds and lowers the estimate to {dts['as run']:.4e} s; the "
+             f"decides both. The plate's thin correction (`thin = true`: its 3 layers are half as stiff in bending "
+             f"without it, `plate_bending`) stiffens its outer-layer bonds and lowers the estimate to "
+             f"{dts['as run']:.4e} s; the "
              f"run uses safety {case.safety:g} × that = {s['dt']:.4e} s. "
              f"First peak of the ice force on the plate: {force[peak] / 1e3:.1f} kN at {1e3 * t[peak]:.3f} ms, "
              f"max deflection of the framed spans then {1e3 * defl[peak]:.4f} mm (largest before the peak "
@@ -388,7 +389,7 @@ def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     plt.close(fig)
 
 
-def _strip_case(layers=3, spacing=4.0e-3, corrected=False, force=1.0e3, ramp=8.0e-3, end=12.0e-3):
+def _strip_case(layers=3, spacing=4.0e-3, correction="off", force=1.0e3, ramp=8.0e-3, end=12.0e-3):
     """A steel strip clamped at both ends (span 0.3 m, 40 mm wide, `layers` particles through its
     12 mm), loaded by a uniform transverse force ramped slowly to `force` and then held."""
     t, half, clamp = layers * spacing, 0.15, 2 * spacing
@@ -401,7 +402,7 @@ def _strip_case(layers=3, spacing=4.0e-3, corrected=False, force=1.0e3, ramp=8.0
         "materials": {"steel": {"model": "pmb", "density": 7800.0, "youngs_modulus": 210.0e9,
                                 "critical_stretch": 0.01}},
         "bodies": {"strip": {"material": "steel", "spacing": spacing, "horizon": 3.015,
-                             "surface_correction": corrected,
+                             "surface_correction": correction == "surface", "thin": correction == "thin",
                              "shape": {"box": {"min": [0.0, -half - clamp, 0.0], "max": [t, half + clamp, 0.04]}}}},
         "boundaries": [
             {"body": "strip", "region": {"box": {"min": [-1.0, -1.0, -1.0], "max": [1.0, -half, 1.0]}},
@@ -414,34 +415,45 @@ def _strip_case(layers=3, spacing=4.0e-3, corrected=False, force=1.0e3, ramp=8.0
     return from_dict(raw, EXAMPLES / "stiffened_plate.toml")
 
 
-@register("plate_bending", "A 3-layer PMB steel strip clamped at both ends: deflection against beam theory")
+@register("plate_bending", "A PMB steel strip 2-6 layers thick clamped at both ends: deflection against beam theory")
 def plate_bending(quick=False, threads=0):
     """How stiff the stiffened plate's 12 mm steel on 4 mm (3 particle layers) is in bending: the
-    mid-span deflection of a clamped–clamped strip, w = q L⁴ / (384 E I), averaged over the hold."""
+    mid-span deflection of a clamped–clamped strip against w = q L⁴/(384 E I) + q L²/(8 κ G A)
+    (Timoshenko), averaged over the hold; without correction, with the surface correction and with
+    `thin = true` (docs/theory.md §6b)."""
     from ..run import run
 
     rows, checks = [], []
-    variants = [(3, 4.0e-3, False), (3, 4.0e-3, True)] + ([] if quick else [(6, 2.0e-3, False), (6, 2.0e-3, True)])
-    for layers, sp, corrected in variants:
-        case = _strip_case(layers, sp, corrected)
+    variants = [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin")]
+    if not quick:
+        variants += [(2, "off"), (2, "surface"), (4, "off"), (4, "surface"), (6, "off"), (6, "surface"), (6, "thin")]
+    for layers, correction in variants:
+        sp = 12.0e-3 / layers
+        case = _strip_case(layers, sp, correction)
         res = run(case, None, threads=threads, progress=False)
         h = res.history
         hold = h["time"] >= 9.0e-3
         w = float(np.mean(h["mid.max_displacement"][hold]))
-        b, t, span, f = 0.04, layers * sp, 0.30, 1.0e3
+        b, t, span, f = round(0.04 / sp) * sp, layers * sp, 0.30, 1.0e3  # b: the lattice's width
         w_beam = (f / span) * span ** 4 / (384 * 210.0e9 * b * t ** 3 / 12)
-        rows.append((layers, sp, corrected, w, w_beam, float(np.ptp(h["mid.max_displacement"][hold]))))
-        checks.append(Check(f"mid-span deflection / beam theory, {layers} layers (Δx = {1e3 * sp:g} mm), surface "
-                            f"correction {'on' if corrected else 'off'}", w / w_beam, 1.0, 0.15,
-                            "Euler–Bernoulli clamped–clamped beam, E = 210 GPa"))
-    table = ["| layers | Δx (mm) | surface correction | deflection (mm) | beam theory (mm) | ratio | "
-             "oscillation over the hold (mm) |", "|---|---|---|---|---|---|---|"]
-    for layers, sp, corrected, w, wb, osc in rows:
-        table.append(f"| {layers} | {1e3 * sp:g} | {'on' if corrected else 'off'} | {1e3 * w:.4f} | {1e3 * wb:.4f} | "
-                     f"{w / wb:.3f} | {1e3 * osc:.4f} |")
+        w_timo = w_beam + (f / span) * span ** 2 / (8 * (5 / 6) * 84.0e9 * b * t)
+        s = (span + sp) / span  # the span between the first fixed columns' centres
+        w_line = w_beam * s ** 4 + (w_timo - w_beam) * s ** 2
+        rows.append((layers, sp, correction, w, w_beam, w_timo, w_line, float(np.ptp(h["mid.max_displacement"][hold]))))
+        if correction == "thin" and layers >= 3:
+            checks.append(Check(f"mid-span deflection / Timoshenko, {layers} layers (Δx = {1e3 * sp:g} mm), thin = true",
+                                w / w_timo, 1.0, 0.05, "clamped–clamped Timoshenko beam, E = 210 GPa, G = E/2.5, κ = 5/6"))
+    table = ["| layers | Δx (mm) | correction | deflection (mm) | Euler–Bernoulli (mm) | ratio | Timoshenko (mm) | "
+             "ratio | ratio, span + Δx | oscillation over the hold (mm) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for layers, sp, correction, w, wb, wt, wl, osc in rows:
+        table.append(f"| {layers} | {1e3 * sp:g} | {correction} | {1e3 * w:.4f} | {1e3 * wb:.4f} | {w / wb:.3f} | "
+                     f"{1e3 * wt:.4f} | {w / wt:.3f} | {w / wl:.3f} | {1e3 * osc:.4f} |")
     setup = ("A steel strip 300 mm between clamps (two particle columns fixed at each end), 40 mm wide, 12 mm "
              "thick, under 1 kN in total spread uniformly over the span, ramped over 8 ms (about six periods of "
              "its first mode) and held to 12 ms; the deflection is the largest |u| within one spacing of "
-             "mid-span, averaged over 9–12 ms. The stiffened plate (Wang et al. 2018) uses the 3-layer lattice.\n\n"
+             "mid-span, averaged over 9–12 ms. Shear adds 1.9% to Euler–Bernoulli at this span; the last ratio "
+             "takes the span between the first fixed columns' centres, half a spacing behind each clamp face, where a "
+             "lattice clamp acts (the checks use the clamp faces). The stiffened plate (Wang et al. 2018) uses the "
+             "3-layer lattice.\n\n"
              + "\n".join(table))
     return setup, checks, "", {}

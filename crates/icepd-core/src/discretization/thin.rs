@@ -6,9 +6,12 @@
 //! particle gets a scalar weight and a bond is scaled by the product of its ends' weights, as in the
 //! surface correction (surface.rs). A particle in an n-layer run (3 ≤ n ≤ `MAX_LAYERS`) gets the
 //! layer weight `g_k = a (1 + b ζ_k²)` (ζ from −1 to 1 through the thickness) times an in-plane
-//! edge factor `sqrt(S_plate(n, k)/S_i)`. `a` and `b` are solved so that the n-layer lattice plate,
+//! edge factor `(S_plate(n, k)/S_i)^(1/4)`. `a` and `b` are solved so that the n-layer lattice plate,
 //! homogenised (per-layer shifts relaxed, `plate_moduli`), has the continuum's membrane and bending
-//! moduli under uniaxial stress.
+//! moduli under uniaxial stress. The edge factor is the square root of the surface correction's
+//! (relative to the plate's own family): a free strip 3 or 4 layers thick and 9-12 wide then has
+//! its bending and axial stiffness within 1%, where the full factor makes it 7-10% too stiff and none
+//! 5-7% too soft (docs/theory.md §6b).
 
 use crate::discretization::neighbors::partial_volume;
 use crate::material::pmb::lattice_modulus_ratio;
@@ -298,8 +301,8 @@ impl Tables {
         Tables { m, weights: HashMap::new(), moments: HashMap::new() }
     }
 
-    /// The weight `sqrt(λ_i)` of a particle in an n-layer run at place k with moment `moment`
-    /// (spacing⁴ units already divided out), or `None` where the run is outside 3..=`MAX_LAYERS`.
+    /// The weight `g_k (S_plate/S_i)^(1/4)` of a particle in an n-layer run at place k with moment
+    /// `moment` (spacing⁴ units divided out), or `None` where the run is outside 3..=`MAX_LAYERS`.
     pub fn weight(&mut self, n: usize, k: usize, moment: f64) -> Option<f64> {
         if !(3..=MAX_LAYERS).contains(&n) || moment <= 0.0 {
             return None;
@@ -307,7 +310,7 @@ impl Tables {
         let m = self.m;
         let g = self.weights.entry(n).or_insert_with(|| layer_weights(m, n))[k];
         let s = self.moments.entry(n).or_insert_with(|| (0..n).map(|k| plate_moment(m, n, k)).collect())[k];
-        Some(g * (s / moment).sqrt())
+        Some(g * (s / moment).sqrt().sqrt())
     }
 }
 

@@ -1,0 +1,215 @@
+"""Thin bodies against plate and beam theory (docs/theory.md §6b): a cantilever under a tip load, a
+simply supported square plate under a uniform pressure and a beam on an elastic foundation, each at
+a few layers through the thickness, without correction, with the surface correction and with
+`thin = true`. Each is run explicitly with its load ramped over several periods of its lowest mode
+and held; the deflection is the mean over the hold. (The clamped strip is `plate_bending`.)"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..case import from_dict
+from ..validate import Check, register
+from .structures import EXAMPLES
+
+STEEL = {"model": "pmb", "density": 7800.0, "youngs_modulus": 210.0e9, "critical_stretch": 0.01}
+E, NU = 210.0e9, 0.25  # PMB: ν = 1/4
+G = E / (2 * (1 + NU))
+KAPPA = 5.0 / 6.0  # Timoshenko shear coefficient of a rectangle
+THICK = 0.012  # m, every case
+
+CORRECTIONS = {"off": {}, "surface": {"surface_correction": True}, "thin": {"thin": True}}
+
+
+def _box(lo, hi):
+    return {"box": {"min": list(lo), "max": list(hi)}}
+
+
+def _probe(name, lo, hi):
+    return {"name": name, "body": "b", "region": _box(lo, hi)}
+
+
+def _case(title, shape, correction, spacing, end, loads, boundaries=(), probes=(), floating=None):
+    body = {"material": "steel", "spacing": spacing, "horizon": 3.015, "shape": shape,
+            **CORRECTIONS[correction]}
+    if floating:
+        body["floating"] = floating
+    raw = {"title": title, "time": {"end": end},
+           "output": {"history_every": 2.0e-5, "max_displacement": list(probes)},
+           "materials": {"steel": dict(STEEL)}, "bodies": {"b": body},
+           "boundaries": [dict(b, body="b") for b in boundaries], "loads": [dict(x, body="b") for x in loads]}
+    return from_dict(raw, EXAMPLES / "thin.toml")
+
+
+def timoshenko_cantilever(load, arm, width):
+    """Tip deflection P L³/(3EI) + P L/(κGA) of a 12 mm steel cantilever."""
+    return load * arm ** 3 / (3 * E * width * THICK ** 3 / 12) + load * arm / (KAPPA * G * width * THICK)
+
+
+def _hold(case, names, hold, threads):
+    """Mean over t >= hold of each named max_displacement column, and the largest peak-to-peak."""
+    from ..run import run
+
+    h = run(case, None, threads=threads, progress=False).history
+    sel = h["time"] >= hold
+    cols = [h[f"{n}.max_displacement"][sel] for n in names]
+    return [float(np.mean(c)) for c in cols], max(float(np.ptp(c)) for c in cols)
+
+
+def _variants(quick):
+    """(layers, correction): 3 and 4 layers corrected and 3 uncorrected in the quick variant; 2 to 6
+    layers in every form in the full one."""
+    if quick:
+        return [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin")]
+    return [(n, c) for n in (2, 3, 4, 6) for c in ("off", "surface", "thin")]
+
+
+def _table(head, rows):
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def cantilever_case(layers, correction, length=0.12, width=0.036, load=100.0, ramp=8.0e-3, end=12.0e-3):
+    """A steel cantilever `length` from its clamp (two fixed columns), `width` wide, 12 mm thick
+    (thickness along x), with `load` N across its last column, ramped over `ramp` and held to `end`."""
+    sp = THICK / layers
+    return _case("steel cantilever under a tip load", _box([0, -2 * sp, 0], [THICK, length, width]), correction, sp,
+                 end, [{"region": _box([-1, length - sp, -1], [1, 1, 1]), "force": [load, 0.0, 0.0],
+                        "time": {"ramp": {"duration": ramp}}}],
+                 [{"region": _box([-1, -1, -1], [1, 0, 1]), "fixed": ["x", "y", "z"]}],
+                 [_probe("tip", [-1, length - sp, -1], [1, 1, 1])])
+
+
+@register("thin_cantilever", "A steel cantilever 2-6 layers thick under a tip load: deflection against beam theory")
+def thin_cantilever(quick=False, threads=0):
+    length, width, load = 0.12, 0.036, 100.0
+    rows, checks = [], []
+    for layers, corr in _variants(quick):
+        sp = THICK / layers
+        (w,), osc = _hold(cantilever_case(layers, corr, length, width, load), ["tip"], 9.0e-3, threads)
+        w_ref = timoshenko_cantilever(load, length - 0.5 * sp, width)  # arm: clamp face to the loaded column
+        w_line = timoshenko_cantilever(load, length, width)  # arm from the first fixed column's centre
+        rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * w:.4f}", f"{1e3 * w_ref:.4f}", f"{w / w_ref:.3f}",
+                     f"{w / w_line:.3f}", f"{1e3 * osc:.4f}"])
+        if corr == "thin" and layers >= 3:
+            checks.append(Check(f"tip deflection / Timoshenko, {layers} layers, thin = true", w / w_ref, 1.0, 0.05,
+                                "Timoshenko cantilever P L³/(3EI) + P L/(κGA), κ = 5/6, E = 210 GPa, ν = 1/4"))
+    setup = (f"A steel cantilever (E = 210 GPa, ν = 1/4) {1e3 * length:g} mm from its clamp (two fixed columns), "
+             f"{1e3 * width:g} mm wide and 12 mm thick, with {load:g} N spread over its last column, ramped over 8 ms "
+             "(about six periods of its first mode) and held to 12 ms; the tip deflection is the largest |u| of the "
+             "last column, averaged over 9-12 ms. Lever arm: clamp face to the loaded column's centre; the "
+             "second ratio takes it from the first fixed column's centre, half a spacing behind the face, where "
+             "a lattice clamp acts (the checks use the first).\n\n"
+             + _table(["layers", "Δx (mm)", "correction", "tip deflection (mm)", "Timoshenko (mm)", "ratio",
+                       "ratio, arm + Δx/2", "oscillation over the hold (mm)"], rows))
+    return setup, checks, "", {}
+
+
+def navier_square(nu, terms=199):
+    """Centre deflection `w D/(q a⁴)` and moment `M_x/(q a²)` of a simply supported square plate
+    under a uniform pressure (Navier's double series, Timoshenko & Woinowsky-Krieger §30)."""
+    w = m = 0.0
+    for i in range(1, terms, 2):
+        for j in range(1, terms, 2):
+            s = (-1) ** ((i + j) // 2 - 1)
+            den = i * j * (i * i + j * j) ** 2
+            w += s / den
+            m += s * (i * i + nu * j * j) / den
+    return 16 / math.pi ** 6 * w, 16 / math.pi ** 4 * m
+
+
+def ss_plate_case(layers, correction, side=0.24, pressure=1.0e4):
+    """A square steel plate `side` between its simply supported edges (the edge columns held along
+    z through the thickness), 12 mm thick (along z), under `pressure` ramped over 6 ms and held to
+    9 ms, with deflection probes at the centre column and two spacings from it along x and y."""
+    sp = THICK / layers
+    h, e = 0.5 * side, 0.25 * sp
+    inner = round(side / sp) - 1  # columns between the supports, per side
+    edges = [_box([-1, -1, -1], [-h + e, 1, 1]), _box([h - e, -1, -1], [1, 1, 1]),
+             _box([-1, -1, -1], [1, -h + e, 1]), _box([-1, h - e, -1], [1, 1, 1])]
+    probes = [_probe(n, [x - e, y - e, -1], [x + e, y + e, 1])
+              for n, x, y in (("c", 0, 0), ("xp", 2 * sp, 0), ("xm", -2 * sp, 0), ("yp", 0, 2 * sp), ("ym", 0, -2 * sp))]
+    return _case("simply supported square steel plate under a uniform pressure",
+                 _box([-h - sp / 2, -h - sp / 2, 0], [h + sp / 2, h + sp / 2, THICK]), correction, sp, 9.0e-3,
+                 [{"region": _box([-h + e, -h + e, -1], [h - e, h - e, 1]),
+                   "force": [0.0, 0.0, -pressure * (inner * sp) ** 2], "time": {"ramp": {"duration": 6.0e-3}}}],
+                 [{"region": r, "fixed": ["z"]} for r in edges], probes)
+
+
+@register("thin_plate", "A simply supported square steel plate 3-4 layers thick under pressure: Kirchhoff's deflection and moment")
+def thin_plate(quick=False, threads=0):
+    side, q = 0.24, 1.0e4
+    aw, am = navier_square(NU)
+    d = E * THICK ** 3 / (12 * (1 - NU ** 2))
+    w_ref, m_ref = aw * q * side ** 4 / d, am * q * side ** 2
+    variants = [(3, "off"), (3, "thin")] + ([] if quick else [(3, "surface"), (4, "off"), (4, "thin")])
+    rows, checks = [], []
+    for layers, corr in variants:
+        sp = THICK / layers
+        (wc, xp, xm, yp, ym), osc = _hold(ss_plate_case(layers, corr, side, q), ["c", "xp", "xm", "yp", "ym"],
+                                          6.5e-3, threads)
+        kx, ky = (2 * wc - xp - xm) / (2 * sp) ** 2, (2 * wc - yp - ym) / (2 * sp) ** 2
+        mx = d * (kx + NU * ky)  # the measured curvature with the continuum's D and ν
+        rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * wc:.4f}", f"{1e3 * w_ref:.4f}", f"{wc / w_ref:.3f}",
+                     f"{mx:.2f}", f"{m_ref:.2f}", f"{mx / m_ref:.3f}", f"{1e3 * osc:.4f}"])
+        if corr == "thin":
+            checks.append(Check(f"centre deflection / Kirchhoff, {layers} layers, thin = true", wc / w_ref, 1.0, 0.05,
+                                f"Navier series: w = {aw:.5f} q a⁴/D, D = E h³/(12(1-ν²)), ν = 1/4"))
+            checks.append(Check(f"centre moment / Kirchhoff, {layers} layers, thin = true", mx / m_ref, 1.0, 0.05,
+                                f"Navier series: M_x = {am:.5f} q a² (ν = 1/4)"))
+    setup = (f"A steel plate (E = 210 GPa, ν = 1/4) {1e3 * side:g} mm square between simply supported edges (the "
+             f"edge columns held along z through the thickness, free in-plane), 12 mm thick (a/h = "
+             f"{side / THICK:g}), under {q / 1e3:g} kPa applied as a force over its inner columns, ramped over 6 ms "
+             "(about six periods of its first mode) and held to 9 ms; deflections are each probe column's largest "
+             "|u|, averaged over 6.5-9 ms. The centre moment is D (κ_x + ν κ_y) with the continuum's D and ν and "
+             "the curvatures from the centre deflection and the probes two spacings away.\n\n"
+             + _table(["layers", "Δx (mm)", "correction", "centre w (mm)", "Kirchhoff (mm)", "ratio",
+                       "M_x (N m/m)", "Kirchhoff (N m/m)", "ratio", "oscillation (mm)"], rows))
+    return setup, checks, "", {}
+
+
+def foundation_case(layers, correction, length=1.0, width=0.036, load=500.0, modulus=1.2e9):
+    """A free steel strip `length` long (along y), `width` wide, 12 mm thick (along z) resting on a
+    Winkler foundation of `modulus` N/m³ (`floating` with ρ_w g = modulus, ρ_w = 4e4 kg/m³), under
+    `load` N on its middle column, ramped over 9 ms and held to 12 ms."""
+    sp = THICK / layers
+    rho_w = 4.0e4
+    e = 0.25 * sp
+    return _case("steel strip on an elastic foundation under a point load",
+                 _box([0, -length / 2, 0], [width, length / 2, THICK]), correction, sp, 12.0e-3,
+                 [{"region": _box([-1, -sp / 2 - e, -1], [1, sp / 2 - e, 1]), "force": [0.0, 0.0, -load],
+                   "time": {"ramp": {"duration": 9.0e-3}}}],
+                 probes=[_probe("mid", [-1, -sp / 2 - e, -1], [1, sp / 2 - e, 1])],
+                 floating={"water_density": rho_w, "gravity": modulus / rho_w})
+
+
+@register("thin_foundation", "A steel strip 3-4 layers thick on an elastic foundation under a point load: Hetényi's deflection")
+def thin_foundation(quick=False, threads=0):
+    length, width, load, k0 = 1.0, 0.036, 500.0, 1.2e9
+    k = k0 * width  # N/m per m of beam
+    inertia = width * THICK ** 3 / 12
+    lam = (k / (4 * E * inertia)) ** 0.25
+    w_ref = load * lam / (2 * k)
+    variants = [(3, "off"), (3, "thin"), (4, "thin")] + ([] if quick else [(3, "surface"), (6, "thin")])
+    rows, checks = [], []
+    for layers, corr in variants:
+        sp = THICK / layers
+        (w,), osc = _hold(foundation_case(layers, corr, length, width, load, k0), ["mid"], 9.5e-3, threads)
+        rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * w:.4f}", f"{1e3 * w_ref:.4f}", f"{w / w_ref:.3f}",
+                     f"{1e3 * osc:.4f}"])
+        if corr == "thin":
+            checks.append(Check(f"deflection under the load / Hetényi, {layers} layers, thin = true", w / w_ref, 1.0,
+                                0.05, "Hetényi (1946): infinite beam on a Winkler foundation, w = P λ/(2k), "
+                                      "λ = (k/(4EI))^(1/4)"))
+    setup = (f"A free steel strip (E = 210 GPa) {length:g} m long, {1e3 * width:g} mm wide, 12 mm thick, on a "
+             f"Winkler foundation of {k0:.3g} N/m³ (`floating` with ρ_w = 4e4 kg/m³ and g = {k0 / 4e4:g} m/s², so "
+             f"that ρ_w g is the modulus and the strip never lifts clear), under {load:g} N on its middle column, "
+             "ramped over 9 ms (about five periods of its foundation mode) and held to 12 ms; the deflection is "
+             f"the largest |u| of the loaded column, averaged over 9.5-12 ms. λ = {lam:.3f} /m, so the strip's "
+             f"half-length is {lam * length / 2:.1f}/λ: infinite for the deflection under the load to well under "
+             "1%.\n\n"
+             + _table(["layers", "Δx (mm)", "correction", "deflection (mm)", "Hetényi (mm)", "ratio",
+                       "oscillation (mm)"], rows))
+    return setup, checks, "", {}

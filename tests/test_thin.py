@@ -1,0 +1,91 @@
+"""Thin bodies (docs/theory.md §6b): the layer count and plate moduli that `icepd check` reports, the
+refusals, and a short cantilever against Timoshenko's beam."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from icepd.run import run
+from icepd.validation.thin import THICK, cantilever_case, timoshenko_cantilever
+
+
+def _plate(tmp_path, thickness, extra="", model="pmb"):
+    p = tmp_path / "plate.toml"
+    nu = "poissons_ratio = 0.3" if model == "lps" else ""
+    p.write_text(f"""
+[time]
+end = 1e-6
+[materials.steel]
+{nu}
+model = "{model}"
+density = 7800.0
+youngs_modulus = 210.0e9
+critical_stretch = 0.01
+[bodies.plate]
+material = "steel"
+spacing = 0.004
+horizon = 3.015
+shape = {{ box = {{ min = [0, 0, 0], max = [0.1, 0.08, {thickness}] }} }}
+{extra}
+""")
+    return p
+
+
+def _check(path):
+    r = subprocess.run([sys.executable, "-m", "icepd", "check", str(path), "--json"], capture_output=True, text=True)
+    return r.returncode, r.stdout, r.stderr
+
+
+def test_check_reports_layers_and_plate_moduli(tmp_path):
+    rc, out, _ = _check(_plate(tmp_path, 0.012))
+    body = json.loads(out)["bodies"]["plate"]
+    assert rc == 0 and body["layers"] == 3
+    # the homogenised 3-layer plate without correction: 0.7774 membrane, 0.4972 bending (an
+    # independent numpy implementation of the same homogenisation gave these)
+    assert body["plate_moduli"] == pytest.approx([0.7774, 0.4972], abs=2e-4)
+    rc, out, _ = _check(_plate(tmp_path, 0.012, "thin = true"))
+    assert json.loads(out)["bodies"]["plate"]["plate_moduli"] == pytest.approx([1.0, 1.0], abs=1e-9)
+    rc, out, _ = _check(_plate(tmp_path, 0.08))  # 20 layers: thicker than the correction's 16
+    body = json.loads(out)["bodies"]["plate"]
+    assert body["layers"] == 17 and body["plate_moduli"] is None
+
+
+def test_check_text_says_how_a_thin_body_bends(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "icepd", "check", str(_plate(tmp_path, 0.012))], capture_output=True,
+                       text=True)
+    assert "3 layers through its thinnest dimension" in r.stdout and "thin = true corrects it" in r.stdout
+
+
+@pytest.mark.parametrize("extra,model,key", [("thin = true", "lps", "bodies.plate.thin")])
+def test_thin_refusals(tmp_path, extra, model, key):
+    rc, out, err = _check(_plate(tmp_path, 0.012, extra, model))
+    assert rc == 2 and key in err and len(err.strip().splitlines()) == 1
+
+
+def test_thin_refused_for_points_bodies(tmp_path):
+    pts = tmp_path / "p.csv"
+    pts.write_text("x,y,z,volume\n0,0,0,1e-9\n0.001,0,0,1e-9\n")
+    p = _plate(tmp_path, 0.012, "thin = true")
+    p.write_text(p.read_text().replace('shape = { box = { min = [0, 0, 0], max = [0.1, 0.08, 0.012] } }',
+                                       'shape = { points = "p.csv" }'))
+    rc, out, err = _check(p)
+    assert rc == 2 and "bodies.plate.thin" in err and len(err.strip().splitlines()) == 1
+
+
+def _tip(layers, correction):
+    # 72 mm from the clamp: first mode ~0.5 ms, the load ramped over 3 ms and held to 4.5 ms
+    case = cantilever_case(layers, correction, length=0.072, load=100.0, ramp=3.0e-3, end=4.5e-3)
+    h = run(case, None, threads=1, progress=False).history
+    return float(np.mean(h["tip.max_displacement"][h["time"] >= 3.4e-3]))
+
+
+def test_thin_cantilever_bends_like_a_beam():
+    # a stubby beam (L/h = 6) against Timoshenko with the arm from the clamp face: the lattice's
+    # clamp line and shear add about 9% here, 4% at L/h = 10 (docs/validation.md thin_cantilever)
+    sp = THICK / 3
+    ref = timoshenko_cantilever(100.0, 0.072 - 0.5 * sp, 0.036)
+    thin, off = _tip(3, "thin") / ref, _tip(3, "off") / ref
+    assert 0.97 < thin < 1.12, thin
+    assert off > 1.6, off  # the uncorrected 3-layer beam is about twice as soft
