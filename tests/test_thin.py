@@ -89,3 +89,12 @@ def test_thin_cantilever_bends_like_a_beam():
     thin, off = _tip(3, "thin") / ref, _tip(3, "off") / ref
     assert 0.97 < thin < 1.12, thin
     assert off > 1.6, off  # the uncorrected 3-layer beam is about twice as soft
+
+
+def test_flexural_strength_sets_the_outer_bonds_stretch(tmp_path):
+    # s0 = (σ_f/E)(1 − 1/n): 0.5 MPa on steel's 210 GPa at 3 layers
+    p = _plate(tmp_path, 0.012, "thin = true")
+    p.write_text(p.read_text().replace("critical_stretch = 0.01", "flexural_strength = 0.5e6"))
+    rc, out, err = _check(p)
+    assert rc == 0, err
+    assert json.loads(out)["bodies"]["plate"]["critical_stretch"] == pytest.approx(0.5e6 / 210e9 * 2 / 3, rel=1e-12)

@@ -32,6 +32,7 @@ OUT_OF_RANGE = "is out of range (|value| > 1e30)"
 MAX_NAME = 128  # characters in a material, body, boundary, load, structure or interface name
 # Physically possible material and interface input, wide enough for any real solid: outside them the
 # number is a slip (units, a lost exponent), not a material.
+STRENGTH_RANGE = (1.0e3, 1.0e10)  # Pa: from snow (kPa) to steels (GPa)
 DENSITY_RANGE = (1.0, 1.0e5)  # kg/m³: aerogels ~1, ice 900, osmium 22,590
 YOUNGS_MODULUS_RANGE = (1.0e3, 1.0e13)  # Pa: soft gels ~1 kPa, ice 9e9, diamond 1.2e12
 FRACTURE_ENERGY_RANGE = (1.0e-3, 1.0e8)  # J/m²: twice a surface energy (~0.1) to tough steels' ~1e6
@@ -83,6 +84,7 @@ class Material:
     compressive_critical_stretch: float | None
     influence: str = "constant"  # LPS influence function: "constant" (ω = 1) or "inverse_length" (ω = δ/|ξ|)
     failure: str = "stretch"  # bond failure: "stretch" (critical stretch) or "energy" (critical bond energy)
+    flexural_strength: float | None = None  # Pa: s0 from the outer fibre of a thin body (docs/theory.md §6b)
 
 
 @dataclass
@@ -976,7 +978,7 @@ def _structure(v, name, s, k):
 
 def _material(v, name, m, k):
     v.table(m, k, {"model", "density", "youngs_modulus", "poissons_ratio", "fracture_energy",
-                   "critical_stretch", "compressive_critical_stretch", "influence", "failure"},
+                   "critical_stretch", "compressive_critical_stretch", "influence", "failure", "flexural_strength"},
             ("model", "density", "youngs_modulus"))
     model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
     density = v.bounded(m["density"], f"{k}.density", DENSITY_RANGE, " kg/m³")
@@ -994,15 +996,17 @@ def _material(v, name, m, k):
     failure = v.string(m.get("failure", "stretch"), f"{k}.failure", ("stretch", "energy"))
     if failure == "energy" and "fracture_energy" not in m:
         v.err(f"{k}.failure", "the energy criterion is calibrated from fracture_energy; give it instead of critical_stretch")
-    if ("fracture_energy" in m) == ("critical_stretch" in m):
-        v.err(k, "needs exactly one of fracture_energy or critical_stretch")
+    if sum(x in m for x in ("fracture_energy", "critical_stretch", "flexural_strength")) != 1:
+        v.err(k, "needs exactly one of fracture_energy, critical_stretch or flexural_strength")
     g0 = (v.bounded(m["fracture_energy"], f"{k}.fracture_energy", FRACTURE_ENERGY_RANGE, " J/m²")
           if "fracture_energy" in m else None)
     s0 = (v.bounded(m["critical_stretch"], f"{k}.critical_stretch", CRITICAL_STRETCH_RANGE, "")
           if "critical_stretch" in m else None)
     sc = (v.bounded(m["compressive_critical_stretch"], f"{k}.compressive_critical_stretch",
                     COMPRESSIVE_STRETCH_RANGE, "") if "compressive_critical_stretch" in m else None)
-    return Material(name, model, density, e, nu, g0, s0, sc, influence, failure)
+    sf = (v.bounded(m["flexural_strength"], f"{k}.flexural_strength", STRENGTH_RANGE, " Pa")
+          if "flexural_strength" in m else None)
+    return Material(name, model, density, e, nu, g0, s0, sc, influence, failure, flexural_strength=sf)
 
 
 def _unique(v, b, k, names):

@@ -330,8 +330,8 @@ def survey(case: Case, threads: int = 0):
     start_checks(case, infos, pts, ids)
     sv = _core.survey(pts, vols, ids, body_models(case), threads)
     body_bonds, stable, nbytes, auto_dt = sv["body_bonds"], sv["stable_dt"], sv["bytes"], sv["contact_stable_dt"]
-    for info, nb, n, pm in zip(infos, body_bonds, sv["layers"], sv["plate_moduli"]):
-        info.bonds, info.layers, info.plate = int(nb), int(n), pm
+    for info, nb, n, pm, s0 in zip(infos, body_bonds, sv["layers"], sv["plate_moduli"], sv["critical_stretch"]):
+        info.bonds, info.layers, info.plate, info.critical_stretch = int(nb), int(n), pm, s0
     if case.interfaces:
         # interface bonds change the stable step: build the model for it (and the calibration)
         m = build(case, threads)
@@ -365,8 +365,8 @@ def build(case: Case, threads: int = 0) -> Model:
         sim = _core.Simulation(pts, vols, ids, body_models(case), threads)
     except ValueError as e:
         raise refused(case, e, "bodies") from None
-    for info, nb in zip(infos, sim.body_bonds()):
-        info.bonds = int(nb)
+    for info, nb, s0 in zip(infos, sim.body_bonds(), sim.critical_stretch()):
+        info.bonds, info.critical_stretch = int(nb), s0
     interfaces = add_interfaces(case, sim, infos)
     stiffness = add_structures(case, sim)
     sim.enable_contact(spec(case.contact))

@@ -116,7 +116,10 @@ fn thread_count_does_not_change_lps_results() {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let mut sim = block_with(12, BodyParams { density: 900.0, bond, surface_correction: false, thin: false });
+            let mut sim = block_with(
+                12,
+                BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false },
+            );
             shake(&mut sim, 2.0);
             sim.advance(30).unwrap();
             (
@@ -254,8 +257,13 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
         failure: Criterion { s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY },
     };
     let forces = |model: Model| {
-        let bp =
-            BodyParams { density: 900.0, bond: BondParams { model, ..base }, surface_correction: false, thin: false };
+        let bp = BodyParams {
+            density: 900.0,
+            bond: BondParams { model, ..base },
+            surface_correction: false,
+            thin: false,
+            flexural: false,
+        };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
         sim.dt = 1e-9;
         let c = 0.5 * n as f64 * dx;
@@ -287,7 +295,7 @@ fn lps_simd_and_portable_kernels_agree() {
         let (n, dx) = (12usize, 1e-3);
         let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
         let bond = common::lps_bond(dx, 3e-4, inverse_length);
-        let bp = BodyParams { density: 900.0, bond, surface_correction: false, thin: false };
+        let bp = BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
         sim.dt = 0.5 * sim.stable_dt;
         shake(&mut sim, 2.0);

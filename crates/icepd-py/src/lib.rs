@@ -213,6 +213,10 @@ impl Simulation {
     fn body_bonds(&self) -> Vec<u64> {
         self.sim.body_bonds.clone()
     }
+    /// Tensile critical stretch per body as built (a flexural strength scaled to the body's layers).
+    fn critical_stretch(&self) -> Vec<f64> {
+        self.sim.params().iter().map(|p| p.failure.s0).collect()
+    }
     #[getter]
     fn bytes(&self) -> usize {
         self.sim.bytes()

@@ -213,3 +213,172 @@ def thin_foundation(quick=False, threads=0):
              + _table(["layers", "Δx (mm)", "correction", "deflection (mm)", "Hetényi (mm)", "ratio",
                        "oscillation (mm)"], rows))
     return setup, checks, "", {}
+
+
+# Leissa (1969), NASA SP-160 Table 4.23: ω a² sqrt(ρh/D) of a clamped square plate; for a clamped
+# boundary the values do not depend on ν (the twist term integrates to zero)
+LEISSA_CLAMPED = {"(1,1)": 35.985, "(2,1)": 73.394, "(2,2)": 108.22}
+
+
+def clamped_plate_case(layers, correction, side=0.24):
+    """A square steel plate `side` between clamp faces, 12 mm thick (along z), each edge clamped by
+    two fixed columns outside the faces."""
+    sp = THICK / layers
+    h, e = 0.5 * side, 0.25 * sp
+    clamps = [_box([-1, -1, -1], [-h + e, 1, 1]), _box([h - e, -1, -1], [1, 1, 1]),
+              _box([-1, -1, -1], [1, -h + e, 1]), _box([-1, h - e, -1], [1, 1, 1])]
+    return _case("clamped square steel plate, free vibration", _box([-h - 2 * sp, -h - 2 * sp, 0],
+                 [h + 2 * sp, h + 2 * sp, THICK]), correction, sp, 1.0e-3, [],
+                 [{"region": r, "fixed": ["x", "y", "z"]} for r in clamps])
+
+
+def _mode_shapes(x, y, side):
+    """Trial shapes of the three symmetry classes (symmetric-symmetric, antisymmetric-symmetric,
+    antisymmetric-antisymmetric), zero with zero slope at the clamp faces."""
+    u, v = 2 * math.pi * (x / side + 0.5), 2 * math.pi * (y / side + 0.5)
+    inside = (np.abs(x) < side / 2) & (np.abs(y) < side / 2)
+    s = lambda t: 1 - np.cos(t)  # noqa: E731  clamped, symmetric
+    a = lambda t: np.sin(t) * (1 - np.cos(t))  # noqa: E731  clamped, antisymmetric
+    return {"(1,1)": s(u) * s(v) * inside, "(2,1)": a(u) * s(v) * inside, "(2,2)": a(u) * a(v) * inside}
+
+
+def plate_frequencies(case, side, threads, periods=12):
+    """Free vibration from an initial velocity in the three trial shapes: each shape's modal
+    coordinate (the deflection projected on it) is recorded and its lowest spectral peak found
+    (Hann window, zero-padded, parabolic interpolation). Returns {mode: Hz} and the record length."""
+    from ..model import build
+
+    m = build(case, threads)
+    sim = m.sim
+    x0 = sim.reference_positions()
+    shapes = _mode_shapes(x0[:, 0], x0[:, 1], side)
+    vel = np.zeros_like(x0)
+    vel[:, 2] = 1e-3 * sum(shapes.values())
+    sim.set_velocities(vel)
+    d = E * THICK ** 3 / (12 * (1 - NU ** 2))
+    f1 = LEISSA_CLAMPED["(1,1)"] / (2 * math.pi * side ** 2) * math.sqrt(d / (STEEL["density"] * THICK))
+    every = max(1, int(1.0 / (40 * 5.0 * f1 * sim.dt)))  # 40 samples per period of the highest mode
+    n = int(periods / f1 / (every * sim.dt))
+    rec = np.zeros((n, 3))
+    for k in range(n):
+        sim.advance(every)
+        w = sim.displacements()[:, 2]
+        rec[k] = [w @ shapes[name] for name in shapes]
+    ts = every * sim.dt
+    out = {}
+    for j, name in enumerate(shapes):
+        q = (rec[:, j] - rec[:, j].mean()) * np.hanning(n)
+        spec_ = np.abs(np.fft.rfft(q, 16 * n))
+        f = np.fft.rfftfreq(16 * n, ts)
+        lo = int(0.5 * f1 / f[1])  # above the static drift
+        i = lo + int(np.argmax(spec_[lo:]))
+        big = spec_[i]  # the lowest strong peak: the first local maximum above a third of the largest
+        for k in range(lo + 1, len(spec_) - 1):
+            if spec_[k] > spec_[k - 1] and spec_[k] >= spec_[k + 1] and spec_[k] > big / 3:
+                i = k
+                break
+        a_, b_, c_ = np.log(spec_[i - 1:i + 2])
+        off = 0.5 * (a_ - c_) / (a_ - 2 * b_ + c_)
+        out[name] = (i + off) * f[1]
+    return out, n * ts
+
+
+@register("thin_modes", "A clamped square steel plate 3-4 layers thick: its first three natural frequencies against Leissa")
+def thin_modes(quick=False, threads=0):
+    side = 0.24
+    d = E * THICK ** 3 / (12 * (1 - NU ** 2))
+    base = math.sqrt(d / (STEEL["density"] * THICK)) / (2 * math.pi * side ** 2)
+    variants = [(3, "off"), (3, "thin")] + ([] if quick else [(3, "surface"), (4, "off"), (4, "thin")])
+    rows, checks = [], []
+    for layers, corr in variants:
+        sp = THICK / layers
+        freqs, rec = plate_frequencies(clamped_plate_case(layers, corr, side), side, threads)
+        cells = [str(layers), f"{1e3 * sp:g}", corr]
+        for mode, lam in LEISSA_CLAMPED.items():
+            ref = lam * base
+            ref_line = lam * base * (side / (side + sp)) ** 2  # clamp lines at the first fixed columns
+            cells += [f"{freqs[mode]:.0f}", f"{ref:.0f}", f"{freqs[mode] / ref:.3f}", f"{freqs[mode] / ref_line:.3f}"]
+            if corr == "thin":
+                checks.append(Check(f"mode {mode} frequency / Leissa, {layers} layers, thin = true", freqs[mode] / ref,
+                                    1.0, 0.05, f"Leissa (1969) clamped square plate: ω a² sqrt(ρh/D) = {lam}"))
+        rows.append(cells + [f"{1e3 * rec:.2f}"])
+    head = ["layers", "Δx (mm)", "correction"]
+    for mode in LEISSA_CLAMPED:
+        head += [f"{mode} (Hz)", "Leissa (Hz)", "ratio", "ratio, a + Δx"]
+    setup = (f"A steel plate (E = 210 GPa, ν = 1/4, ρ = 7800) {1e3 * side:g} mm square between clamp faces (two "
+             "fixed columns outside each face), 12 mm thick, set vibrating freely by an initial velocity of 1 mm/s "
+             "times the sum of three trial shapes, one per symmetry class ((1 − cos)(1 − cos), sin(1 − cos)(1 − cos), "
+             "sin(1 − cos) sin(1 − cos)). Each class's modal coordinate (the deflection projected on its shape) is "
+             "recorded for 12 periods of the fundamental and its lowest strong spectral peak taken (Hann window, "
+             "16x zero padding, parabolic interpolation). Reference: Leissa (1969), ω a² sqrt(ρh/D) = 35.985, "
+             "73.394, 108.22 with D = E h³/(12(1 − ν²)); the last ratio of each mode puts the clamp lines at the "
+             "first fixed columns' centres, half a spacing behind the faces.\n\n"
+             + _table(head + ["record (ms)"], rows))
+    return setup, checks, "", {}
+
+
+ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 5.0e9}
+
+
+def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.036, end=0.04, rate=0.1):
+    """An ice beam (E = 5 GPa, flexural strength `strength`) `span` between its end blocks (two
+    columns each), `width` wide and 12 mm thick (along x), bent by a pure moment: each layer of the
+    end blocks is driven along the span at `rate` (rad/s) times its lever about the mid-plane,
+    ramped in over 5 ms, so that the ends rotate apart. `given_stretch` gives s0 = σ_f/E directly
+    instead of `flexural_strength`."""
+    sp = THICK / layers
+    h, e = 0.5 * span, 0.25 * sp
+    mat = dict(ICE, **({"critical_stretch": strength / ICE["youngs_modulus"]} if given_stretch
+                       else {"flexural_strength": strength}))
+    bounds = []
+    for side, sign, (lo, hi) in (("l", -1, (-1, -h)), ("r", 1, (h, 1))):
+        for k in range(layers):
+            xk = (k + 0.5) * sp
+            lever = xk - 0.5 * THICK
+            bounds.append({"name": f"{side}{k}", "region": _box([xk - e, lo, -1], [xk + e, hi, 1]),
+                           "velocity": {"y": sign * rate * lever}, "time": {"ramp": {"duration": 5.0e-3}}})
+    body = {"material": "ice", "spacing": sp, "horizon": 3.015, "thin": True,
+            "shape": _box([0, -h - 2 * sp, 0], [THICK, h + 2 * sp, width])}
+    raw = {"title": "ice beam in pure bending", "time": {"end": end}, "output": {"history_every": 2.0e-5},
+           "materials": {"ice": mat}, "bodies": {"b": body}, "boundaries": [dict(b, body="b") for b in bounds]}
+    return from_dict(raw, EXAMPLES / "thin.toml")
+
+
+def _peak_moment(case, layers, threads):
+    from ..run import run
+
+    res = run(case, None, threads=threads, progress=False)
+    h = res.history
+    sp = THICK / layers
+    m = sum(h[f"r{k}.fy"] * ((k + 0.5) * sp - 0.5 * THICK) for k in range(layers))
+    i = int(np.argmax(np.abs(m)))
+    return float(abs(m[i])), float(h["time"][i]), float(h["broken_bond_fraction"][-1])
+
+
+@register("thin_flexure", "An ice beam 3-4 layers thick in pure bending: the failure moment against its flexural strength")
+def thin_flexure(quick=False, threads=0):
+    strength, width = 0.5e6, 0.036
+    variants = [(3, False), (3, True), (4, False)] + ([] if quick else [(6, False), (4, True)])
+    rows, checks = [], []
+    for layers, given in variants:
+        sp = THICK / layers
+        case = flexure_case(layers, strength, given, width=width)
+        m, t, broken = _peak_moment(case, layers, threads)
+        b = round(width / sp) * sp
+        ref = strength * b * THICK ** 2 / 6
+        s0 = strength / ICE["youngs_modulus"] * (1 if given else 1 - 1 / layers)
+        how = "s0 = σ_f/E given" if given else "flexural_strength"
+        rows.append([str(layers), f"{1e3 * sp:g}", how, f"{s0:.4e}", f"{m:.3f}", f"{ref:.3f}", f"{m / ref:.3f}",
+                     f"{1e3 * t:.2f}", f"{broken:.4f}"])
+        if not given:
+            checks.append(Check(f"failure moment / σ_f b h²/6, {layers} layers, flexural_strength", m / ref, 1.0, 0.05,
+                                "beam theory: the outer fibre reaches σ_f = 0.5 MPa at M = σ_f b h²/6"))
+    setup = ("An ice beam (PMB, E = 5 GPa, ρ = 900, `thin = true`) 300 mm between end blocks of two columns, 36 mm "
+             "wide, 12 mm thick, with `flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md "
+             "§6b), bent by a pure moment: each layer of both end blocks is driven along the span at 0.1 rad/s times "
+             "its lever about the mid-plane (ramped in over 5 ms), so that the outer fibre reaches σ_f/E after about "
+             "25 ms. The moment is Σ F_y z over the right block's layers (their reactions); the peak is the largest "
+             "over the run. Beside it, the same beam with s0 = σ_f/E given as `critical_stretch`.\n\n"
+             + _table(["layers", "Δx (mm)", "strength from", "s0", "peak moment (N m)", "σ_f b h²/6 (N m)", "ratio",
+                       "at (ms)", "broken bonds at the end"], rows))
+    return setup, checks, "", {}

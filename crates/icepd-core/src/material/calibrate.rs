@@ -24,9 +24,10 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
         || mat.fracture_energy.ok_or_else(|| Error::invalid(mat.key(), "needs fracture_energy or critical_stretch"));
     let (mut c, mut s0) = match mat.model {
         Model::Pmb => {
-            let s0 = match mat.critical_stretch {
-                Some(s) => s,
-                None => pmb::critical_stretch(energy()?, k, delta),
+            let s0 = match (mat.critical_stretch, mat.flexural_strength) {
+                (Some(s), _) => s,
+                (None, Some(f)) => f / mat.youngs_modulus, // scaled by the layer count at build
+                (None, None) => pmb::critical_stretch(energy()?, k, delta),
             };
             (pmb::bond_constant(k, delta), s0)
         }
@@ -34,9 +35,10 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
             if calibrated {
                 g /= lps::lattice_shear_ratio(b.horizon, inverse_length);
             }
-            let s0 = match mat.critical_stretch {
-                Some(s) => s,
-                None => lps::critical_stretch(energy()?, k, g, delta),
+            let s0 = match (mat.critical_stretch, mat.flexural_strength) {
+                (Some(s), _) => s,
+                (None, Some(f)) => f / mat.youngs_modulus,
+                (None, None) => lps::critical_stretch(energy()?, k, g, delta),
             };
             (pmb::bond_constant((k + 4.0 * g / 3.0) / LPS_STEP_RATIO, delta), s0)
         }
@@ -64,5 +66,6 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
         },
         surface_correction: b.surface_correction,
         thin: b.thin,
+        flexural: mat.flexural_strength.is_some() && mat.critical_stretch.is_none(),
     })
 }

@@ -26,6 +26,29 @@ pub struct BodyParams {
     pub surface_correction: bool,
     /// Correct bending where the body is a few layers thick (thin.rs).
     pub thin: bool,
+    /// `bond.failure.s0` is the outer-fibre strain of a flexural strength, to be scaled by the
+    /// body's layer count (`strength_for_layers`).
+    pub flexural: bool,
+}
+
+/// Bodies with their flexural critical stretch scaled to their layer count: the outermost bonds sit
+/// at `z = ±(h − Δx)/2` and see `1 − 1/n` of the outer-fibre strain (docs/theory.md §6b).
+fn strength_for_layers(p: &Prepared, bodies: &[BodyParams]) -> Vec<BodyParams> {
+    bodies
+        .iter()
+        .zip(&p.body_ranges)
+        .map(|(b, r)| {
+            let mut b = *b;
+            if b.flexural {
+                let n = thin::layers(&p.x0[r.clone()], b.bond.spacing);
+                if (2..=thin::MAX_LAYERS).contains(&n) {
+                    b.bond.failure.s0 *= 1.0 - 1.0 / n as f64;
+                }
+                b.flexural = false;
+            }
+            b
+        })
+        .collect()
 }
 
 pub struct Simulation {
@@ -178,6 +201,8 @@ pub struct ModelSurvey {
     /// the body's weights, relative to the continuum (`thin::plate_moduli`).
     pub layers: Vec<usize>,
     pub plate_moduli: Vec<Option<[f64; 2]>>,
+    /// Per body: the tensile critical stretch as built (a flexural strength scaled to the layers).
+    pub critical_stretch: Vec<f64>,
     pub stable_dt: f64,
     pub bytes: usize,
 }
@@ -189,6 +214,7 @@ pub fn survey_model(
     bodies: &[BodyParams],
 ) -> Result<ModelSurvey, Error> {
     let p = prepare(points, volumes, body, bodies);
+    let bodies = &strength_for_layers(&p, bodies);
     let sv = families0(&p, bodies)?;
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
@@ -229,6 +255,7 @@ pub fn survey_model(
         contact_stable_dt,
         layers,
         plate_moduli,
+        critical_stretch: bodies.iter().map(|b| b.bond.failure.s0).collect(),
         stable_dt: stable,
         bytes,
     })
@@ -258,6 +285,7 @@ impl Simulation {
             return Err(Error::invalid("bodies", format!("body id {b} has no parameters")));
         }
         let prep = prepare(points, volumes, body, bodies);
+        let bodies = &strength_for_layers(&prep, bodies);
         let sv = families0(&prep, bodies)?;
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);

@@ -51,6 +51,10 @@ pub struct MaterialSpec {
     pub fracture_energy: Option<f64>,
     /// Tensile critical stretch s0 (dimensionless).
     pub critical_stretch: Option<f64>,
+    /// Flexural strength σ_f, Pa: s0 such that a body's outermost bonds break when the continuum's
+    /// outer fibre reaches σ_f/E (docs/theory.md §6b); instead of the two above.
+    #[serde(default)]
+    pub flexural_strength: Option<f64>,
     /// Compressive critical stretch (positive, dimensionless); none by default.
     pub compressive_critical_stretch: Option<f64>,
     /// LPS only; `constant` by default.

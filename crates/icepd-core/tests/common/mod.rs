@@ -17,6 +17,7 @@ pub fn material(model: Model, e: f64, nu: f64, density: f64, s0: f64) -> Materia
         poissons_ratio: nu,
         fracture_energy: None,
         critical_stretch: Some(s0),
+        flexural_strength: None,
         compressive_critical_stretch: None,
         influence: Influence::Constant,
         failure: Failure::Stretch,
