@@ -220,7 +220,7 @@ def thin_foundation(quick=False, threads=0):
 LEISSA_CLAMPED = {"(1,1)": 35.985, "(2,1)": 73.394, "(2,2)": 108.22}
 
 
-def clamped_plate_case(layers, correction, side=0.24):
+def clamped_plate_case(layers, correction, side=0.48):
     """A square steel plate `side` between clamp faces, 12 mm thick (along z), each edge clamped by
     two fixed columns outside the faces."""
     sp = THICK / layers
@@ -285,10 +285,10 @@ def plate_frequencies(case, side, threads, periods=12):
 
 @register("thin_modes", "A clamped square steel plate 3-4 layers thick: its first three natural frequencies against Leissa")
 def thin_modes(quick=False, threads=0):
-    side = 0.24
+    side = 0.48  # a/h = 40: at a/h = 20 shear and rotary inertia lower the (2,2) frequency by several %
     d = E * THICK ** 3 / (12 * (1 - NU ** 2))
     base = math.sqrt(d / (STEEL["density"] * THICK)) / (2 * math.pi * side ** 2)
-    variants = [(3, "off"), (3, "thin")] + ([] if quick else [(3, "surface"), (4, "off"), (4, "thin")])
+    variants = [(3, "thin")] + ([] if quick else [(3, "off"), (4, "thin")])
     rows, checks = [], []
     for layers, corr in variants:
         sp = THICK / layers
@@ -306,7 +306,9 @@ def thin_modes(quick=False, threads=0):
     for mode in LEISSA_CLAMPED:
         head += [f"{mode} (Hz)", "Leissa (Hz)", "ratio", "ratio, a + Δx"]
     setup = (f"A steel plate (E = 210 GPa, ν = 1/4, ρ = 7800) {1e3 * side:g} mm square between clamp faces (two "
-             "fixed columns outside each face), 12 mm thick, set vibrating freely by an initial velocity of 1 mm/s "
+             "fixed columns outside each face), 12 mm thick (a/h = 40; at a/h = 20 the 3-layer plate's three "
+             "frequencies came out 0.951, 0.930 and 0.913 of Leissa's thin-plate values, the higher modes lowered "
+             "by shear and rotary inertia as in Mindlin's plate), set vibrating freely by an initial velocity of 1 mm/s "
              "times the sum of three trial shapes, one per symmetry class ((1 − cos)(1 − cos), sin(1 − cos)(1 − cos), "
              "sin(1 − cos) sin(1 − cos)). Each class's modal coordinate (the deflection projected on its shape) is "
              "recorded for 12 periods of the fundamental and its lowest strong spectral peak taken (Hann window, "
@@ -320,65 +322,90 @@ def thin_modes(quick=False, threads=0):
 ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 5.0e9}
 
 
-def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.036, end=0.04, rate=0.1):
-    """An ice beam (E = 5 GPa, flexural strength `strength`) `span` between its end blocks (two
-    columns each), `width` wide and 12 mm thick (along x), bent by a pure moment: each layer of the
-    end blocks is driven along the span at `rate` (rad/s) times its lever about the mid-plane,
-    ramped in over 5 ms, so that the ends rotate apart. `given_stretch` gives s0 = σ_f/E directly
-    instead of `flexural_strength`."""
+def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.036, end=0.035, moment=0.6,
+                 ramp=0.03, zone=0.06):
+    """A free ice beam (E = 5 GPa, flexural strength `strength`) `span` long, `width` wide and 12 mm
+    thick (along x), bent by a pure moment: a couple ramped from 0 to `moment` N m over `ramp`, applied
+    at each end as forces along the span, each layer's in proportion to its
+    lever about the mid-plane, spread over the last `zone` of each end (a linear traction, so that
+    no clamp concentrates the strain).
+    `given_stretch` gives s0 = σ_f/E directly instead of `flexural_strength`."""
     sp = THICK / layers
     h, e = 0.5 * span, 0.25 * sp
     mat = dict(ICE, **({"critical_stretch": strength / ICE["youngs_modulus"]} if given_stretch
                        else {"flexural_strength": strength}))
-    bounds = []
-    for side, sign, (lo, hi) in (("l", -1, (-1, -h)), ("r", 1, (h, 1))):
-        for k in range(layers):
-            xk = (k + 0.5) * sp
-            lever = xk - 0.5 * THICK
-            bounds.append({"name": f"{side}{k}", "region": _box([xk - e, lo, -1], [xk + e, hi, 1]),
-                           "velocity": {"y": sign * rate * lever}, "time": {"ramp": {"duration": 5.0e-3}}})
+    levers = [(k + 0.5) * sp - 0.5 * THICK for k in range(layers)]
+    second = sum(z * z for z in levers)
+    loads = []
+    for sign, (lo, hi) in ((-1, (-1, -h + zone)), (1, (h - zone, 1))):
+        for k, z in enumerate(levers):
+            if abs(z) > 1e-12:
+                xk = (k + 0.5) * sp
+                loads.append({"region": _box([xk - e, lo, -1], [xk + e, hi, 1]),
+                              "force": [0.0, sign * moment * z / second, 0.0], "time": {"ramp": {"duration": ramp}}})
     body = {"material": "ice", "spacing": sp, "horizon": 3.015, "thin": True,
-            "shape": _box([0, -h - 2 * sp, 0], [THICK, h + 2 * sp, width])}
+            "shape": _box([0, -h, 0], [THICK, h, width])}
     raw = {"title": "ice beam in pure bending", "time": {"end": end}, "output": {"history_every": 2.0e-5},
-           "materials": {"ice": mat}, "bodies": {"b": body}, "boundaries": [dict(b, body="b") for b in bounds]}
+           "materials": {"ice": mat}, "bodies": {"b": body}, "loads": [dict(x, body="b") for x in loads]}
     return from_dict(raw, EXAMPLES / "thin.toml")
 
 
-def _peak_moment(case, layers, threads):
-    from ..run import run
+def _failure_moment(case, moment=0.6, ramp=0.03, threads=0):
+    """The applied moment when the first bond breaks and when 0.1% of the bonds have (the crack),
+    and where the first break is along the span (m)."""
+    from ..model import build
 
-    res = run(case, None, threads=threads, progress=False)
-    h = res.history
-    sp = THICK / layers
-    m = sum(h[f"r{k}.fy"] * ((k + 0.5) * sp - 0.5 * THICK) for k in range(layers))
-    i = int(np.argmax(np.abs(m)))
-    return float(abs(m[i])), float(h["time"][i]), float(h["broken_bond_fraction"][-1])
+    m = build(case, threads)
+    sim = m.sim
+    sim.advance(0)
+    every = max(1, int(2.0e-5 / sim.dt))
+    first = where = None
+    while sim.time < case.end:
+        sim.advance(every)
+        d = sim.damage()
+        broken = float(np.mean(d))  # damage is the broken share of each particle's bonds
+        if first is None and broken > 0:
+            first = min(sim.time / ramp, 1.0) * moment
+            where = float(sim.reference_positions()[int(np.argmax(d)), 1])
+        if broken > 1e-3:
+            return first, min(sim.time / ramp, 1.0) * moment, where
+    return first, None, where
 
 
 @register("thin_flexure", "An ice beam 3-4 layers thick in pure bending: the failure moment against its flexural strength")
 def thin_flexure(quick=False, threads=0):
     strength, width = 0.5e6, 0.036
-    variants = [(3, False), (3, True), (4, False)] + ([] if quick else [(6, False), (4, True)])
+    variants = [(3, False, 0.06), (3, True, 0.06), (4, False, 0.06)]
+    if not quick:
+        variants += [(3, False, 0.008), (3, False, 0.024), (3, False, 0.048), (6, False, 0.06), (4, True, 0.06)]
     rows, checks = [], []
-    for layers, given in variants:
+    for layers, given, zone in variants:
         sp = THICK / layers
-        case = flexure_case(layers, strength, given, width=width)
-        m, t, broken = _peak_moment(case, layers, threads)
+        first, crack, where = _failure_moment(flexure_case(layers, strength, given, width=width, zone=zone),
+                                              threads=threads)
         b = round(width / sp) * sp
         ref = strength * b * THICK ** 2 / 6
         s0 = strength / ICE["youngs_modulus"] * (1 if given else 1 - 1 / layers)
         how = "s0 = σ_f/E given" if given else "flexural_strength"
-        rows.append([str(layers), f"{1e3 * sp:g}", how, f"{s0:.4e}", f"{m:.3f}", f"{ref:.3f}", f"{m / ref:.3f}",
-                     f"{1e3 * t:.2f}", f"{broken:.4f}"])
-        if not given:
-            checks.append(Check(f"failure moment / σ_f b h²/6, {layers} layers, flexural_strength", m / ref, 1.0, 0.05,
+        rows.append([str(layers), f"{1e3 * sp:g}", how, f"{1e3 * zone:g}", f"{s0:.4e}", f"{first:.4f}", f"{crack:.4f}",
+                     f"{ref:.4f}",
+                     f"{first / ref:.3f}", f"{crack / ref:.3f}", f"{1e3 * where:.0f}"])
+        if not given and zone == 0.06:
+            checks.append(Check(f"moment at the first bond break / σ_f b h²/6, {layers} layers, flexural_strength",
+                                first / ref, 1.0, 0.05,
                                 "beam theory: the outer fibre reaches σ_f = 0.5 MPa at M = σ_f b h²/6"))
-    setup = ("An ice beam (PMB, E = 5 GPa, ρ = 900, `thin = true`) 300 mm between end blocks of two columns, 36 mm "
-             "wide, 12 mm thick, with `flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md "
-             "§6b), bent by a pure moment: each layer of both end blocks is driven along the span at 0.1 rad/s times "
-             "its lever about the mid-plane (ramped in over 5 ms), so that the outer fibre reaches σ_f/E after about "
-             "25 ms. The moment is Σ F_y z over the right block's layers (their reactions); the peak is the largest "
-             "over the run. Beside it, the same beam with s0 = σ_f/E given as `critical_stretch`.\n\n"
-             + _table(["layers", "Δx (mm)", "strength from", "s0", "peak moment (N m)", "σ_f b h²/6 (N m)", "ratio",
-                       "at (ms)", "broken bonds at the end"], rows))
+    setup = ("A free ice beam (PMB, E = 5 GPa, ρ = 900, `thin = true`) 300 mm long, 36 mm wide, 12 mm thick, with "
+             "`flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md §6b), bent by a pure "
+             "moment ramped from 0 to 0.6 N m over 30 ms (about ten periods of its first free mode): at each end, "
+             "forces along the span spread over a load zone (60 mm unless the table says otherwise), each layer's "
+             "in proportion to its lever about the mid-plane (a linear traction; driving the ends by prescribed "
+             "rotation instead clamps them, and the bonds at the clamp break first, at 0.79 of the moment). The "
+             "first break is always at the inner end of the load zone, where the moment builds up, so the "
+             "moment read there is a lower bound of the span's strength that rises toward σ_f b h²/6 as the zone "
+             "lengthens. The moment is read when the first bond breaks and when 0.1% have (the crack through); "
+             "'at' is where along the span the first break is. Beside it, the same beam with s0 = σ_f/E given as "
+             "`critical_stretch`.\n\n"
+             + _table(["layers", "Δx (mm)", "strength from", "load zone (mm)", "s0", "M at the first break (N m)",
+                       "M at 0.1% broken (N m)", "σ_f b h²/6 (N m)", "ratio, first", "ratio, 0.1%",
+                       "first break at y (mm)"], rows))
     return setup, checks, "", {}
