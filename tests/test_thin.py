@@ -98,3 +98,52 @@ def test_flexural_strength_sets_the_outer_bonds_stretch(tmp_path):
     rc, out, err = _check(p)
     assert rc == 0, err
     assert json.loads(out)["bodies"]["plate"]["critical_stretch"] == pytest.approx(0.5e6 / 210e9 * 2 / 3, rel=1e-12)
+
+
+def test_thin_body_meets_a_3d_body_through_an_interface_and_contact(tmp_path):
+    # a 3-layer thin skin bonded to a 3-D ice block on top, with short-range contact on: builds and
+    # runs, the skin's layer count is reported, and the interface holds bonds
+    p = tmp_path / "skin.toml"
+    p.write_text("""
+[time]
+end = 2e-5
+[contact]
+short_range = true
+[materials.al]
+model = "pmb"
+density = 2700.0
+youngs_modulus = 70.0e9
+critical_stretch = 0.01
+[materials.ice]
+model = "pmb"
+density = 900.0
+youngs_modulus = 9.0e9
+critical_stretch = 1e-3
+[bodies.skin]
+material = "al"
+spacing = 0.001
+horizon = 3.015
+thin = true
+shape = { box = { min = [0, 0, 0], max = [0.03, 0.03, 0.003] } }
+[bodies.ice]
+material = "ice"
+spacing = 0.001
+horizon = 3.015
+thin = true
+velocity = [0, 0, -1.0]
+shape = { box = { min = [0, 0, 0.003], max = [0.03, 0.03, 0.008] } }
+[[interfaces]]
+name = "bond"
+bodies = ["ice", "skin"]
+normal = [0, 0, 1]
+tensile_fracture_energy = 1.0
+shear_fracture_energy = 0.5
+""")
+    rc, out, err = _check(p)
+    assert rc == 0, err
+    rep = json.loads(out)
+    assert rep["bodies"]["skin"]["layers"] == 3 and rep["bodies"]["ice"]["layers"] == 5
+    assert rep["interfaces"]["bond"]["tensile_bonds"] > 0
+    r = subprocess.run([sys.executable, "-m", "icepd", "run", str(p), "--out", str(tmp_path / "run"), "--quiet"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr

@@ -322,8 +322,8 @@ def thin_modes(quick=False, threads=0):
 ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 5.0e9}
 
 
-def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.036, end=0.035, moment=0.6,
-                 ramp=0.03, zone=0.06):
+def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.036, end=0.055, moment=1.0,
+                 ramp=0.05, zone=0.06):
     """A free ice beam (E = 5 GPa, flexural strength `strength`) `span` long, `width` wide and 12 mm
     thick (along x), bent by a pure moment: a couple ramped from 0 to `moment` N m over `ramp`, applied
     at each end as forces along the span, each layer's in proportion to its
@@ -350,7 +350,7 @@ def flexure_case(layers, strength=0.5e6, given_stretch=False, span=0.3, width=0.
     return from_dict(raw, EXAMPLES / "thin.toml")
 
 
-def _failure_moment(case, moment=0.6, ramp=0.03, threads=0):
+def _failure_moment(case, moment=1.0, ramp=0.05, threads=0):
     """The applied moment when the first bond breaks and when 0.1% of the bonds have (the crack),
     and where the first break is along the span (m)."""
     from ..model import build
@@ -387,16 +387,19 @@ def thin_flexure(quick=False, threads=0):
         ref = strength * b * THICK ** 2 / 6
         s0 = strength / ICE["youngs_modulus"] * (1 if given else 1 - 1 / layers)
         how = "s0 = σ_f/E given" if given else "flexural_strength"
+        if first is None:  # never broke within the ramp: the row says so and the check fails
+            first, where = math.inf, math.nan
+        crack = math.inf if crack is None else crack
         rows.append([str(layers), f"{1e3 * sp:g}", how, f"{1e3 * zone:g}", f"{s0:.4e}", f"{first:.4f}", f"{crack:.4f}",
-                     f"{ref:.4f}",
-                     f"{first / ref:.3f}", f"{crack / ref:.3f}", f"{1e3 * where:.0f}"])
+                     f"{ref:.4f}", f"{first / ref:.3f}", f"{crack / ref:.3f}", f"{1e3 * where:.0f}"])
         if not given and zone == 0.06:
             checks.append(Check(f"moment at the first bond break / σ_f b h²/6, {layers} layers, flexural_strength",
                                 first / ref, 1.0, 0.05,
                                 "beam theory: the outer fibre reaches σ_f = 0.5 MPa at M = σ_f b h²/6"))
     setup = ("A free ice beam (PMB, E = 5 GPa, ρ = 900, `thin = true`) 300 mm long, 36 mm wide, 12 mm thick, with "
              "`flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md §6b), bent by a pure "
-             "moment ramped from 0 to 0.6 N m over 30 ms (about ten periods of its first free mode): at each end, "
+             "moment ramped from 0 to 1 N m over 50 ms (it reaches σ_f b h²/6 after about seven periods of the "
+             "beam's first free mode): at each end, "
              "forces along the span spread over a load zone (60 mm unless the table says otherwise), each layer's "
              "in proportion to its lever about the mid-plane (a linear traction; driving the ends by prescribed "
              "rotation instead clamps them, and the bonds at the clamp break first, at 0.79 of the moment). The "
