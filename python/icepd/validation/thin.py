@@ -130,7 +130,8 @@ def ss_plate_case(layers, correction, side=0.24, pressure=1.0e4):
     edges = [_box([-1, -1, -1], [-h + e, 1, 1]), _box([h - e, -1, -1], [1, 1, 1]),
              _box([-1, -1, -1], [1, -h + e, 1]), _box([-1, h - e, -1], [1, 1, 1])]
     probes = [_probe(n, [x - e, y - e, -1], [x + e, y + e, 1])
-              for n, x, y in (("c", 0, 0), ("xp", 2 * sp, 0), ("xm", -2 * sp, 0), ("yp", 0, 2 * sp), ("ym", 0, -2 * sp))]
+              for n, x, y in (("c", 0, 0), ("xp", 2 * sp, 0), ("xm", -2 * sp, 0),
+                              ("yp", 0, 2 * sp), ("ym", 0, -2 * sp))]
     return _case("simply supported square steel plate under a uniform pressure",
                  _box([-h - sp / 2, -h - sp / 2, 0], [h + sp / 2, h + sp / 2, THICK]), correction, sp, 9.0e-3,
                  [{"region": _box([-h + e, -h + e, -1], [h - e, h - e, 1]),
@@ -138,7 +139,8 @@ def ss_plate_case(layers, correction, side=0.24, pressure=1.0e4):
                  [{"region": r, "fixed": ["z"]} for r in edges], probes)
 
 
-@register("thin_plate", "A simply supported square steel plate 3-4 layers thick under pressure: Kirchhoff's deflection and moment")
+@register("thin_plate", "A simply supported square steel plate 3-4 layers thick under pressure: "
+                        "Kirchhoff's deflection and moment")
 def thin_plate(quick=False, threads=0):
     side, q = 0.24, 1.0e4
     aw, am = navier_square(NU)
@@ -185,7 +187,8 @@ def foundation_case(layers, correction, length=1.0, width=0.036, load=500.0, mod
                  floating={"water_density": rho_w, "gravity": modulus / rho_w})
 
 
-@register("thin_foundation", "A steel strip 3-4 layers thick on an elastic foundation under a point load: Hetényi's deflection")
+@register("thin_foundation", "A steel strip 3-4 layers thick on an elastic foundation under a point load: "
+                             "Hetényi's deflection")
 def thin_foundation(quick=False, threads=0):
     length, width, load, k0 = 1.0, 0.036, 500.0, 1.2e9
     k = k0 * width  # N/m per m of beam
@@ -283,7 +286,8 @@ def plate_frequencies(case, side, threads, periods=12):
     return out, n * ts
 
 
-@register("thin_modes", "A clamped square steel plate 3-4 layers thick: its first three natural frequencies against Leissa")
+@register("thin_modes", "A clamped square steel plate 3-4 layers thick: its first three natural frequencies "
+                        "against Leissa")
 def thin_modes(quick=False, threads=0):
     side = 0.48  # a/h = 40: at a/h = 20 shear and rotary inertia lower the (2,2) frequency by several %
     d = E * THICK ** 3 / (12 * (1 - NU ** 2))
@@ -308,8 +312,9 @@ def thin_modes(quick=False, threads=0):
     setup = (f"A steel plate (E = 210 GPa, ν = 1/4, ρ = 7800) {1e3 * side:g} mm square between clamp faces (two "
              "fixed columns outside each face), 12 mm thick (a/h = 40; at a/h = 20 the 3-layer plate's three "
              "frequencies came out 0.951, 0.930 and 0.913 of Leissa's thin-plate values, the higher modes lowered "
-             "by shear and rotary inertia as in Mindlin's plate), set vibrating freely by an initial velocity of 1 mm/s "
-             "times the sum of three trial shapes, one per symmetry class ((1 − cos)(1 − cos), sin(1 − cos)(1 − cos), "
+             "by shear and rotary inertia as in Mindlin's plate), set vibrating freely by an initial velocity of "
+             "1 mm/s times the sum of three trial shapes, one per symmetry class ((1 − cos)(1 − cos), "
+             "sin(1 − cos)(1 − cos), "
              "sin(1 − cos) sin(1 − cos)). Each class's modal coordinate (the deflection projected on its shape) is "
              "recorded for 12 periods of the fundamental and its lowest strong spectral peak taken (Hann window, "
              "16x zero padding, parabolic interpolation). Reference: Leissa (1969), ω a² sqrt(ρh/D) = 35.985, "
@@ -372,7 +377,8 @@ def _failure_moment(case, moment=1.0, ramp=0.05, threads=0):
     return first, None, where
 
 
-@register("thin_flexure", "An ice beam 3-4 layers thick in pure bending: the failure moment against its flexural strength")
+@register("thin_flexure", "An ice beam 3-4 layers thick in pure bending: the failure moment against its "
+                          "flexural strength")
 def thin_flexure(quick=False, threads=0):
     strength, width = 0.5e6, 0.036
     variants = [(3, False, 0.06), (3, True, 0.06), (4, False, 0.06)]
@@ -397,7 +403,8 @@ def thin_flexure(quick=False, threads=0):
                                 first / ref, 1.0, 0.05,
                                 "beam theory: the outer fibre reaches σ_f = 0.5 MPa at M = σ_f b h²/6"))
     setup = ("A free ice beam (PMB, E = 5 GPa, ρ = 900, `thin = true`) 300 mm long, 36 mm wide, 12 mm thick, with "
-             "`flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md §6b), bent by a pure "
+             "`flexural_strength = 0.5e6` Pa (s0 = (σ_f/E)(1 − 1/n) at n layers, docs/theory.md §6b), bent by a "
+             "pure "
              "moment ramped from 0 to 1 N m over 50 ms (it reaches σ_f b h²/6 after about seven periods of the "
              "beam's first free mode): at each end, "
              "forces along the span spread over a load zone (60 mm unless the table says otherwise), each layer's "
