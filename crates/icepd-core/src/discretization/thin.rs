@@ -198,7 +198,8 @@ pub fn plate_moment(m: f64, n: usize, k: usize) -> f64 {
 
 /// Per particle of one body: the length of the shortest straight run of particles through it along
 /// a lattice axis (capped at `MAX_LAYERS + 1`, "thick") and its place in that run. Points must lie
-/// on the body's lattice; `None` if one is off it by more than 1% of the spacing.
+/// on the body's lattice; `None` if one is off it by more than 1% of the spacing, or if they fill
+/// less than 1/64 of their lattice box.
 pub fn runs(points: &[[f64; 3]], spacing: f64) -> Option<Vec<(u8, u8)>> {
     runs_every(points, spacing, 1)
 }
@@ -223,14 +224,14 @@ fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<Vec<(u
         }
         keys.push(k);
     }
-    let set: HashMap<[i64; 3], ()> = keys.iter().map(|&k| (k, ())).collect();
+    let set = Occupancy::new(&keys)?;
     let cap = MAX_LAYERS + 1;
     let walk = |k: [i64; 3], axis: usize, dir: i64| {
         let mut q = k;
         let mut s = 0;
         while s < cap {
             q[axis] += dir;
-            if !set.contains_key(&q) {
+            if !set.contains(q) {
                 break;
             }
             s += 1;
@@ -253,6 +254,47 @@ fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<Vec<(u
             })
             .collect(),
     )
+}
+
+/// Which cells of a body's lattice box hold a particle: one bit per cell (a box of a few million
+/// cells is a few hundred kB, where a hash set of the particles' keys would be tens of MB).
+struct Occupancy {
+    dims: [i64; 3],
+    bits: Vec<u64>,
+}
+
+impl Occupancy {
+    /// `None` for a lattice box more than 64 times as many cells as particles (not a filled shape).
+    fn new(keys: &[[i64; 3]]) -> Option<Self> {
+        let mut dims = [0i64; 3];
+        for k in keys {
+            for a in 0..3 {
+                dims[a] = dims[a].max(k[a] + 1);
+            }
+        }
+        let cells = dims.iter().try_fold(1u64, |n, &d| n.checked_mul(d as u64))?;
+        if cells > 64 * keys.len().max(1) as u64 {
+            return None;
+        }
+        let mut o = Occupancy { dims, bits: vec![0u64; cells.div_ceil(64) as usize] };
+        for &k in keys {
+            let c = o.cell(k);
+            o.bits[c / 64] |= 1 << (c % 64);
+        }
+        Some(o)
+    }
+
+    fn cell(&self, k: [i64; 3]) -> usize {
+        ((k[0] * self.dims[1] + k[1]) * self.dims[2] + k[2]) as usize
+    }
+
+    fn contains(&self, k: [i64; 3]) -> bool {
+        if (0..3).any(|a| k[a] < 0 || k[a] >= self.dims[a]) {
+            return false;
+        }
+        let c = self.cell(k);
+        self.bits[c / 64] >> (c % 64) & 1 == 1
+    }
 }
 
 /// The layers through a body's thinnest dimension: the median over its particles (at most 200,000
@@ -359,5 +401,8 @@ mod tests {
         assert_eq!(r[5 * 20].1, 1);
         pts[0][0] += 0.1;
         assert!(runs(&pts, 0.5).is_none());
+        // two particles 100 spacings apart do not fill a lattice box
+        assert!(runs(&[[0.0; 3], [50.0, 50.0, 0.0]], 0.5).is_none());
+        assert_eq!(layers(&[[0.0; 3], [50.0, 50.0, 0.0]], 0.5), 0);
     }
 }
