@@ -1,11 +1,10 @@
 """Thin bodies (docs/theory.md §6b): the layer count and plate moduli that `icepd check` reports, the
 refusals, and a short cantilever against Timoshenko's beam."""
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 from icepd.run import run
 from icepd.validation.thin import THICK, cantilever_case, timoshenko_cantilever
@@ -34,8 +33,7 @@ shape = {{ box = {{ min = [0, 0, 0], max = [0.1, 0.08, {thickness}] }} }}
 
 
 def _check(path):
-    r = subprocess.run([sys.executable, "-m", "icepd", "check", str(path), "--json"], capture_output=True, text=True)
-    return r.returncode, r.stdout, r.stderr
+    return run_cli("check", path, "--json")
 
 
 def test_check_reports_layers_and_plate_moduli(tmp_path):
@@ -53,9 +51,8 @@ def test_check_reports_layers_and_plate_moduli(tmp_path):
 
 
 def test_check_text_says_how_a_thin_body_bends(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "icepd", "check", str(_plate(tmp_path, 0.012))], capture_output=True,
-                       text=True)
-    assert "3 layers through its thinnest dimension" in r.stdout and "thin = true corrects it" in r.stdout
+    rc, out, _ = run_cli("check", _plate(tmp_path, 0.012))
+    assert "3 layers through its thinnest dimension" in out and "thin = true corrects it" in out
 
 
 @pytest.mark.parametrize("extra,model,key", [("thin = true", "lps", "bodies.plate.thin")])
@@ -144,6 +141,5 @@ shear_fracture_energy = 0.5
     rep = json.loads(out)
     assert rep["bodies"]["skin"]["layers"] == 3 and rep["bodies"]["ice"]["layers"] == 5
     assert rep["interfaces"]["bond"]["tensile_bonds"] > 0
-    r = subprocess.run([sys.executable, "-m", "icepd", "run", str(p), "--out", str(tmp_path / "run"), "--quiet"],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    rc, out, err = run_cli("run", p, "--out", tmp_path / "run", "--quiet")
+    assert rc == 0, err

@@ -13,6 +13,7 @@ import numpy as np
 from ..case import from_dict, load
 from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
+from .thin import KAPPA, G
 
 SEED = {"deflection_mm": 0.011, "experiment_mm": 0.013, "dt": 8.4062e-7}  # Wang et al. 2018 §4.1, §4.2
 FRAMES = (-0.3, 0.0, 0.3)  # stiffener lines, m (examples/stiffened_plate.toml)
@@ -436,7 +437,7 @@ def plate_bending(quick=False, threads=0):
         w = float(np.mean(h["mid.max_displacement"][hold]))
         b, t, span, f = round(0.04 / sp) * sp, layers * sp, 0.30, 1.0e3  # b: the lattice's width
         w_beam = (f / span) * span ** 4 / (384 * 210.0e9 * b * t ** 3 / 12)
-        w_timo = w_beam + (f / span) * span ** 2 / (8 * (5 / 6) * 84.0e9 * b * t)
+        w_timo = w_beam + (f / span) * span ** 2 / (8 * KAPPA * G * b * t)
         s = (span + sp) / span  # the span between the first fixed columns' centres
         w_line = w_beam * s ** 4 + (w_timo - w_beam) * s ** 2
         rows.append((layers, sp, correction, w, w_beam, w_timo, w_line, float(np.ptp(h["mid.max_displacement"][hold]))))

@@ -14,6 +14,7 @@
 //! 5-7% too soft (docs/theory.md §6b).
 
 use crate::discretization::neighbors::partial_volume;
+use crate::discretization::surface;
 use crate::material::pmb::lattice_modulus_ratio;
 use std::collections::HashMap;
 
@@ -319,28 +320,47 @@ pub fn corrected_moduli(m: f64, n: usize, surface_correction: bool, thin: bool) 
     if !(1..=MAX_LAYERS).contains(&n) {
         return None;
     }
-    let g: Vec<f64> = if thin && n >= 3 {
-        layer_weights(m, n)
-    } else if thin || surface_correction {
-        let bulk = crate::discretization::surface::bulk_moment(m, 1.0);
-        (0..n).map(|k| (bulk / plate_moment(m, n, k)).sqrt()).collect()
-    } else {
-        vec![1.0; n]
-    };
+    // the interior of an ideal plate, weighted as the build weights a particle (`Tables`)
+    let mut tables = Tables::new(m, 1.0);
+    let g: Vec<f64> = (0..n)
+        .map(|k| {
+            let run = thin.then_some((n as u8, k as u8));
+            if thin || surface_correction {
+                tables.particle_weight(run, plate_moment(m, n, k))
+            } else {
+                1.0
+            }
+        })
+        .collect();
     let e = plate_moduli(m, &g);
     Some([e[0], if n == 1 { 0.0 } else { e[1] }])
 }
 
-/// A body's thin-correction tables: layer weights and plate moments for 3..=`MAX_LAYERS` layers.
+/// A corrected body's weights: the thin correction's layer weights and plate moments for
+/// 3..=`MAX_LAYERS` layers, and the surface correction's bulk moment for the rest.
 pub struct Tables {
     m: f64,
+    /// Spacing⁴ and the bulk moment `S_bulk` on the body's spacing (surface.rs).
+    h4: f64,
+    bulk: f64,
     weights: HashMap<usize, Vec<f64>>,
     moments: HashMap<usize, Vec<f64>>,
 }
 
 impl Tables {
-    pub fn new(m: f64) -> Self {
-        Tables { m, weights: HashMap::new(), moments: HashMap::new() }
+    /// For a horizon of `m` spacings of `spacing`.
+    pub fn new(m: f64, spacing: f64) -> Self {
+        let bulk = surface::bulk_moment(m, spacing);
+        Tables { m, h4: spacing.powi(4), bulk, weights: HashMap::new(), moments: HashMap::new() }
+    }
+
+    /// The weight `sqrt(λ_i)` of a particle with moment `moment` (`S_i`, surface.rs) and, for a thin
+    /// body, `run` (its layer count and place, `runs`): the thin correction's where the run has
+    /// 3..=`MAX_LAYERS` layers, the surface correction's otherwise.
+    pub fn particle_weight(&mut self, run: Option<(u8, u8)>, moment: f64) -> f64 {
+        let h4 = self.h4;
+        run.and_then(|(n, k)| self.weight(n as usize, k as usize, moment / h4))
+            .unwrap_or_else(|| surface::root_factor(self.bulk, moment))
     }
 
     /// The weight `g_k (S_plate/S_i)^(1/4)` of a particle in an n-layer run at place k with moment

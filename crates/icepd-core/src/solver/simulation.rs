@@ -6,7 +6,7 @@ use crate::contact::structure::Structure;
 use crate::contact::structures::{ParticleView, StructureContact};
 use crate::discretization::neighbors::{survey, BodyRange, Families};
 use crate::discretization::record::Rec;
-use crate::discretization::{surface, thin};
+use crate::discretization::thin;
 use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
@@ -31,16 +31,25 @@ pub struct BodyParams {
     pub flexural: bool,
 }
 
-/// Bodies with their flexural critical stretch scaled to their layer count: the outermost bonds sit
-/// at `z = ±(h − Δx)/2` and see `1 − 1/n` of the outer-fibre strain (docs/theory.md §6b).
-fn strength_for_layers(p: &Prepared, bodies: &[BodyParams]) -> Vec<BodyParams> {
+/// Per body: its layer count (thin.rs `layers`) where `wanted`, 0 elsewhere.
+fn body_layers(p: &Prepared, bodies: &[BodyParams], wanted: impl Fn(&BodyParams) -> bool) -> Vec<usize> {
+    p.body_ranges
+        .iter()
+        .zip(bodies)
+        .map(|(r, b)| if wanted(b) { thin::layers(&p.x0[r.clone()], b.bond.spacing) } else { 0 })
+        .collect()
+}
+
+/// Bodies with their flexural critical stretch scaled to their layer count (`body_layers`): the
+/// outermost bonds sit at `z = ±(h − Δx)/2` and see `1 − 1/n` of the outer-fibre strain
+/// (docs/theory.md §6b).
+fn strength_for_layers(bodies: &[BodyParams], layers: &[usize]) -> Vec<BodyParams> {
     bodies
         .iter()
-        .zip(&p.body_ranges)
-        .map(|(b, r)| {
+        .zip(layers)
+        .map(|(b, &n)| {
             let mut b = *b;
             if b.flexural {
-                let n = thin::layers(&p.x0[r.clone()], b.bond.spacing);
                 if (2..=thin::MAX_LAYERS).contains(&n) {
                     b.bond.failure.s0 *= 1.0 - 1.0 / n as f64;
                 }
@@ -170,17 +179,14 @@ fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
 /// (thin.rs), the surface correction elsewhere (surface.rs).
 fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [f64]) -> Result<(), String> {
     let (m, h) = (bp.bond.horizon / bp.bond.spacing, bp.bond.spacing);
-    let bulk = surface::bulk_moment(m, h);
     let runs = if bp.thin {
         Some(thin::runs(x0, h).ok_or("thin needs particles on the body's lattice (a body built from a shape)")?)
     } else {
         None
     };
-    let mut tables = thin::Tables::new(m);
-    let h4 = h.powi(4);
+    let mut tables = thin::Tables::new(m, h);
     for (i, w) in out.iter_mut().enumerate() {
-        let t = runs.as_ref().and_then(|r| tables.weight(r[i].0 as usize, r[i].1 as usize, moment[i] / h4));
-        *w = t.unwrap_or_else(|| surface::root_factor(bulk, moment[i]));
+        *w = tables.particle_weight(runs.as_ref().map(|r| r[i]), moment[i]);
     }
     Ok(())
 }
@@ -214,7 +220,8 @@ pub fn survey_model(
     bodies: &[BodyParams],
 ) -> Result<ModelSurvey, Error> {
     let p = prepare(points, volumes, body, bodies);
-    let bodies = &strength_for_layers(&p, bodies);
+    let layers = body_layers(&p, bodies, |_| true);
+    let bodies = &strength_for_layers(bodies, &layers);
     let sv = families0(&p, bodies)?;
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
@@ -240,8 +247,6 @@ pub fn survey_model(
             stable_dt_with_contact(bp.density, &bp.bond, body_stiffness[b], body_volume[b], contact_stiffness[b])
         })
         .collect();
-    let layers: Vec<usize> =
-        p.body_ranges.iter().zip(bodies).map(|(r, b)| thin::layers(&p.x0[r.clone()], b.bond.spacing)).collect();
     let plate_moduli = layers
         .iter()
         .zip(bodies)
@@ -285,7 +290,7 @@ impl Simulation {
             return Err(Error::invalid("bodies", format!("body id {b} has no parameters")));
         }
         let prep = prepare(points, volumes, body, bodies);
-        let bodies = &strength_for_layers(&prep, bodies);
+        let bodies = &strength_for_layers(bodies, &body_layers(&prep, bodies, |b| b.flexural));
         let sv = families0(&prep, bodies)?;
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
