@@ -164,6 +164,20 @@ class Contact:
 
 
 @dataclass
+class Solver:
+    """[solver] (docs/case-format.md, docs/theory.md §16): explicit dynamics, or dynamic relaxation of
+    load steps over the case's time taken as pseudo-time."""
+    kind: str = "explicit"  # | "dynamic_relaxation"
+    viscous_damping: float = 0.0  # 1/s, explicit: f -= rho alpha v
+    local_damping: float = 0.0  # explicit: f_k -= a |f_k| sign(v_k), 0 <= a < 1
+    load_steps: int = 100  # dynamic relaxation: equal load steps over [0, time.end]
+    tolerance: float = 1e-4  # out-of-balance force / external load at equilibrium
+    max_iterations: int = 100_000  # per load step
+    max_rounds: int = 10_000  # re-equilibrations after bonds broke, per load step
+    safety: float = 0.7  # the fictitious step as a share of the stable step (time.safety)
+
+
+@dataclass
 class Water:
     """[water]: the bodies below the plane z = level feel buoyancy, drag and added mass (docs/theory.md §13b)."""
     bodies: list  # body names
@@ -219,6 +233,12 @@ class Case:
     fragments: bool = True  # fragments.csv, plots/fragments.png and summary statistics at the end
     gravity: list = field(default_factory=lambda: [0.0, 0.0, 0.0])  # m/s², on every body
     water: Water | None = None
+    solver: Solver = field(default_factory=Solver)
+
+    @property
+    def relaxation(self) -> bool:
+        """Whether the case is stepped by dynamic relaxation (its time is pseudo-time)."""
+        return self.solver.kind == "dynamic_relaxation"
 
 
 class _V:
@@ -608,10 +628,11 @@ def _from_dict(v, raw, path):
     gravity = _gravity_section(v, raw, bodies)
     water = _water_section(v, raw, bodies, gravity if "gravity" in raw else None)
     watches, line_load, frags = _output_references(v, o, bodies, contact, end, output["pictures_at"])
+    solver = _solver_section(v, raw, dt, safety)
     return Case(path=Path(path) if path else Path("<case>"), title=title, end=end, dt=dt, safety=safety, **output,
                 materials=materials, bodies=bodies, boundaries=boundaries, loads=loads, raw=raw,
                 structures=structures, contact=contact, interfaces=interfaces, max_displacement=watches,
-                line_load=line_load, fragments=frags, gravity=gravity, water=water)
+                line_load=line_load, fragments=frags, gravity=gravity, water=water, solver=solver)
 
 
 def _top_level(v, raw):
@@ -620,7 +641,7 @@ def _top_level(v, raw):
     if deep is not None:
         v.err(deep, f"tables and arrays nested more than {MAX_DEPTH} deep")
     top = {"title", "time", "output", "materials", "bodies", "boundaries", "loads", "structures",
-           "contact", "interfaces", "gravity", "water"} | set(NOT_YET)
+           "contact", "interfaces", "gravity", "water", "solver"} | set(NOT_YET)
     v.table(raw, "", top, ("time", "materials", "bodies"))
     for k, why in NOT_YET.items():
         if k in raw:
@@ -855,6 +876,41 @@ def _contact_section(v, raw):
         v.err("contact.reference_factor", f"must be at most 1 (particles would repel at their reference distance), "
                                           f"got {contact.reference_factor:g}")
     return contact
+
+
+SOLVER_KEYS = {"explicit": {"kind", "viscous_damping", "local_damping"},
+               "dynamic_relaxation": {"kind", "load_steps", "tolerance", "max_iterations", "max_rounds"}}
+
+
+def _solver_section(v, raw, dt, safety):
+    """[solver] → Solver (docs/case-format.md); what it cannot combine with (water, rate laws, initial
+    velocities) the engine refuses when the model is built (solver/setup.rs)."""
+    s = v.table(raw.get("solver", {}), "solver", SOLVER_KEYS["explicit"] | SOLVER_KEYS["dynamic_relaxation"])
+    kind = v.string(s.get("kind", "explicit"), "solver.kind", tuple(SOLVER_KEYS))
+    for k in s:
+        if k not in SOLVER_KEYS[kind]:
+            other = next(x for x in SOLVER_KEYS if x != kind)
+            v.err(f"solver.{k}", f"is a key of kind = \"{other}\", not of kind = \"{kind}\"")
+    out = Solver(kind=kind, safety=safety)
+    if kind == "explicit":
+        out.viscous_damping = v.number(s.get("viscous_damping", 0.0), "solver.viscous_damping", nonneg=True)
+        out.local_damping = v.number(s.get("local_damping", 0.0), "solver.local_damping", nonneg=True)
+        if out.local_damping >= 1:
+            v.err("solver.local_damping", f"must be below 1 (a share of the force), got {out.local_damping:g}")
+        return out
+    if dt is not None:
+        v.err("time.dt", "is the explicit time step; dynamic relaxation steps the load by solver.load_steps over "
+                         "time.end (and finds its own fictitious step)")
+    out.load_steps = v.integer(s.get("load_steps", 100), "solver.load_steps", minimum=1)
+    out.tolerance = v.number(s.get("tolerance", 1e-4), "solver.tolerance", positive=True)
+    if out.tolerance >= 1:
+        v.err("solver.tolerance", f"is a share of the external load and must be below 1, got {out.tolerance:g}")
+    out.max_iterations = v.integer(s.get("max_iterations", 100_000), "solver.max_iterations", minimum=1)
+    out.max_rounds = v.integer(s.get("max_rounds", 10_000), "solver.max_rounds", minimum=0)
+    for key in ("load_steps", "max_iterations", "max_rounds"):
+        if getattr(out, key) > 10**12:
+            v.err(f"solver.{key}", f"must be at most 1e12 (no run could finish more), got {getattr(out, key)}")
+    return out
 
 
 def _gravity_section(v, raw, bodies):

@@ -31,7 +31,12 @@ def fingerprint(case, with_title=False, files=True) -> str:
     triangles). `with_title` and `files=False` give the forms written before the title was left out
     and before structure meshes and tables were covered (`accepted`)."""
     raw = {k: v for k, v in case.raw.items() if k != "output" and (with_title or k != "title")}
-    raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "end"}
+    if getattr(case, "relaxation", False):
+        # a relaxation's load step is time.end / load_steps, so its end is physics; its iteration
+        # limits are not (a resume may allow more)
+        raw["solver"] = {k: v for k, v in raw["solver"].items() if k not in ("max_iterations", "max_rounds")}
+    else:
+        raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "end"}
     h = hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode())
     for b in case.bodies.values():
         if b.shape.points is not None:

@@ -142,10 +142,22 @@ def cmd_check(a):
         print(f"bonds         {rep['bonds']:,} (directed)")
         print(f"memory        {rep['memory_bytes'] / 2**20:,.1f} MiB (estimated peak)")
         print(f"stable dt     {rep['stable_dt']:.4e} s")
-        print(f"dt            {rep['dt']:.4e} s ({'given' if case.dt else f'safety {case.safety} x stable'})")
-        print(f"steps         {rep['steps']:,}")
-        print(f"run time      ~{rep['run_seconds_estimate']:.3g} s at {rep['rate_estimate']:.3g} bond-updates/s "
-              f"({rep['threads_used']} threads, measured on a small block now)")
+        if case.relaxation:
+            sv = case.solver
+            print(f"solver        dynamic relaxation: {rep['steps']:,} load steps of {rep['dt']:.4g} s pseudo-time, "
+                  f"fictitious step {case.safety} x stable, tolerance {sv.tolerance:g}, at most "
+                  f"{sv.max_iterations:,} iterations per load step")
+            print(f"run time      ~{rep['iteration_seconds_estimate']:.3g} s per iteration at {rep['rate_estimate']:.3g} "
+                  f"bond-updates/s ({rep['threads_used']} threads); the iterations per load step are known only as "
+                  "it runs (docs/theory.md §16)")
+        else:
+            print(f"dt            {rep['dt']:.4e} s ({'given' if case.dt else f'safety {case.safety} x stable'})")
+            print(f"steps         {rep['steps']:,}")
+            print(f"run time      ~{rep['run_seconds_estimate']:.3g} s at {rep['rate_estimate']:.3g} bond-updates/s "
+                  f"({rep['threads_used']} threads, measured on a small block now)")
+            if case.solver.viscous_damping or case.solver.local_damping:
+                print(f"damping       viscous {case.solver.viscous_damping:g} 1/s, local {case.solver.local_damping:g} "
+                      "(not in the history's energies: docs/theory.md §16b)")
         for name, b in rep["bodies"].items():
             fail = (f"s0 = {b['critical_stretch']:.4g}" if b["critical_stretch"] is not None
                     else f"w_c = {b['critical_bond_energy']:.4g} J/m^6 (energy criterion)"

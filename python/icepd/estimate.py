@@ -64,7 +64,9 @@ def check_report(case, threads=0):
         "dt": dt,
         "steps": steps,
         "rate_estimate": rate,
-        "run_seconds_estimate": bonds * steps / rate,
+        # a relaxation's iterations per load step are not known before it runs: the time of one
+        "run_seconds_estimate": bonds * steps / rate if not case.relaxation else None,
+        "iteration_seconds_estimate": bonds / rate,
         "threads_used": threads or os.cpu_count(),
         "bodies": {i.name: {"particles": i.particles, "bonds": i.bonds, "horizon": i.horizon,
                             "bond_constant": i.bond_constant,

@@ -36,6 +36,9 @@ def _groups(case):
         groups.append(([c for cols in wet for c in cols], _water_columns))
     if case.max_displacement:
         groups.append(([f"{w.name}.max_displacement" for w in case.max_displacement], _max_displacements))
+    if case.relaxation:  # the last load step's iterations, re-equilibrations and residual (docs/theory.md §16)
+        groups.append((["solver.iterations", "solver.rounds", "solver.residual"],
+                       lambda m, o, span: list(m.sim.relaxed[:3])))
     return groups
 
 

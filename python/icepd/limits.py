@@ -55,7 +55,7 @@ def check(case, infos, dt, steps):
            "faster motion is a shock, which this model does not describe")
 
     def refuse(key, speed):
-        if not speed < limit:  # NaN too
+        if not speed < limit and not case.relaxation:  # NaN too; a relaxation's time is pseudo-time
             raise CaseError(case.path.name, key, f"moves at {speed:.3g} m/s, at or above {limit:.4g} m/s, {why}")
 
     for name, b in case.bodies.items():
@@ -71,7 +71,8 @@ def check(case, infos, dt, steps):
             raise CaseError(case.path.name, key,
                             f"moves up to {v * dt:.3g} m in one step of {dt:.3g} s, more than the contact radius "
                             f"{radius:.3g} m of the finest body: it could pass through particles between two "
-                            "contact evaluations; lower its speed or give a smaller time.dt")
+                            "contact evaluations; " + ("give more solver.load_steps" if case.relaxation else
+                                                       "lower its speed or give a smaller time.dt"))
 
 
 def _history_memory(case, dt, steps):

@@ -193,7 +193,10 @@ def body_models(case: Case):
 
 
 def time_step(case: Case, stable_dt: float):
-    """The time step to use and the number of steps (case-format.md [time])."""
+    """The time step to use and the number of steps (case-format.md [time]); under dynamic relaxation
+    the load step and the number of load steps ([solver] load_steps)."""
+    if case.relaxation:
+        return case.end / case.solver.load_steps, case.solver.load_steps
     if case.dt is None and not (0.0 < stable_dt < math.inf):
         # no bond sets a stable step (bodies of single particles)
         raise CaseError(case.path.name, "time.dt", "no bond sets a stable time step (is every body a single particle?); "
@@ -332,8 +335,9 @@ def survey(case: Case, threads: int = 0):
     body_bonds, stable, nbytes, auto_dt = sv["body_bonds"], sv["stable_dt"], sv["bytes"], sv["contact_stable_dt"]
     for info, nb, n, pm, s0 in zip(infos, body_bonds, sv["layers"], sv["plate_moduli"], sv["critical_stretch"]):
         info.bonds, info.layers, info.plate, info.critical_stretch = int(nb), int(n), pm, s0
-    if case.interfaces:
-        # interface bonds change the stable step: build the model for it (and the calibration)
+    if case.interfaces or case.relaxation:
+        # interface bonds change the stable step: build the model for it (and the calibration); a
+        # relaxation is refused what it cannot take only by a built model (solver/setup.rs)
         m = build(case, threads)
         stable = m.sim.stable_dt
         for info, x in zip(infos, m.bodies):
@@ -399,6 +403,15 @@ def build(case: Case, threads: int = 0) -> Model:
     # a runaway: faster than ten times the fastest wave speed plus any prescribed speed
     max_speed = max([max_speed] + [limits.structure_speed(s) for s in case.structures.values()])
     sim.speed_limit = 10.0 * max(i.wave_speed for i in infos) + 10.0 * max_speed
+    alpha = case.solver.viscous_damping
+    if alpha * dt > 1:  # −ρ α v over a step would reverse the velocity (docs/theory.md §16b)
+        raise CaseError(case.path.name, "solver.viscous_damping",
+                        f"{alpha:g} 1/s times the time step {dt:.3g} s is {alpha * dt:.3g}; it must be at most 1 (a "
+                        f"step would reverse the motion): use at most {1 / dt:.4g} 1/s")
+    try:
+        sim.set_solver(spec(case.solver))
+    except ValueError as e:
+        raise refused(case, e, "solver") from None
     model = Model(case, sim, infos, named, dt, steps, structure_names=list(case.structures),
                   contact_stiffness=stiffness, interfaces=interfaces)
     for w in case.max_displacement:

@@ -39,7 +39,7 @@ class Progress:
         t_old, s_old = self.samples[0]
         return (step - s_old) / (now - t_old) if now > t_old else 0.0
 
-    def update(self, step, sim_time, force=False):
+    def update(self, step, sim_time, force=False, note=""):
         if not self.enabled:
             return
         now = self.clock()
@@ -51,7 +51,7 @@ class Progress:
         frac = step / self.steps if self.steps else 1.0
         bar = "#" * int(24 * frac) + "-" * (24 - int(24 * frac))
         line = (f"[{bar}] {100 * frac:5.1f}%  t = {sim_time:.3e} / {self.end:.3e} s  "
-                f"step {step}/{self.steps}  {_rate(rate)} steps/s  ETA {_clock(eta)}")
+                f"step {step}/{self.steps}  {_rate(rate)} steps/s  ETA {_clock(eta)}{note}")
         if self.tty:
             self.stream.write("\r" + line)
         else:

@@ -48,6 +48,11 @@ def _stride(every, dt, steps, default_rows):
     return max(1, round(every / dt))
 
 
+def _rows(case, model):
+    """History rows by default: 200, or one per load step of a relaxation."""
+    return model.steps if case.relaxation else 200
+
+
 def _files_from(node, src: Path, dst: Path):
     """`node` with the files it names (points, table and mesh files, relative to folder `src`) named
     relative to folder `dst` instead."""
@@ -71,9 +76,16 @@ def resolved_case(model: Model, folder=None) -> dict:
     raw = {k: v for k, v in case.raw.items()}
     if folder is not None:
         raw = _files_from(raw, Path(case.path).parent, Path(folder))
-    raw["time"] = dict(raw["time"], dt=model.dt, safety=case.safety, end=case.end)
+    if case.relaxation:  # the load step is solver.load_steps, not a time step
+        raw["time"] = dict(raw["time"], safety=case.safety, end=case.end)
+        raw["solver"] = {k: getattr(case.solver, k) for k in ("kind", "load_steps", "tolerance", "max_iterations",
+                                                               "max_rounds")}
+    else:
+        raw["time"] = dict(raw["time"], dt=model.dt, safety=case.safety, end=case.end)
+        if "solver" in raw:
+            raw["solver"] = {k: getattr(case.solver, k) for k in ("kind", "viscous_damping", "local_damping")}
     out = dict(raw.get("output", {}))
-    out["history_every"] = _stride(case.history_every, model.dt, model.steps, 200) * model.dt
+    out["history_every"] = _stride(case.history_every, model.dt, model.steps, _rows(case, model)) * model.dt
     out["fields"] = case.fields
     raw["output"] = out
     raw["materials"] = {name: dict(raw["materials"][name], poissons_ratio=m.poissons_ratio)
@@ -159,9 +171,18 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "threads": getattr(model, "threads", 0),
         "interfaces": model.interfaces,
         "fragments": getattr(model, "fragment_stats", None),
+        "solver": {"kind": model.case.solver.kind, "iterations": _iterations(sim, hist)}
+        if model.case.relaxation else {"kind": "explicit"},
         "icepd_version": __version__,
         "icepd_build": checkpoint.build(),
     }
+
+
+def _iterations(sim, hist):
+    """A relaxation's iterations in all: the sum of its history rows where they hold every load step
+    (across resumes), else those of this process."""
+    its = hist.get("solver.iterations", [])
+    return int(sum(its)) if len(its) == sim.step + 1 else int(sim.relaxed[3])
 
 
 class _Signals:
@@ -325,6 +346,10 @@ def _resume_from(model: Model, out: Path):
     """The checkpoint to resume from (_resume_point), refused if time.end comes before it."""
     case = model.case
     restored = _resume_point(case, out, columns(model))
+    if case.relaxation and float(restored[1]["dt"]) != model.dt:
+        raise CaseError(case.path.name, "time.end",
+                        f"a relaxation's load step is time.end / solver.load_steps; the checkpoint's is "
+                        f"{float(restored[1]['dt']):.6g} s and this case's {model.dt:.6g} s: start afresh with --overwrite")
     if restored[0]["step"] > model.steps:
         raise CaseError(case.path.name, "time.end",
                         f"{case.end:g} s ends before the checkpoint it would resume from (step "
@@ -397,7 +422,7 @@ class _Run:
         self.model, self.case, self.sim, self.out, self.restored = model, case, sim, out, restored
         self.t_start = t_start
         self.fp = checkpoint.fingerprint(case)
-        self.h_stride = _stride(case.history_every, model.dt, model.steps, 200)
+        self.h_stride = _stride(case.history_every, model.dt, model.steps, _rows(case, model))
         self.f_stride = _stride(case.frame_every, model.dt, model.steps, 0)
         self.c_stride = (_stride(case.checkpoint_every, model.dt, model.steps, 0) if case.checkpoint_every
                          else model.steps + 1)
@@ -471,9 +496,17 @@ class _Run:
             if not self.hist.present():
                 raise FileNotFoundError(errno.ENOENT, "history.csv is gone")
             self.write_due(sim.step)
-            bar.update(sim.step, sim.time)
+            bar.update(sim.step, sim.time, note=self.note())
             if sig.caught:
                 self.interrupt(sig.caught)
+
+    def note(self):
+        """What the progress line adds for a relaxation: the last load step's iterations and residual."""
+        if not self.case.relaxation:
+            return ""
+        it, rounds, res, _ = self.sim.relaxed
+        again = f", {rounds} re-equilibrations" if rounds else ""
+        return f"  last load step: {it} iterations{again}, residual {res:.1e}"
 
     def write_due(self, step):
         """The history row, frame, pictures and checkpoint that fall due at `step`."""

@@ -60,15 +60,17 @@ class Check:
     source: str
     absolute: bool = False
     unit: str = ""
-    bound: str = ""  # "at most": passes when measured <= reference (the tolerance is unused)
+    bound: str = ""  # "at most" / "at least": passes when measured <= / >= reference (the tolerance is unused)
 
     def __post_init__(self):
-        assert self.bound in ("", "at most"), self.bound
+        assert self.bound in ("", "at most", "at least"), self.bound
 
     @property
     def passed(self):
         if self.bound == "at most":
             return bool(self.measured <= self.reference)
+        if self.bound == "at least":
+            return bool(self.measured >= self.reference)
         err = abs(self.measured - self.reference)
         lim = self.tolerance if self.absolute else self.tolerance * abs(self.reference)
         return bool(err <= lim)
@@ -117,8 +119,8 @@ def _names(names, quick):
 
 # Cases live in icepd.validation; importing its modules fills REGISTRY.
 def _load_cases():
-    from .validation import (cases, crushing, eidi, fullscale, interfaces, level_ice, plate, structures,  # noqa: F401
-                             thin, water)
+    from .validation import (cases, crushing, eidi, fullscale, interfaces, level_ice, plate,  # noqa: F401
+                             quasistatic, structures, thin, water)
 
 
 def run_case(name, quick=False, threads=0) -> Outcome:
@@ -162,7 +164,9 @@ def markdown(store: dict) -> str:
                       "| quantity | measured | reference | tolerance | reference source | pass |",
                       "|---|---|---|---|---|---|"]
             for c in o["checks"]:
-                tol = "at most the reference" if c.get("bound") == "at most" else _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else f"{100 * c['tolerance']:.3g}%"
+                tol = (f"{c['bound']} the reference" if c.get("bound") else
+                       _fmt(c["tolerance"]) + (f" {c['unit']}" if c["absolute"] else "") if c["absolute"] else
+                       f"{100 * c['tolerance']:.3g}%")
                 lines.append(f"| {c['quantity']} | {_fmt(c['measured'])} {c['unit']} | {_fmt(c['reference'])} {c['unit']} | "
                              f"{tol} | {c['source']} | {'yes' if c['passed'] else '**no**'} |")
             if o.get("notes"):

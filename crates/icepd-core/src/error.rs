@@ -18,6 +18,9 @@ pub enum Error {
         depth: f64,
         radius: f64,
     },
+    /// A dynamic-relaxation load step found no equilibrium (solver/relaxation.rs); the model was
+    /// put back at the step before.
+    NotConverged { step: u64, time: f64, residual: f64, tolerance: f64, iterations: u64, reason: String },
 }
 
 impl fmt::Display for Error {
@@ -33,6 +36,11 @@ impl fmt::Display for Error {
                 f,
                 "contact failed at step {step} (t = {time:.6e} s): particle {particle} (reference position ({:.4e}, {:.4e}, {:.4e}) m) is {depth:.3e} m inside structure {structure:?}, more than half its contact radius {radius:.3e} m; raise the structure's contact_stiffness or lower the time step",
                 position[0], position[1], position[2]
+            ),
+            Error::NotConverged { step, time, residual, tolerance, iterations, reason } => write!(
+                f,
+                "load step {step} (t = {time:.6e} s) did not converge: {reason}; residual (out-of-balance force over the load) {residual:.3e} after {iterations} iterations, tolerance {tolerance:.1e}; the run keeps load step {}; try smaller load steps (solver.load_steps) or more iterations",
+                step - 1
             ),
         }
     }

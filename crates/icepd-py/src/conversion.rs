@@ -44,6 +44,10 @@ pub fn error(e: Error) -> PyErr {
             let msg = e.to_string();
             InstabilityError::new_err((msg, step, time, particle, position.to_vec(), 0.0))
         }
+        Error::NotConverged { step, time, .. } => {
+            let msg = e.to_string();
+            InstabilityError::new_err((msg, step - 1, time, 0usize, vec![0.0; 3], 0.0))
+        }
     }
 }
 

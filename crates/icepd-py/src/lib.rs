@@ -9,7 +9,7 @@ use icepd_core::material::calibrate::body_params;
 use icepd_core::observe;
 use icepd_core::observe::fragments;
 use icepd_core::solver::simulation::{survey_model, BodyParams, Simulation as CoreSim};
-use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, StructureSpec, WaterSpec};
+use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, SolverSpec, StructureSpec, WaterSpec};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -403,6 +403,19 @@ impl Simulation {
     #[getter]
     fn contact_seconds(&self) -> f64 {
         self.sim.contact_seconds
+    }
+
+    /// Step as the `[solver]` section says (spec/solver.rs).
+    fn set_solver(&mut self, solver: &Bound<'_, PyAny>) -> PyResult<()> {
+        let s: SolverSpec = spec(solver, "solver")?;
+        self.sim.set_solver(s).map_err(to_py)
+    }
+
+    /// The last dynamic-relaxation load step: (iterations, rounds, residual, all iterations so far).
+    #[getter]
+    fn relaxed(&self) -> (u64, u64, f64, u64) {
+        let r = &self.sim.relaxed;
+        (r.iterations, r.rounds, r.residual, r.total_iterations)
     }
 
     /// Switch on the short-range forces of a `[contact]` section (spec/contact.rs).

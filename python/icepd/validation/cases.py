@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -399,9 +400,29 @@ def energy_failure(quick=False, threads=0):
     return setup, checks, notes, {"released": r["released"], "released_default": d["released"]}
 
 
-def _separate_notched_block(quick, threads, v, safety):
-    """Pull a notched PMB block (energy failure criterion) apart at ±v until it separates; the
-    energy released on the way and what it is compared with."""
+@register("energy_failure_relaxed", "Energy released on separating the notched block by dynamic relaxation (issue 28)")
+def energy_failure_relaxed(quick=False, threads=0):
+    steps = 200
+    r = _separate_notched_block(quick, threads, v=0.0125, safety=0.95, load_steps=steps)
+    setup = (f"The notched block of `energy_failure` ({r['W']*1e3:.0f} x {r['H']*1e3:.0f} x {r['T']*1e3:.0f} mm, "
+             f"{r['particles']} particles, `failure = \"energy\"`, G0 = {r['G0']:g} J/m²) pulled apart by the same "
+             f"end motion in {steps} load steps of dynamic relaxation (tolerance 1e-4, fictitious step 0.95 x stable; "
+             "docs/theory.md §16). Released energy = work of the end reactions over the load steps (trapezoids) − "
+             "strain energy at the end; a relaxation has no kinetic energy.")
+    checks = [Check("released energy / (G0 · ligament area), relaxed", r["released"] / r["G0A"], 1.0, 0.10,
+                    "G0 times the crack area (issue 3; the explicit check needs time.safety = 0.1 for it)"),
+              Check("released energy / (G0 · lattice crossing area), relaxed", r["released"] / r["G0A_lattice"],
+                    1.0, 0.10, "G0 times the area the ligament's crossing bonds represent")]
+    notes = (f"Work of the ends {r['work']:.4g} J, released {r['released']:.4g} J; {r['broken_pairs']:.0f} bond pairs "
+             f"broken, {r['crossing']} cross the plane ({r['broken_pairs'] / r['crossing']:.2f}x); "
+             f"{r['iterations']:,} iterations in all, {r['wall']:.0f} s.")
+    return setup, checks, notes, {"released": r["released"]}
+
+
+def _separate_notched_block(quick, threads, v, safety, load_steps=None):
+    """Pull a notched PMB block (energy failure criterion) apart at ±v until it separates (explicitly,
+    or by dynamic relaxation in `load_steps` load steps); the energy released on the way and what it
+    is compared with."""
     dx = 0.001
     W, H, T = (0.02, 0.03, 0.02) if quick else (0.03, 0.04, 0.03)  # crack plane W x T at y = H/2
     notch = 0.25 * W
@@ -420,24 +441,37 @@ def _separate_notched_block(quick, threads, v, safety):
                             "shape": {"box": {"min": [0, 0, 0], "max": [W, H, T]}},
                             "holes": [{"box": {"min": [-1, 0.5 * H - 0.5 * dx, -1], "max": [notch, 0.5 * H + 0.5 * dx, 1]}}]}},
            "boundaries": bcs}
+    if load_steps:
+        raw["solver"] = {"kind": "dynamic_relaxation", "load_steps": load_steps}
+        raw["output"]["history_every"] = t_end / load_steps
     from ..case import from_dict as _fd
     from ..run import run as _run
+    wall = time.perf_counter()
     res = _run(_fd(raw), threads=threads, progress=False)
+    wall = time.perf_counter() - wall
     h = res.history
     t = h["time"]
-    power = h["low.fy"] * (-v) * np.minimum(t / t_ramp, 1) + h["high.fy"] * v * np.minimum(t / t_ramp, 1)
-    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
-    released = float(work[-1] - h["kinetic_energy"][-1] - h["strain_energy"][-1])
+    kinetic = 0.0 * h["kinetic_energy"] if load_steps else h["kinetic_energy"]  # a relaxation's is no energy
+    if load_steps:  # work over the prescribed displacement increments, trapezoids between equilibria
+        ramp = _fd(raw).boundaries[1].time
+        u = v * np.array([ramp.integral(x) for x in t])
+        work = np.concatenate([[0.0], np.cumsum(0.5 * ((h["high.fy"] - h["low.fy"])[1:] + (h["high.fy"] - h["low.fy"])[:-1])
+                                                * np.diff(u))])
+    else:
+        power = h["low.fy"] * (-v) * np.minimum(t / t_ramp, 1) + h["high.fy"] * v * np.minimum(t / t_ramp, 1)
+        work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+    released = float(work[-1] - kinetic[-1] - h["strain_energy"][-1])
     # the energy balance before the first bond breaks (should be ~0: a check of the measurement)
     k0 = int(np.flatnonzero(h["broken_bond_fraction"] == 0)[-1])
-    balance0 = (work[k0] - h["kinetic_energy"][k0] - h["strain_energy"][k0]) / max(work[k0], 1e-30)
+    balance0 = (work[k0] - kinetic[k0] - h["strain_energy"][k0]) / max(work[k0], 1e-30)
     area = (W - notch) * T
     # the bonds that cross the crack plane in the ligament, counted on the lattice, as an area
     a_eff, crossing = _crossing_area(res.model.sim.reference_positions(), 0.5 * H, notch, dx, 3.015)
     return {"W": W, "H": H, "T": T, "notch": notch, "G0": G0, "particles": res.model.sim.particles,
             "released": released, "balance0": balance0, "area": area, "a_eff": a_eff, "G0A": G0 * area,
             "G0A_lattice": G0 * a_eff, "crossing": crossing, "work": float(work[-1]),
-            "kinetic": float(h["kinetic_energy"][-1]),
+            "kinetic": float(kinetic[-1]), "wall": wall,
+            "iterations": int(res.summary.get("solver", {}).get("iterations", 0)),
             "broken_pairs": h["broken_bond_fraction"][-1] * res.model.sim.bonds / 2}
 
 

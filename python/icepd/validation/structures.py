@@ -182,14 +182,17 @@ def _bending_case(quick):
     return raw
 
 
-@register("three_point_bending", "Three-point bending of an ice beam (the icebreaker study §3, Xue et al. 2018 experiment)")
-def three_point_bending(quick=False, threads=0):
-    raw = _bending_case(quick)
-    case = from_dict(raw, EXAMPLES / "three_point_bending.toml")
+def _bend(case, threads, every):
+    """Run a three-point bending case in memory: (time, indenter force, indenter displacement in mm,
+    the model at its end, wall seconds of the run); explicit runs sampled every `every` s, relaxed
+    ones at every load step."""
+    import time
+
+    t0 = time.perf_counter()
     m = build(case, threads)
     sim = m.sim
     ind = case.structures["indenter"]
-    every = max(1, round((2e-5 if quick else 2e-4) / m.dt))
+    every = 1 if case.relaxation else max(1, round(every / m.dt))
     t, f = [0.0], [0.0]
     while sim.step < m.steps:
         sim.advance(min(every, m.steps - sim.step))
@@ -197,17 +200,37 @@ def three_point_bending(quick=False, threads=0):
         f.append(sim.structure_resultants()[0][2])  # the beam pushes the indenter up
     t, f = np.array(t), np.array(f)
     disp = np.array([-ind.velocity[2] * ind.time.integral(x) for x in t]) * 1e3
+    return t, f, disp, m, time.perf_counter() - t0
+
+
+def _crack_x(m):
+    """Mean x of the damaged (> 0.3) particles in the beam's lower half (a crack from the tensile face), or None."""
+    x0 = m.sim.reference_positions()
+    cracked = x0[(m.sim.damage() > 0.3) & (x0[:, 2] < 0.035)]
+    return float(cracked[:, 0].mean()) if len(cracked) else None
+
+
+def _bending_checks(f, m, label=""):
+    checks = [Check(f"peak indenter force{label}", float(f.max()), 1128.0, 0.10,
+                    "Xue et al. 2018 experiment (the icebreaker study: PD 1168 N)", unit="N")]
+    x = _crack_x(m)
+    if x is not None:
+        checks.append(Check(f"crack position{label} (mean x of damage > 0.3 in the lower half)", x, 0.325,
+                            0.02 / 0.325, "mid-span (the icebreaker study Fig. 2)", unit="m"))
+    return checks
+
+
+@register("three_point_bending", "Three-point bending of an ice beam (the icebreaker study §3, Xue et al. 2018 experiment)")
+def three_point_bending(quick=False, threads=0):
+    raw = _bending_case(quick)
+    case = from_dict(raw, EXAMPLES / "three_point_bending.toml")
+    t, f, disp, m, _ = _bend(case, threads, 2e-5 if quick else 2e-4)
+    sim, ind = m.sim, case.structures["indenter"]
     i = int(np.argmax(f))
-    x0 = sim.reference_positions()
-    d = sim.damage()
-    cracked = (d > 0.3) & (x0[:, 2] < 0.035)  # the lower half: a crack from the tensile face
-    first_crack = x0[cracked]
     span = case.structures["support_right"].shape.params[0] - case.structures["support_left"].shape.params[0]
-    checks = [Check("peak indenter force", float(f[i]), 1128.0, 0.10, "Xue et al. 2018 experiment (the icebreaker study: PD 1168 N)", unit="N")]
-    if len(first_crack):
-        checks.append(Check("crack position (mean x of damage > 0.3 in the lower half)", float(first_crack[:, 0].mean()),
-                            0.325, 0.02 / 0.325, "mid-span (the icebreaker study Fig. 2)", unit="m"))
-    _plot_bending(disp, f, figure("figures/three_point_bending" + ("_quick" if quick else "") + ".png"), raw, quick)
+    checks = _bending_checks(f, m)
+    _plot_bending([(disp, f, "icepd", "-")], figure("figures/three_point_bending" + ("_quick" if quick else "") + ".png"),
+                  "Three-point bending" + (" (quick, Δx = 10 mm)" if quick else ""))
     setup = (f"examples/three_point_bending.toml{' coarsened to Δx = 10 mm with a 50 mm/s indenter' if quick else ''}: "
              f"beam 0.65 x 0.07 x 0.07 m, {sim.particles:,} particles, E = 6.83 GPa, s0 = 0.00039, supports "
              f"{span:.2f} m apart, indenter {-ind.velocity[2] * 1e3:g} mm/s, no gravity. Peak at indenter "
@@ -215,15 +238,60 @@ def three_point_bending(quick=False, threads=0):
     return setup, checks, "", {"figure": ("figures/three_point_bending" + ("_quick" if quick else "") + ".png")}
 
 
-def _plot_bending(disp, f, path, raw, quick):
+def relaxed_bending_case(quick):
+    """The three-point bending of `three_point_bending` under dynamic relaxation: the same beam,
+    supports and indenter speed, load steps of 0.01 mm of indenter travel, no start-up ramp (a
+    relaxation has no impact wave to avoid); examples/three_point_bending_static.toml is this case."""
+    raw = _bending_case(quick)
+    raw["structures"]["indenter"].pop("time", None)
+    raw["time"]["safety"] = 0.95
+    travel = -raw["structures"]["indenter"]["velocity"][2] * raw["time"]["end"]
+    raw["solver"] = {"kind": "dynamic_relaxation", "load_steps": round(travel / 1e-5), "tolerance": 1e-3}
+    return raw
+
+
+@register("three_point_bending_relaxed", "Three-point bending by dynamic relaxation against the explicit run (issue 28)")
+def three_point_bending_relaxed(quick=False, threads=0):
+    raw_ex, raw_dr = _bending_case(quick), relaxed_bending_case(quick)
+    ex = _bend(from_dict(raw_ex, EXAMPLES / "three_point_bending.toml"), threads, 2e-5 if quick else 2e-4)
+    dr = _bend(from_dict(raw_dr, EXAMPLES / "three_point_bending_static.toml"), threads, 0.0)
+    (_, f_e, d_e, m_e, w_e), (_, f_d, d_d, m_d, w_d) = ex, dr
+    iterations = m_d.sim.relaxed[3]
+    loose = copy.deepcopy(raw_dr)
+    loose["solver"]["tolerance"] = 1e-2
+    _, f_l, d_l, m_l, w_l = _bend(from_dict(loose, EXAMPLES / "three_point_bending_static.toml"), threads, 0.0)
+    checks = [Check("relaxed peak / explicit peak", float(f_d.max() / f_e.max()), 1.0, 0.05,
+                    "issue 28: within 5% of the explicit run")]
+    checks += _bending_checks(f_d, m_d, " (relaxed)")
+    checks.append(Check("explicit wall time / relaxed wall time", w_e / w_d, 10.0, 0.0,
+                        "issue 28: at least ten times less wall time", bound="at least"))
+    _plot_bending([(d_e, f_e, "explicit", "-"), (d_d, f_d, "dynamic relaxation (one point per load step)", "o-")],
+                  figure("figures/three_point_bending_relaxed" + ("_quick" if quick else "") + ".png"),
+                  "Three-point bending: explicit and relaxed" + (" (quick)" if quick else ""), pd_peak=False)
+    setup = (f"The beam of `three_point_bending`{' (quick: Δx = 10 mm, 50 mm/s)' if quick else ''}, "
+             f"{m_d.sim.particles:,} particles, run explicitly (dt {m_e.dt:.3g} s, {m_e.steps:,} steps) and by dynamic "
+             f"relaxation ({m_d.steps} load steps of {m_d.dt * 1e3:.3g} ms, 0.01 mm of indenter travel each, "
+             f"tolerance {raw_dr['solver']['tolerance']:g}, fictitious step 0.95 x stable), one after the other on "
+             f"{threads or 'all'} threads.")
+    notes = (f"Explicit: peak {f_e.max():.1f} N at {d_e[np.argmax(f_e)]:.3f} mm, {w_e:.0f} s. Relaxed: peak "
+             f"{f_d.max():.1f} N at {d_d[np.argmax(f_d)]:.3f} mm, {iterations:,} iterations, {w_d:.0f} s "
+             f"({w_e / w_d:.2f}x faster). Relaxed at tolerance 1e-2: peak {f_l.max():.1f} N at "
+             f"{d_l[np.argmax(f_l)]:.3f} mm, {m_l.sim.relaxed[3]:,} iterations, {w_l:.0f} s ({w_e / w_l:.2f}x faster).")
+    return setup, checks, notes, {"figure": "figures/three_point_bending_relaxed" + ("_quick" if quick else "") + ".png"}
+
+
+def _plot_bending(curves, path, title, pd_peak=True):
+    """Indenter force against displacement: `curves` is [(displacement mm, force N, label, style)]."""
     from ..plots import _save, plt
     fig, ax = plt.subplots(figsize=(6, 3.8))
-    ax.plot(disp, f, label="icepd")
+    for d, f, label, style in curves:
+        ax.plot(d, f, style, ms=2.5, lw=1.0, label=label)
     ax.axhline(1128, color="k", ls="--", lw=0.8, label="experiment peak 1128 N")
-    ax.axhline(1168, color="0.5", ls=":", lw=0.8, label="the icebreaker study PD peak 1168 N")
+    if pd_peak:
+        ax.axhline(1168, color="0.5", ls=":", lw=0.8, label="the icebreaker study PD peak 1168 N")
     ax.set_xlabel("indenter displacement (mm)")
     ax.set_ylabel("indenter force (N)")
-    ax.set_title("Three-point bending" + (" (quick, Δx = 10 mm)" if quick else ""))
+    ax.set_title(title)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()

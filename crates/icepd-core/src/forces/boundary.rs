@@ -47,6 +47,30 @@ impl Constraint {
         }
     }
 
+    /// Dynamic relaxation (docs/theory.md §16): the prescribed displacement at pseudo-time `t`, in
+    /// closed form (`TimeFn::integral`).
+    pub fn place(&mut self, t: f64) {
+        let a = self.time.integral(t);
+        for k in 0..3 {
+            if self.mask[k] {
+                self.displacement[k] = self.velocity[k] * a;
+            }
+        }
+    }
+
+    /// Put the constrained components at their prescribed displacement, at rest.
+    pub fn hold(&self, x0: &[[f64; 3]], cur: &mut [Rec], vel: &mut [[f64; 3]]) {
+        for &i in &self.indices {
+            let i = i as usize;
+            for k in 0..3 {
+                if self.mask[k] {
+                    vel[i][k] = 0.0;
+                    cur[i][k] = x0[i][k] + self.displacement[k];
+                }
+            }
+        }
+    }
+
     /// Set the constrained components of the velocity at a full step.
     pub fn set_velocity(&self, t: f64, vel: &mut [[f64; 3]]) {
         let v = self.velocity_at(t);

@@ -305,7 +305,8 @@ impl Interface {
     /// rate `ṡ` from the particles' velocities. Breaking only once `s > s_c` would remove bonds on
     /// average half a step's stretch past critical and dissipate O(Δt) too much energy
     /// (docs/theory.md "Interfaces").
-    pub fn add_forces(&mut self, cur: &[Rec], vel: &[[f64; 3]], dt: f64, force: &mut [[f64; 3]]) {
+    /// `hold`: the bonds do not break (a relaxation between its failure tests, solver/relaxation.rs).
+    pub fn add_forces(&mut self, cur: &[Rec], vel: &[[f64; 3]], dt: f64, hold: bool, force: &mut [[f64; 3]]) {
         let start = &self.start;
         let lens = self.blocks.iter().map(|&(a, b)| (start[b] - start[a]) as usize);
         let alive = split_mut(&mut self.alive, lens);
@@ -334,7 +335,7 @@ impl Interface {
                         acc[c] += w * d[c];
                     }
                     let rate = (d[0] * (vj[0] - vi[0]) + d[1] * (vj[1] - vi[1]) + d[2] * (vj[2] - vi[2])) / r;
-                    if r - l + 0.5 * dt * rate > crit[e] * l {
+                    if !hold && r - l + 0.5 * dt * rate > crit[e] * l {
                         alive[e - base] = 0;
                     }
                 }

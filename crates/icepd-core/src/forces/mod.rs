@@ -2,6 +2,7 @@
 //! buoyancy, time functions, and the bonds across interfaces.
 
 pub mod boundary;
+pub mod damping;
 pub mod buoyancy;
 pub mod gravity;
 pub mod interface;

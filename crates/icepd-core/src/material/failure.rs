@@ -20,6 +20,9 @@ pub struct Criterion {
 }
 
 impl Criterion {
+    /// No limit at all: the bonds never break.
+    pub const NEVER: Criterion = Criterion { s0: f64::INFINITY, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None };
+
     /// Whether a bond of elongation `e = r − l` and reference length `l` breaks; `energy` gives
     /// its energy measure, asked only for a stretched bond under an energy criterion.
     #[inline(always)]

@@ -8,7 +8,7 @@ use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::solver::simulation::Simulation;
 use crate::contact::short_range::Granular;
-use crate::spec::{BoundarySpec, ContactSpec, LoadSpec, WaterSpec};
+use crate::spec::{BoundarySpec, ContactSpec, LoadSpec, SolverKind, SolverSpec, WaterSpec};
 
 impl Simulation {
     fn check_indices(&self, key: &str, indices: &[u32]) -> Result<(), Error> {
@@ -57,6 +57,7 @@ impl Simulation {
                 self.stable_dt = self.stable_dt.min(dt).min(if c > 0.0 { rho / c } else { f64::INFINITY });
             }
         }
+        self.free.clear(); // the free components change (relaxation.rs `free_components`)
         let c = Constraint {
             indices,
             mask: b.mask,
@@ -130,5 +131,40 @@ impl Simulation {
                 sr.granular = Granular::new(c.restitution, c.friction, self.body_density.clone());
             }
         }
+    }
+
+    /// Step the case as `[solver]` says (spec/solver.rs); dynamic relaxation refuses what has no
+    /// static meaning: a strain-rate law, water's drag and added mass, initial velocities, damping
+    /// keys of explicit runs.
+    pub fn set_solver(&mut self, s: SolverSpec) -> Result<(), Error> {
+        s.check().map_err(|(k, why)| Error::invalid(k, why))?;
+        if s.kind == SolverKind::DynamicRelaxation {
+            let why = |what: &str| Err(Error::invalid("solver.kind", format!("dynamic relaxation finds static equilibria: {what}")));
+            if crate::material::crushing::any(self.params()) {
+                return why("a compressive_strength_rate needs a strain rate, which it does not have");
+            }
+            if self.water.is_some() {
+                return why("[water] drags and adds mass to moving ice; float the body with `floating` instead");
+            }
+            if s.viscous_damping > 0.0 || s.local_damping > 0.0 {
+                return why("it sets its own damping; solver.viscous_damping and solver.local_damping are for explicit runs");
+            }
+            if self.vel.iter().any(|v| *v != [0.0; 3]) {
+                return why("it starts from rest; give the bodies no initial velocity");
+            }
+            if self.contact.structures.iter().any(|c| c.spec.constraint) {
+                return why("a structure's contact_stiffness = \"constraint\" acts within one time step; give it a penalty (\"auto\")");
+            }
+            if let Some(c) = self.contact.structures.iter().find(|c| c.spec.friction > 0.0) {
+                return why(&format!(
+                    "friction needs sliding velocities, which it does not have; give {} friction = 0",
+                    c.spec.key
+                ));
+            }
+        }
+        self.hold_bonds = false;
+        self.solver = s;
+        self.initialised = false;
+        Ok(())
     }
 }

@@ -10,12 +10,15 @@ use crate::discretization::thin;
 use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
+use crate::forces::damping;
 use crate::forces::gravity;
 use crate::forces::interface::{Calibration, Interface, InterfaceSpec, Side};
 use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::geometry::morton;
 use crate::material::{self, crushing, lps, BondParams, Model};
+use crate::solver::relaxation::Relaxed;
+use crate::spec::{SolverKind, SolverSpec};
 use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use rayon::prelude::*;
 
@@ -98,7 +101,9 @@ pub struct Simulation {
     /// A speed above this counts as a runaway (instability).
     pub speed_limit: f64,
     params: Vec<BondParams>,
-    inv_rho: Vec<f64>,
+    /// The same bonds that never break: a dynamic-relaxation step relaxes with them (relaxation.rs).
+    intact: Vec<BondParams>,
+    pub(crate) inv_rho: Vec<f64>,
     /// Whether the forces of the current step have been computed.
     pub initialised: bool,
     /// LPS weighted volumes (0 for PMB particles; empty without LPS bodies).
@@ -113,8 +118,8 @@ pub struct Simulation {
     pub interfaces: Vec<Interface>,
     /// Per body: the largest stiffness sum `Σ β V_j/|ξ|` (with surface factors) and smallest volume,
     /// for contact stiffness defaults and the stable step with contact.
-    body_stiffness: Vec<f64>,
-    body_volume: Vec<f64>,
+    pub(crate) body_stiffness: Vec<f64>,
+    pub(crate) body_volume: Vec<f64>,
     /// Per body: contact radius (half the spacing) and density, as the contact pass reads them.
     contact_radius: Vec<f64>,
     pub(crate) body_density: Vec<f64>,
@@ -125,6 +130,18 @@ pub struct Simulation {
     pub loading: Vec<f64>,
     /// Wall-clock seconds spent in structure contact and short-range forces (for `icepd bench`).
     pub contact_seconds: f64,
+    /// `[solver]`: explicit (with any damping) or dynamic relaxation (spec/solver.rs).
+    pub solver: SolverSpec,
+    /// How the last dynamic-relaxation load step went.
+    pub relaxed: Relaxed,
+    /// Whether forces are computed with the bonds held (dynamic relaxation between failure tests).
+    pub(crate) hold_bonds: bool,
+    /// Per particle, the bits (x, y, z) of the components no boundary prescribes (empty: not yet
+    /// derived; relaxation.rs `free_components`).
+    pub(crate) free: Vec<u8>,
+    /// Σ |f V| over the free components in the reference configuration: the noise of the lattice's
+    /// stored bond lengths, below which a relaxation cannot go (relaxation.rs; None: not yet measured).
+    pub(crate) noise: Option<f64>,
 }
 
 /// Verlet skin of the structure candidate lists, in lattice spacings of the finest body.
@@ -326,6 +343,7 @@ impl Simulation {
         let inv_rho = bodies.iter().map(|b| 1.0 / b.density).collect();
         let h = bodies.iter().map(|b| b.bond.spacing).fold(f64::INFINITY, f64::min);
         let params: Vec<BondParams> = bodies.iter().map(|b| b.bond).collect();
+        let intact = params.iter().map(|p| BondParams { failure: material::failure::Criterion::NEVER, ..*p }).collect();
         let contact_radius = params.iter().map(|p| 0.5 * p.spacing).collect();
         let has_lps = params.iter().any(|p| p.model == Model::Lps);
         let lps_m = if has_lps { lps::weighted_volume(&vols, &fam, &body, &params) } else { vec![0.0; n] };
@@ -339,6 +357,7 @@ impl Simulation {
             force: vec![[0.0; 3]; n],
             body,
             params,
+            intact,
             lps_m,
             lps_pb,
             bodies: bodies.to_vec(),
@@ -368,6 +387,11 @@ impl Simulation {
             alive_before: Vec::new(),
             loading: Vec::new(),
             contact_seconds: 0.0,
+            solver: SolverSpec::default(),
+            relaxed: Relaxed::default(),
+            hold_bonds: false,
+            free: Vec::new(),
+            noise: None,
         })
     }
 
@@ -383,7 +407,18 @@ impl Simulation {
         self.step as f64 * self.dt
     }
 
-    fn compute_forces(&mut self, t: f64) {
+    /// The body bonds' forces alone, none breaking, into `force` (relaxation.rs `reference_noise`).
+    pub(crate) fn held_bond_forces(&mut self) {
+        let lps = if self.lps_pb.is_empty() {
+            None
+        } else {
+            lps::dilatation(&self.cur, &self.fam, &self.body, &self.intact, &self.lps_m, &mut self.lps_pb);
+            Some(self.lps_pb.as_slice())
+        };
+        material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.intact, &mut self.force);
+    }
+
+    pub(crate) fn compute_forces(&mut self, t: f64) {
         let lps = if self.lps_pb.is_empty() {
             None
         } else {
@@ -399,13 +434,17 @@ impl Simulation {
             let (x0, cur, vol) = (&self.x0, &self.cur, &self.vol);
             crushing::record_loading(x0, cur, vol, &self.fam, &self.body, &self.params, t, self.dt, &mut self.loading);
         }
-        material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.params, &mut self.force);
+        let params = if self.hold_bonds { &self.intact } else { &self.params };
+        material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, params, &mut self.force);
         if rated {
             let (x0, cur, vol, start) = (&self.x0, &self.cur, &self.vol, &self.loading);
             crushing::hold(x0, cur, vol, t, start, &mut self.fam, &self.body, &self.params, &self.alive_before);
         }
+        // a relaxation's velocities are fictitious and its step a load step: no look-ahead there
+        let relaxing = self.solver.kind == SolverKind::DynamicRelaxation;
+        let dt_ahead = if relaxing { 0.0 } else { self.dt };
         for itf in &mut self.interfaces {
-            itf.add_forces(&self.cur, &self.vel, self.dt, &mut self.force);
+            itf.add_forces(&self.cur, &self.vel, dt_ahead, self.hold_bonds, &mut self.force);
         }
         for load in &self.loads {
             let b = load.density_at(t);
@@ -434,6 +473,15 @@ impl Simulation {
         if let Some(sr) = &mut self.short_range {
             sr.apply(&self.cur, &self.vel, &self.x0, &self.vol, &self.body, &self.fam, &mut self.force);
         }
+        let mut spent = t0.elapsed().as_secs_f64();
+        let (v, a) = (self.solver.viscous_damping, self.solver.local_damping);
+        if v > 0.0 || a > 0.0 {
+            if self.free.len() != self.len() {
+                self.free = self.free_components();
+            }
+            damping::add(v, a, &self.body_density, &self.body, &self.free, &self.vel, &mut self.force);
+        }
+        let t0 = std::time::Instant::now();
         // structures last: friction and the constraint contact see every other force
         if !self.contact.is_empty() {
             let view = ParticleView {
@@ -446,8 +494,9 @@ impl Simulation {
             };
             self.contact.apply(&view, t, self.dt, self.step, &mut self.force);
         }
+        spent += t0.elapsed().as_secs_f64();
         if !self.contact.is_empty() || self.short_range.is_some() {
-            self.contact_seconds += t0.elapsed().as_secs_f64();
+            self.contact_seconds += spent;
         }
     }
 
@@ -583,6 +632,9 @@ impl Simulation {
     pub fn advance(&mut self, steps: u64) -> Result<(), Error> {
         if !(self.dt > 0.0) {
             return Err(Error::invalid("time.dt", "time step not set"));
+        }
+        if self.solver.kind == SolverKind::DynamicRelaxation {
+            return self.relax(steps);
         }
         self.initialise();
         let dt = self.dt;

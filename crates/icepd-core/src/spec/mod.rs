@@ -9,6 +9,7 @@ mod contact;
 mod interface;
 mod motion;
 pub(crate) mod records;
+mod solver;
 mod structure;
 mod water;
 
@@ -16,5 +17,6 @@ pub use body::{BodyModel, BodySpec, BondConstant, Failure, Influence, MaterialSp
 pub use contact::ContactSpec;
 pub use interface::{InterfaceSpec, ShearCalibration, Strength};
 pub use motion::{BoundarySpec, LoadSpec, SpringSpec};
+pub use solver::{SolverKind, SolverSpec};
 pub use structure::StructureSpec;
 pub use water::WaterSpec;
