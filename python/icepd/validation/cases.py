@@ -413,9 +413,14 @@ def energy_failure_relaxed(quick=False, threads=0):
                     "G0 times the crack area (issue 3; the explicit check needs time.safety = 0.1 for it)"),
               Check("released energy / (G0 · lattice crossing area), relaxed", r["released"] / r["G0A_lattice"],
                     1.0, 0.10, "G0 times the area the ligament's crossing bonds represent")]
+    bonds = r["broken_pairs"] / r["crossing"] * r["G0A_lattice"]  # each broken pair held at least w_c
     notes = (f"Work of the ends {r['work']:.4g} J, released {r['released']:.4g} J; {r['broken_pairs']:.0f} bond pairs "
              f"broken, {r['crossing']} cross the plane ({r['broken_pairs'] / r['crossing']:.2f}x); "
-             f"{r['iterations']:,} iterations in all, {r['wall']:.0f} s.")
+             f"{r['iterations']:,} iterations in all, {r['wall']:.0f} s. The broken pairs held at least w_c each, "
+             f"{bonds:.4g} J ({bonds / r['G0A']:.3f} G0 A); the other {r['released'] - bonds:.3g} J is elastic "
+             "energy of the block that the separation, unstable under the ends' displacement, sets free at once: "
+             "the relaxation damps it out and so counts it as released, where an explicit run keeps it as kinetic "
+             "energy, which its check leaves out (docs/theory.md §16).")
     return setup, checks, notes, {"released": r["released"]}
 
 
