@@ -2,7 +2,7 @@
 //! pseudo-time of load steps; each is relaxed to static equilibrium by damped fictitious dynamics
 //! whose damping follows the lowest mode the local stiffness estimate sees. Bonds do not break while
 //! a step relaxes; at equilibrium the failure test runs once, and a step whose bonds broke relaxes
-//! again, until none breaks.
+//! again, until none breaks (past `UNSTABLE_ROUNDS` re-equilibrations, bonds break as evaluated).
 
 use crate::error::Error;
 use crate::solver::simulation::Simulation;
