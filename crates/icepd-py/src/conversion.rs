@@ -80,15 +80,18 @@ pub fn state_dict<'py>(py: Python<'py>, s: &State) -> PyResult<Bound<'py, PyDict
     if !s.loading.is_empty() {
         d.set_item("loading", s.loading.clone().into_pyarray(py))?;
     }
+    if !s.relaxed_load.is_empty() {
+        d.set_item("relaxed_load", s.relaxed_load.clone().into_pyarray(py))?;
+    }
     d.set_item("step", s.step)?;
     d.set_item("dt", s.dt)?;
     d.set_item("initialised", s.initialised)?;
     Ok(d)
 }
 
-/// A state from a checkpoint's arrays; `interface_alive`, `impulse`, `spring_force` and `loading`
-/// may be missing (checkpoints older than interfaces, impulses, springs and rate laws; `loading` is
-/// written only with a rate law).
+/// A state from a checkpoint's arrays; `interface_alive`, `impulse`, `spring_force`, `loading` and
+/// `relaxed_load` may be missing (checkpoints older than interfaces, impulses, springs, rate laws and
+/// relaxation; `loading` is written only with a rate law, `relaxed_load` only by a relaxation).
 pub fn state_from(d: &Bound<'_, PyDict>) -> PyResult<State> {
     let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(k)?.ok_or_else(|| PyValueError::new_err(format!("checkpoint lacks {k}")))
@@ -123,6 +126,13 @@ pub fn state_from(d: &Bound<'_, PyDict>) -> PyResult<State> {
         },
         impulse,
         loading: match d.get_item("loading")? {
+            Some(x) => {
+                let a: PyReadonlyArray1<f64> = x.extract()?;
+                a.as_slice()?.to_vec()
+            }
+            None => Vec::new(),
+        },
+        relaxed_load: match d.get_item("relaxed_load")? {
             Some(x) => {
                 let a: PyReadonlyArray1<f64> = x.extract()?;
                 a.as_slice()?.to_vec()

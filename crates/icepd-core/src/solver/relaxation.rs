@@ -73,6 +73,8 @@ impl Simulation {
             match self.relax_step(t, &free) {
                 Ok(r) => {
                     self.relaxed = Relaxed { total_iterations: self.relaxed.total_iterations + r.iterations, ..r };
+                    let load = self.external_load();
+                    self.load_sum = [self.load_sum[0] + load, self.load_sum[1] + 1.0];
                     self.load_rate(&saved.cur, r.rounds == 0);
                 }
                 Err(e) => {
@@ -256,11 +258,9 @@ impl Simulation {
         r1
     }
 
-    /// The out-of-balance force over the external load: the structures' forces, the boundaries'
-    /// reactions, the loads and the weight (theory §16). Below `least_load` there is no load: the
-    /// step has converged within `NOISE_FACTOR` times the lattice's own noise.
-    fn residual(&self, free: &[u8]) -> f64 {
-        let r1 = self.out_of_balance(free);
+    /// The external load (N): the structures' forces, the boundaries' reactions, the loads and the
+    /// weight, as magnitudes (theory §16).
+    fn external_load(&self) -> f64 {
         let (force, vol) = (&self.force, &self.vol);
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let t = self.time();
@@ -275,7 +275,18 @@ impl Simulation {
             let weight = |(r, d): (&std::ops::Range<usize>, &f64)| d * vol[r.clone()].iter().sum::<f64>();
             load += g * self.body_ranges.iter().zip(&self.body_density).map(weight).sum::<f64>();
         }
-        // without a load (below the least), the body is at rest within the lattice's own noise
+        load
+    }
+
+    /// The out-of-balance force over the reference load: the external load, or its mean over the
+    /// converged load steps where that is larger (Abaqus/Standard's time-averaged force: after a
+    /// specimen fails, its small remaining load is judged on the scale of the test). Below
+    /// `least_load` there is no load: the step has converged within `NOISE_FACTOR` times the
+    /// lattice's own noise.
+    fn residual(&self, free: &[u8]) -> f64 {
+        let r1 = self.out_of_balance(free);
+        let [sum, count] = self.load_sum;
+        let load = self.external_load().max(if count > 0.0 { sum / count } else { 0.0 });
         let least = self.least_load();
         let load = if load >= least { load } else { least.max(NOISE_FACTOR * self.noise.unwrap_or(0.0) / self.solver.tolerance) };
         if r1 == 0.0 {

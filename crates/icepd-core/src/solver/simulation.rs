@@ -142,6 +142,8 @@ pub struct Simulation {
     /// Σ |f V| over the free components in the reference configuration: the noise of the lattice's
     /// stored bond lengths, below which a relaxation cannot go (relaxation.rs; None: not yet measured).
     pub(crate) noise: Option<f64>,
+    /// Dynamic relaxation: the converged load steps' external loads summed, and their count.
+    pub(crate) load_sum: [f64; 2],
 }
 
 /// Verlet skin of the structure candidate lists, in lattice spacings of the finest body.
@@ -392,6 +394,7 @@ impl Simulation {
             hold_bonds: false,
             free: Vec::new(),
             noise: None,
+            load_sum: [0.0; 2],
         })
     }
 

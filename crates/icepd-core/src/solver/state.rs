@@ -29,6 +29,9 @@ pub struct State {
     /// When each particle was first compressed, under a compressive rate law (material/crushing.rs;
     /// infinite: not yet); empty without one, and in checkpoints older than it.
     pub loading: Vec<f64>,
+    /// Dynamic relaxation: the converged load steps' external loads, summed, and their count (the
+    /// reference of its residual, relaxation.rs); empty for explicit runs and in older checkpoints.
+    pub relaxed_load: Vec<f64>,
     pub step: u64,
     pub dt: f64,
     /// Whether the forces of the current step were computed.
@@ -47,6 +50,7 @@ impl Simulation {
             spring_force: self.constraints.iter().map(|c| c.spring_force).collect(),
             impulse: Some(self.contact.impulse.clone()),
             loading: self.loading.clone(),
+            relaxed_load: if self.load_sum[1] > 0.0 { self.load_sum.to_vec() } else { Vec::new() },
             step: self.step,
             dt: self.dt,
             initialised: self.initialised,
@@ -76,6 +80,9 @@ impl Simulation {
         if !s.loading.is_empty() && s.loading.len() != n {
             return bad("number of particles");
         }
+        if !s.relaxed_load.is_empty() && s.relaxed_load.len() != 2 {
+            return bad("relaxation record");
+        }
         self.cur = s.cur;
         self.vel = s.vel;
         self.force = s.force;
@@ -96,6 +103,10 @@ impl Simulation {
             self.contact.impulse = j;
         }
         self.loading = s.loading;
+        self.load_sum = match s.relaxed_load[..] {
+            [sum, count] => [sum, count],
+            _ => [0.0; 2],
+        };
         self.step = s.step;
         self.dt = s.dt;
         self.initialised = s.initialised;
