@@ -452,14 +452,14 @@ def _separate_notched_block(quick, threads, v, safety, load_steps=None):
     from ..case import from_dict as _fd
     from ..run import run as _run
     wall = time.perf_counter()
-    res = _run(_fd(raw), threads=threads, progress=False)
+    case = _fd(raw)
+    res = _run(case, threads=threads, progress=False)
     wall = time.perf_counter() - wall
     h = res.history
     t = h["time"]
     kinetic = 0.0 * h["kinetic_energy"] if load_steps else h["kinetic_energy"]  # a relaxation's is no energy
     if load_steps:  # work over the prescribed displacement increments, trapezoids between equilibria
-        ramp = _fd(raw).boundaries[1].time
-        u = v * np.array([ramp.integral(x) for x in t])
+        u = v * np.array([case.boundaries[1].time.integral(x) for x in t])
         work = np.concatenate([[0.0], np.cumsum(0.5 * ((h["high.fy"] - h["low.fy"])[1:] + (h["high.fy"] - h["low.fy"])[:-1])
                                                 * np.diff(u))])
     else:

@@ -63,7 +63,8 @@ impl Simulation {
         }
         let mut out = Ok(());
         for _ in 0..steps {
-            let saved = Saved::take(self);
+            // what a step that does not converge puts back: the dynamic state, and the resultants
+            let (saved, resultant) = (self.state(), self.contact.resultant.clone());
             self.step += 1;
             let t = self.time();
             for c in &mut self.constraints {
@@ -78,7 +79,9 @@ impl Simulation {
                     self.load_rate(&saved.cur, r.rounds == 0);
                 }
                 Err(e) => {
-                    saved.put_back(self);
+                    self.restore(saved).expect("a state of this model");
+                    self.contact.resultant = resultant;
+                    self.hold_bonds = false;
                     out = Err(e);
                     break;
                 }
@@ -323,64 +326,5 @@ impl Simulation {
         for c in &self.constraints {
             c.hold(&self.x0, &mut self.cur, &mut self.vel);
         }
-    }
-
-    fn interface_alive(&self) -> Vec<u8> {
-        self.interfaces.iter().flat_map(|i| i.alive.iter().copied()).collect()
-    }
-
-    fn set_interface_alive(&mut self, all: &[u8]) {
-        let mut at = 0;
-        for itf in &mut self.interfaces {
-            let k = itf.alive.len();
-            itf.alive.copy_from_slice(&all[at..at + k]);
-            at += k;
-        }
-    }
-}
-
-/// What a load step changes, kept to put back if it does not converge.
-struct Saved {
-    cur: Vec<crate::discretization::record::Rec>,
-    vel: Vec<[f64; 3]>,
-    force: Vec<[f64; 3]>,
-    alive: Vec<u8>,
-    interface_alive: Vec<u8>,
-    displacement: Vec<[f64; 3]>,
-    spring_force: Vec<[f64; 3]>,
-    resultant: Vec<[f64; 6]>,
-    initialised: bool,
-}
-
-impl Saved {
-    fn take(s: &Simulation) -> Saved {
-        Saved {
-            cur: s.cur.clone(),
-            vel: s.vel.clone(),
-            force: s.force.clone(),
-            alive: s.fam.alive.clone(),
-            interface_alive: s.interface_alive(),
-            displacement: s.constraints.iter().map(|c| c.displacement).collect(),
-            spring_force: s.constraints.iter().map(|c| c.spring_force).collect(),
-            resultant: s.contact.resultant.clone(),
-            initialised: s.initialised,
-        }
-    }
-
-    fn put_back(self, s: &mut Simulation) {
-        s.cur = self.cur;
-        s.vel = self.vel;
-        s.force = self.force;
-        s.fam.alive = self.alive;
-        s.set_interface_alive(&self.interface_alive);
-        for ((c, d), f) in s.constraints.iter_mut().zip(self.displacement).zip(self.spring_force) {
-            c.displacement = d;
-            c.spring_force = f;
-        }
-        s.contact.resultant = self.resultant;
-        s.initialised = self.initialised;
-        s.hold_bonds = false;
-        s.step -= 1;
-        s.invalidate_contact();
     }
 }

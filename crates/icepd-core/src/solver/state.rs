@@ -39,13 +39,18 @@ pub struct State {
 }
 
 impl Simulation {
+    /// The interface bonds' alive flags, interfaces in order.
+    pub(crate) fn interface_alive(&self) -> Vec<u8> {
+        self.interfaces.iter().flat_map(|i| i.alive.iter().copied()).collect()
+    }
+
     pub fn state(&self) -> State {
         State {
             cur: self.cur.clone(),
             vel: self.vel.clone(),
             force: self.force.clone(),
             alive: self.fam.alive.clone(),
-            interface_alive: self.interfaces.iter().flat_map(|i| i.alive.iter().copied()).collect(),
+            interface_alive: self.interface_alive(),
             constraint_displacement: self.constraints.iter().map(|c| c.displacement).collect(),
             spring_force: self.constraints.iter().map(|c| c.spring_force).collect(),
             impulse: Some(self.contact.impulse.clone()),
