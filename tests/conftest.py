@@ -75,7 +75,8 @@ def read_frame(out, k):
     import vtk
     from vtk.util.numpy_support import vtk_to_numpy
 
-    files = [d.get("file") for d in ET.parse(Path(out) / "frames" / "frames.pvd").getroot().iter("DataSet")]
+    files = [d.get("file") for d in ET.parse(Path(out) / "frames" / "frames.pvd").getroot().iter("DataSet")
+             if d.get("part", "0") == "0"]  # the particles (structures are the other parts)
     r = vtk.vtkXMLUnstructuredGridReader()
     r.SetFileName(str(Path(out) / "frames" / files[k]))
     r.Update()

@@ -33,4 +33,21 @@ def test_slow_runs_show_decimals():
     bar = Progress(1000, 1.0, stream=out, clock=clock)
     clock.t = 20.0
     bar.update(34, 0.034)
+    clock.t = 40.0
+    bar.update(68, 0.068)
     assert "1.7 steps/s" in out.getvalue(), out.getvalue()
+
+
+def test_the_first_steps_set_up_does_not_set_the_eta():
+    # the first engine call (one step, 4 s of contact lists and the first frame) says "measuring";
+    # the ETA then follows the 100 steps/s that come after it, not the 25 the first call would give
+    clock, out = Clock(), io.StringIO()
+    bar = Progress(10_000, 1.0, stream=out, clock=clock)
+    clock.t = 4.0
+    bar.update(1, 1e-4)
+    first = out.getvalue().strip().splitlines()[-1]
+    assert first.endswith("ETA (measuring)") and "steps/s" not in first, first
+    clock.t = 14.0
+    bar.update(1001, 0.1)
+    last = out.getvalue().strip().splitlines()[-1]
+    assert "100 steps/s" in last and last.endswith("ETA 0:01:29"), last

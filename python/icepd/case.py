@@ -42,9 +42,10 @@ RATE_RANGE = (1.0e-9, 1.0e9)  # 1/s: from creep to shock
 COMPRESSIVE_STRETCH_RANGE = (0.0, 1.0)  # a bond cannot shorten by more than its length
 
 COMPONENTS = ("x", "y", "z")
-FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force", "detachment", "contact_force")
+FIELDS = ("damage", "displacement", "velocity", "strain_energy_density", "force", "detachment", "contact_force",
+          "stress", "strain", "dilatation", "reference_position")
 NOT_YET = {}
-STRUCTURE_SHAPES = ("plane", "box", "cylinder", "sphere", "mesh", "hull", "propeller")
+STRUCTURE_SHAPES = ("plane", "box", "cylinder", "sphere", "cone", "wedge", "mesh", "hull", "propeller")
 
 
 @dataclass
@@ -1036,6 +1037,8 @@ def _structure_shape(v, sh, key):
         return _mesh_shape(v, verts, tris, k)
     if kind in ("hull", "propeller"):
         return _generated_shape(v, kind, spec, k)
+    if kind in ("cone", "wedge"):
+        return _sloping_shape(v, kind, spec, k)
     if kind not in STRUCTURE_SHAPES:
         v.err(k, f"unknown shape (allowed: {', '.join(STRUCTURE_SHAPES)})")
     return v.shape(sh, key, allow_points=False)
@@ -1076,6 +1079,41 @@ def _generated_shape(v, kind, spec, k):
         verts, tris = meshes.check(verts, tris, kind, 1.0, shift)
     except (ValueError, meshes.MeshError) as e:
         v.err(k, str(e))
+    return _mesh_shape(v, verts, tris, k)
+
+
+def _sloping_shape(v, kind, spec, k):
+    """A cone or a wedge (geometry.py), as the mesh its parameters give."""
+    import numpy as np
+
+    from . import geometry
+
+    if kind == "cone":
+        v.table(spec, k, {"base", "axis", "radius", "angle", "height"}, ("base", "axis", "radius", "angle"))
+        args = dict(base=v.vec3(spec["base"], f"{k}.base"), axis=v.vec3(spec["axis"], f"{k}.axis"),
+                    radius=v.number(spec["radius"], f"{k}.radius", positive=True))
+        if "height" in spec:
+            args["height"] = v.number(spec["height"], f"{k}.height", positive=True)
+        vecs = ("axis",)
+    else:
+        v.table(spec, k, {"base", "up", "facing", "width", "angle", "height"},
+                ("base", "facing", "width", "angle", "height"))
+        args = dict(base=v.vec3(spec["base"], f"{k}.base"), up=v.vec3(spec.get("up", [0.0, 0.0, 1.0]), f"{k}.up"),
+                    facing=v.vec3(spec["facing"], f"{k}.facing"),
+                    width=v.number(spec["width"], f"{k}.width", positive=True),
+                    height=v.number(spec["height"], f"{k}.height", positive=True))
+        vecs = ("up", "facing")
+        if math.hypot(*np.cross(args["up"], args["facing"])) == 0:
+            v.err(f"{k}.facing", "must not be parallel to up")
+    for n in vecs:
+        if math.hypot(*args[n]) == 0:
+            v.err(f"{k}.{n}", "must not be the zero vector")
+    angle = v.number(spec["angle"], f"{k}.angle", positive=True)
+    if not 1.0 <= angle < 90.0:
+        v.err(f"{k}.angle", f"is the slope against the base in degrees, 1 <= angle < 90, got {angle:g}"
+              + (" (radians? a 45° cone is angle = 45)" if angle < 1 else ""))
+    make = geometry.cone if kind == "cone" else geometry.wedge
+    verts, tris = make(angle=angle, **args)
     return _mesh_shape(v, verts, tris, k)
 
 

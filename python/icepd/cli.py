@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 
 def _threads(n):
@@ -20,6 +21,19 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):
         print(f"error: {self.prog}: {message} (see {self.prog} --help)", file=sys.stderr)
         sys.exit(2)
+
+
+def _seconds(text):
+    """`3600`, `90s`, `45m`, `12h` as seconds."""
+    t = text.strip().lower()
+    scale = {"s": 1.0, "m": 60.0, "h": 3600.0}.get(t[-1:], None)
+    try:
+        v = float(t[:-1] if scale else t) * (scale or 1.0)
+    except ValueError:
+        v = float("nan")
+    if not v > 0 or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive time in seconds, or with a unit (90m, 12h), not {text!r}")
+    return v
 
 
 def _count(text):
@@ -132,8 +146,11 @@ def cmd_check(a):
     from .case import load
     from .estimate import check_report
 
+    from .errors import CaseError
+    from .strength import fmt as strength_text
+
     case = load(a.case)
-    rep = check_report(case, threads=_threads(a.threads))
+    rep = check_report(case, threads=_threads(a.threads), probe_model=not a.no_probe, wall_limit=a.wall_limit)
     if a.json:
         print(json.dumps(rep, indent=2))
     else:
@@ -153,8 +170,17 @@ def cmd_check(a):
         else:
             print(f"dt            {rep['dt']:.4e} s ({'given' if case.dt else f'safety {case.safety} x stable'})")
             print(f"steps         {rep['steps']:,}")
-            print(f"run time      ~{rep['run_seconds_estimate']:.3g} s at {rep['rate_estimate']:.3g} bond-updates/s "
-                  f"({rep['threads_used']} threads, measured on a small block now)")
+            e = rep["estimate"]
+            if e:
+                o = e["outputs"]
+                print(f"run time      ~{_duration(rep['run_seconds_estimate'])} ({rep['threads_used']} threads), from a "
+                      f"probe of this model: build {e['build_seconds']:.3g} s, first step {e['first_step_seconds']:.3g} s, "
+                      f"{e['step_seconds'] * 1e3:.3g} ms per step over {e['steps_timed']:,} steps, {o['rows']:,} rows, "
+                      f"{o['frames']:,} frames x {e['frame_seconds']:.2g} s, {o['checkpoints']:,} checkpoints x "
+                      f"{e['checkpoint_seconds']:.2g} s, plots {e['plots_seconds']:.2g} s")
+            else:
+                print(f"run time      ~{_duration(rep['run_seconds_estimate'])} at {rep['rate_estimate']:.3g} bond-updates/s "
+                      f"({rep['threads_used']} threads; {rep['estimate_basis']})")
             if case.solver.viscous_damping or case.solver.local_damping:
                 print(f"damping       viscous {case.solver.viscous_damping:g} 1/s, local {case.solver.local_damping:g} "
                       "(not in the history's energies: docs/theory.md §16b)")
@@ -164,6 +190,8 @@ def cmd_check(a):
                     if b.get("critical_bond_energy") is not None else "no bond failure")
             print(f"body {name}: {b['particles']:,} particles, {b['bonds']:,} bonds, horizon {b['horizon']:.4g} m, "
                   f"c = {b['bond_constant']:.4g}, {fail}")
+            print(f"  mass {b['mass']:.4g} kg; strength at this spacing: {strength_text(b['strength'])} "
+                  "(docs/theory.md §9b)")
             if b["plate_moduli"] is not None:
                 print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin)}")
             m = case.materials[case.bodies[name].material]
@@ -177,7 +205,17 @@ def cmd_check(a):
             print(f"interface {name}: {c['tensile_bonds']:,} tensile and {c['shear_bonds']:,} shear bonds over "
                   f"{c['area']:.4g} m², critical stretch {c['tensile_critical_stretch']:.4g} (tensile), "
                   f"{c['shear_critical_stretch']:.4g} (shear)")
+        for w in rep["warnings"]:
+            print(f"warning: {a.case}: {w['key']}: {w['message']}")
+    if rep["warnings"] and a.strict:
+        w = rep["warnings"][0]
+        more = f" (and {len(rep['warnings']) - 1} more warning(s))" if len(rep["warnings"]) > 1 else ""
+        raise CaseError(Path(a.case).name, w["key"], w["message"] + more + "; --strict makes warnings errors")
     return 0
+
+
+def _duration(s):
+    return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min" if s >= 60 else f"{s:.3g} s"
 
 
 def _compressive_note(m):
@@ -282,6 +320,11 @@ def _main(argv):
     c.add_argument("case")
     c.add_argument("--json", action="store_true")
     c.add_argument("--threads", type=_count)
+    c.add_argument("--strict", action="store_true", help="treat warnings as errors (exit 2)")
+    c.add_argument("--no-probe", action="store_true",
+                   help="estimate the run time from a small block's bond rate instead of building the model")
+    c.add_argument("--wall-limit", type=_seconds, default=12 * 3600.0, metavar="TIME",
+                   help="warn when the run would take longer (seconds, or with a unit: 90m, 12h; default 12h)")
     b = sub.add_parser("bench", help="time the PMB step on standard ice blocks")
     b.add_argument("--json", action="store_true")
     b.add_argument("--quick", action="store_true", help="the smallest block only")

@@ -1,11 +1,24 @@
-"""`icepd check`: sizes, memory estimate, time step and a run-time estimate, without building bonds."""
+"""`icepd check`: sizes, masses, strengths, memory estimate, time step, set-up warnings, and a run-time
+estimate from a short timed probe of the model itself."""
 from __future__ import annotations
 
 import os
+import tempfile
 import time
+from pathlib import Path
 
-from . import afloat
+
+from . import afloat, checks
 from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_points, survey
+from .strength import strengths
+
+# The probe builds the case's model and times its first steps for about this long (plus the build):
+# the estimate is then that model's own cost per step, contact and all (docs/performance.md
+# "Run-time estimate"). Models larger than PROBE_MAX_PARTICLES are not built: their estimate is the
+# bond rate of a small block.
+PROBE_SECONDS = 2.0
+PROBE_MAX_PARTICLES = 2_000_000
+PROBE_MAX_STEPS = 2000
 
 # Beyond the model's own arrays, the peak holds the input copies made while the model is built,
 # the per-frame output arrays and the plots' buffers: about 290 B per particle plus 18 MiB, fitted to
@@ -40,7 +53,82 @@ def calibrate_rate(threads=0, n=24, steps=8):
     return sim.bonds * steps / (time.perf_counter() - t0)
 
 
-def check_report(case, threads=0):
+def _outputs(case, dt, steps):
+    """How many history rows, frames and checkpoints a run writes (run.py's strides)."""
+    from .run import _rows, _stride
+
+    class _M:  # the two fields _rows reads
+        pass
+
+    m = _M()
+    m.dt, m.steps = dt, steps
+    count = lambda stride: steps // stride + 1  # noqa: E731
+    frames = count(_stride(case.frame_every, dt, steps, 0)) if case.frame_every is not None else 0
+    return {"rows": count(_stride(case.history_every, dt, steps, _rows(case, m))), "frames": frames,
+            "checkpoints": steps // _stride(case.checkpoint_every, dt, steps, 0) if case.checkpoint_every else 0}
+
+
+def probe(case, threads, steps, seconds=PROBE_SECONDS):
+    """Build the case's model and time it: the build, the first step (contact lists and the rest of
+    the one-off set-up), the steps after it for about `seconds`, one history row, one frame and one
+    checkpoint (written to a scratch folder) and the end-of-run plots. Returns those seconds, or None
+    with the reason where the model cannot be probed."""
+    from . import checkpoint, history
+    from .frames import FrameWriter
+    from .model import build
+    from .plots import write_all
+
+    t0 = time.perf_counter()
+    model = build(case, threads)
+    out = {"build_seconds": time.perf_counter() - t0}
+    sim = model.sim
+    try:
+        t0 = time.perf_counter()
+        sim.advance(1)
+        out["first_step_seconds"] = time.perf_counter() - t0
+        done, spent, n = 0, 0.0, 1
+        while spent < seconds and sim.step < min(steps, PROBE_MAX_STEPS):
+            n = min(n, min(steps, PROBE_MAX_STEPS) - sim.step)
+            t0 = time.perf_counter()
+            sim.advance(n)
+            spent += time.perf_counter() - t0
+            done += n
+            n *= 2
+    except Exception as e:  # an instability in the first steps: the run would say so itself
+        return None, f"the probe's first steps failed ({str(e).splitlines()[0][:120]})"
+    out["steps_timed"] = done
+    out["step_seconds"] = spent / done if done else out["first_step_seconds"]
+    with tempfile.TemporaryDirectory(prefix="icepd-check-") as tmp:
+        t0 = time.perf_counter()
+        cols = history.columns(model)
+        hist = history.HistoryWriter(None, cols)
+        hist.add(history.row(model, 0.0))
+        out["row_seconds"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        FrameWriter(Path(tmp) / "frames", case.fields, model.surfaces).write(sim)
+        out["frame_seconds"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        checkpoint.write(Path(tmp) / "checkpoints", sim, "probe", 1, [])
+        out["checkpoint_seconds"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        write_all(Path(tmp) / "plots", hist.arrays(), sim, case.title, model)
+        out["plots_seconds"] = time.perf_counter() - t0
+    return out, None
+
+
+def run_seconds(p, steps, outputs):
+    """The run's wall time from a probe: build, first step, the rest of the steps, and the outputs."""
+    return (p["build_seconds"] + p["first_step_seconds"] + max(steps - 1, 0) * p["step_seconds"]
+            + outputs["rows"] * p["row_seconds"] + outputs["frames"] * p["frame_seconds"]
+            + outputs["checkpoints"] * p["checkpoint_seconds"] + p["plots_seconds"])
+
+
+def _masses(case, infos, pts, vols, ids):
+    return {i.name: float(vols[ids == i.index].sum()) * case.materials[case.bodies[i.name].material].density
+            for i in infos}
+
+
+def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT):
     from . import run  # noqa: F401  (the run's own imports, so that the baseline matches a run's)
 
     base = rss_bytes()
@@ -50,11 +138,24 @@ def check_report(case, threads=0):
     particles = sum(i.particles for i in infos)
     bonds = sum(i.bonds for i in infos)
     rate = calibrate_rate(threads)
-    water = afloat.rest(case, infos, *body_points(case, infos)) if case.water else {}
+    pts, vols, ids = body_points(case, infos)
+    water = afloat.rest(case, infos, pts, vols, ids) if case.water else {}
     if case.structures:
         nbytes += STRUCTURE_BYTES_PER_PARTICLE * particles
     if case.contact.short_range:
         nbytes += SHORT_RANGE_BYTES_PER_PARTICLE * particles
+    outputs = _outputs(case, dt, steps)
+    estimate, why = None, "the iterations per load step are known only as a relaxation runs"
+    if not case.relaxation:
+        why = (f"{particles:,} particles are more than the probe builds ({PROBE_MAX_PARTICLES:,}): from the bond rate "
+               "of a small block" if particles > PROBE_MAX_PARTICLES else "no probe asked (--no-probe): from the bond "
+               "rate of a small block")
+        if probe_model and particles <= PROBE_MAX_PARTICLES:
+            p, why = probe(case, threads, steps)
+            if p:
+                estimate = {**p, "outputs": outputs, "run_seconds": run_seconds(p, steps, outputs)}
+    seconds = (estimate["run_seconds"] if estimate else bonds * steps / rate) if not case.relaxation else None
+    masses = _masses(case, infos, pts, vols, ids)
     return {
         "particles": particles,
         "bonds": bonds,
@@ -65,15 +166,20 @@ def check_report(case, threads=0):
         "steps": steps,
         "rate_estimate": rate,
         # a relaxation's iterations per load step are not known before it runs: the time of one
-        "run_seconds_estimate": bonds * steps / rate if not case.relaxation else None,
+        "run_seconds_estimate": seconds,
+        "estimate": estimate,
+        "estimate_basis": "probe" if estimate else why,
         "iteration_seconds_estimate": bonds / rate,
         "threads_used": threads or os.cpu_count(),
         "bodies": {i.name: {"particles": i.particles, "bonds": i.bonds, "horizon": i.horizon,
                             "bond_constant": i.bond_constant,
                             "critical_stretch": i.critical_stretch if i.critical_stretch != float("inf") else None,
                             "critical_bond_energy": i.wc if i.wc != float("inf") else None,
-                            "layers": i.layers, "plate_moduli": i.plate}
+                            "layers": i.layers, "plate_moduli": i.plate, "mass": masses[i.name],
+                            "strength": strengths(i, case.materials[case.bodies[i.name].material])}
                    for i in infos},
+        "warnings": [{"key": k, "message": m} for k, m in
+                     checks.all_warnings(case, infos, pts, ids, case.end, seconds, wall_limit)],
         "interfaces": interfaces,
         "gravity": list(case.gravity),
         "water": water,

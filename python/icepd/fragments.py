@@ -92,9 +92,14 @@ def plot(p: dict, path: Path, title: str = ""):
         bins = np.geomspace(d.min() * 0.999, d.max() * 1.001, 20) if d.max() > d.min() else 5
         b.hist(d, bins=bins, histtype="step", label=name)
     if drawn:
-        a.set_xscale("log")
-        b.set_xscale("log")
-        b.set_yscale("log")
+        from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+        for ax, axis in ((a, a.xaxis), (b, b.xaxis), (b, b.yaxis)):
+            (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+            # labels at 1, 2 and 5 per decade only, none on the minor ticks: no overlap on short ranges
+            axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0), numticks=8))
+            axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            axis.set_minor_formatter(NullFormatter())
         a.legend(fontsize=8)
     else:
         a.text(0.5, 0.5, "no piece broke off", ha="center", transform=a.transAxes)
@@ -103,6 +108,7 @@ def plot(p: dict, path: Path, title: str = ""):
     a.set_title("broken-off pieces (largest piece excluded)", fontsize=9)
     b.set_xlabel("equivalent diameter (m)")
     b.set_ylabel("pieces")
+    b.set_title("pieces per size class", fontsize=9)
     fig.suptitle(title or "fragments", fontsize=10)
     fig.tight_layout()
     _save(fig, path)

@@ -1,5 +1,6 @@
-"""Parametric structure geometry: an icebreaker hull and an ice-class propeller as closed, outward-
-oriented triangle meshes (docs/geometry.md has the parametrisation with pictures).
+"""Parametric structure geometry: an icebreaker hull, an ice-class propeller, a cone and a wedge as
+closed, outward-oriented triangle meshes (docs/geometry.md has the parametrisation with pictures),
+and the surfaces of revolution the frames draw primitives with.
 
 Both return ``(vertices, triangles)`` that pass :func:`icepd.meshes.check`; ``icepd geometry``
 writes them as STL, and a case can name them directly as a structure shape (case-format.md).
@@ -204,6 +205,85 @@ def propeller(diameter, hub_diameter, pitch_ratio, blades=4, area_ratio=0.6, ske
     v = np.asarray(verts, dtype=np.float64)
     parts = [_oriented(v, tris)[1], _oriented(v, tris_hub)[1]]
     return v, np.concatenate(parts)
+
+
+def _frame(axis):
+    """A right-handed orthonormal frame (e1, e2, e3) with e3 along `axis`."""
+    e3 = np.asarray(axis, dtype=np.float64)
+    e3 = e3 / np.linalg.norm(e3)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(e3[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(helper, e3)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(e3, e1), e3
+
+
+def revolved(base, axis, profile, segments=96):
+    """The closed surface that the meridian `profile` [(r, z), ...] (z along `axis` from `base`, in
+    order of rising z) sweeps about the axis; an end with r > 0 is closed by a flat cap, one with
+    r = 0 is a pole."""
+    e1, e2, e3 = _frame(axis)
+    base = np.asarray(base, dtype=np.float64)
+    ang = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    verts, rings = [], []
+    for r, z in profile:
+        if r == 0:
+            rings.append(np.full(segments, len(verts)))
+            verts.append(base + z * e3)
+            continue
+        rings.append(np.arange(len(verts), len(verts) + segments))
+        verts.extend(base + z * e3 + r * (np.cos(a) * e1 + np.sin(a) * e2) for a in ang)
+    tris = []
+    for k in range(len(rings) - 1):
+        for j in range(segments):
+            a, b = rings[k][j], rings[k][(j + 1) % segments]
+            c, d = rings[k + 1][(j + 1) % segments], rings[k + 1][j]
+            tris += [t for t in ((a, b, c), (a, c, d)) if len(set(t)) == 3]
+    for (r, z), ring, up in ((profile[0], rings[0], False), (profile[-1], rings[-1], True)):
+        if r > 0:
+            centre = len(verts)
+            verts.append(base + z * e3)
+            tris += [(centre, ring[j], ring[(j + 1) % segments]) if up else (centre, ring[(j + 1) % segments], ring[j])
+                     for j in range(segments)]
+    return _oriented(np.asarray(verts), tris)
+
+
+def cone(base, axis, radius, angle, height=None, segments=128):
+    """A cone (or, cut off at `height` below its apex, a frustum with a flat top) standing on its base
+    circle of `radius` about `base`, its apex along `axis`; `angle` (degrees) is the slope of its side
+    against the base plane, so that the side rises `tan(angle)` per unit of radius (a 45° ice-breaking
+    cone: angle = 45). An upward-breaking cone points its axis up, a downward-breaking one down."""
+    if not 1.0 <= angle < 90.0:
+        raise ValueError(f"angle is the side's slope in degrees, 1 <= angle < 90, got {angle:g}"
+                         + (" (in radians? 45° is angle = 45)" if 0 < angle < 1 else ""))
+    full = radius * math.tan(math.radians(angle))
+    h = full if height is None else min(height, full)
+    top = radius * (1 - h / full)
+    prof = [(radius, 0.0), (top if top > 1e-9 * radius else 0.0, h)]
+    return revolved(base, axis, prof, segments)
+
+
+def wedge(base, up, facing, width, angle, height):
+    """A sloping structure: a prism whose side facing `facing` rises at `angle` degrees from its toe
+    line (centred on `base`, `width` long across `facing`) to `height` above the base along `up`,
+    with a vertical back face `height/tan(angle)` behind the toe."""
+    if not 1.0 <= angle < 90.0:
+        raise ValueError(f"angle is the slope in degrees, 1 <= angle < 90, got {angle:g}"
+                         + (" (in radians? 45° is angle = 45)" if 0 < angle < 1 else ""))
+    u = np.asarray(up, dtype=np.float64)
+    u /= np.linalg.norm(u)
+    f = np.asarray(facing, dtype=np.float64)
+    f = f - (f @ u) * u
+    if not np.linalg.norm(f) > 1e-9:
+        raise ValueError("facing must not be parallel to up")
+    f /= np.linalg.norm(f)
+    e = np.cross(u, f)
+    back = height / math.tan(math.radians(angle))
+    b = np.asarray(base, dtype=np.float64)
+    tri2d = [b, b - back * f, b - back * f + height * u]  # toe, heel, top of the back face
+    w = 0.5 * width * e
+    verts = np.array([p - w for p in tri2d] + [p + w for p in tri2d])
+    tris = [(0, 2, 1), (3, 4, 5), (0, 1, 4), (0, 4, 3), (1, 2, 5), (1, 5, 4), (2, 0, 3), (2, 3, 5)]
+    return _oriented(verts, tris)
 
 
 def picture(vertices, triangles, path, title=""):

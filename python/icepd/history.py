@@ -20,12 +20,21 @@ def _groups(case):
     for b in case.boundaries:  # named boundaries, in case order (model.boundary_names)
         if b.name:
             groups.append((xyz(b.name, "f"), lambda m, o, span, n=b.name: list(o["reactions"][dict(m.boundary_names)[n]])))
+            if moving_boundary(b):  # the displacement it prescribes
+                groups.append((xyz(b.name, "u"), lambda m, o, span, b=b: prescribed_displacement(b, m.sim.time)))
     if case.structures:
         groups.append(([f"{n}.{c}" for n in case.structures for c in RESULTANT],
                        lambda m, o, span: [x for r in o["structures"] for x in r]))
         # means over the interval since the previous row (impulse / time)
         groups.append(([f"{n}.mean_{c}" for n in case.structures for c in RESULTANT],
                        lambda m, o, span: [x / span if span > 0 else 0.0 for j in m.sim.take_impulses() for x in j]))
+        # where each structure is: its pivot's position, displacement and velocity, and for one that
+        # rotates its rotation vector (rad) and angular velocity
+        turns = [any(s.angular_velocity) for s in case.structures.values()]
+        groups.append(([c for n, r in zip(case.structures, turns) for c in xyz(n, "") + xyz(n, "u") + xyz(n, "v")
+                        + (xyz(n, "angle_") + xyz(n, "omega_") if r else [])],
+                       lambda m, o, span, turns=turns: [x for p, r in zip(m.sim.structure_poses(), turns)
+                                                        for x in [*p[1], *p[2], *p[4]] + ([*p[3], *p[5]] if r else [])]))
     if case.interfaces:
         groups.append(([f"{i.name}.stripping_rate" for i in case.interfaces], lambda m, o, span: list(o["interfaces"])))
     if case.contact.short_range and len(case.bodies) > 1:  # the short-range force on each body from the others
@@ -40,6 +49,17 @@ def _groups(case):
         groups.append((["solver.iterations", "solver.rounds", "solver.residual"],
                        lambda m, o, span: list(m.sim.relaxed[:3])))
     return groups
+
+
+def moving_boundary(b):
+    """Whether a boundary prescribes a motion (not a spring, not held fixed)."""
+    return b.spring is None and any(m and v != 0 for m, v in zip(b.mask, b.velocity))
+
+
+def prescribed_displacement(b, t):
+    """The displacement a boundary has prescribed by time t on its held components (0 on the free ones)."""
+    f = b.time.integral(t)
+    return [v * f if m else 0.0 for m, v in zip(b.mask, b.velocity)]
 
 
 def _water_columns(model, obs, span):

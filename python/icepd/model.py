@@ -34,6 +34,7 @@ class BodyInfo:
     shear: float = 0.0
     influence: str = "constant"
     wc: float = math.inf
+    failure_strain: list = field(default_factory=lambda: [math.inf, math.inf])  # uniaxial (tension, compression)
 
 
 @dataclass
@@ -59,6 +60,17 @@ class Model:
             ids = self.sim.body_ids()
             self.meta["masks"][body] = ids == next(b.index for b in self.bodies if b.name == body)
         return self.meta["masks"][body]
+
+    @property
+    def surfaces(self):
+        """The structures' surfaces for frames and plots (surfaces.py; cached), None without structures."""
+        if not self.case.structures:
+            return None
+        if "surfaces" not in self.meta:
+            from .surfaces import Surfaces
+
+            self.meta["surfaces"] = Surfaces(self.case, self.sim.reference_positions())
+        return self.meta["surfaces"]
 
     def watch_mask(self, w):
         """The particles of an `output.max_displacement` entry (case.Watch)."""
@@ -99,6 +111,7 @@ def derived(case: Case):
                         None if math.isinf(sc) else sc, d["density"], d["wave_speed"], b.surface_correction)
         info.model, info.bulk, info.shear, info.influence = m.model, d["bulk"], d["shear"], m.influence
         info.wc = d["critical_bond_energy"]
+        info.failure_strain = list(d["failure_strain"])
         out.append(info)
     return out
 
@@ -369,8 +382,8 @@ def build(case: Case, threads: int = 0) -> Model:
         sim = _core.Simulation(pts, vols, ids, body_models(case), threads)
     except ValueError as e:
         raise refused(case, e, "bodies") from None
-    for info, nb, s0 in zip(infos, sim.body_bonds(), sim.critical_stretch()):
-        info.bonds, info.critical_stretch = int(nb), s0
+    for info, nb, s0, n in zip(infos, sim.body_bonds(), sim.critical_stretch(), sim.body_layers()):
+        info.bonds, info.critical_stretch, info.layers = int(nb), s0, int(n)
     interfaces = add_interfaces(case, sim, infos)
     stiffness = add_structures(case, sim)
     sim.enable_contact(spec(case.contact))

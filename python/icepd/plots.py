@@ -56,14 +56,40 @@ def history_plot(hist: dict, path, title=""):
     _save(fig, path)
 
 
-def damage_views(pos, damage, path_top, path_side, title="", reference=None):
-    """Damage seen from above (x–y, topmost particles drawn last) and from the side (x–z). The view is
-    the reference configuration's box with a margin, so that a few far-flung fragments do not shrink
-    the picture; the title counts the particles left outside."""
+def _draw_structures(ax, surfaces, a, b, lo, hi):
+    """Each structure's surface [(name, vertices, triangles, bounded)] projected onto the view's (a, b) plane,
+    translucent, behind the particles; only the triangles that reach into the view box."""
+    from matplotlib.collections import PolyCollection
+
+    for name, verts, tris, _ in surfaces or ():
+        tri = verts[tris]  # (m, 3, 3)
+        near = np.all(tri.max(axis=1) >= lo, axis=1) & np.all(tri.min(axis=1) <= hi, axis=1)
+        if not near.any():
+            continue
+        polys = tri[near][:, :, [a, b]]
+        ax.add_collection(PolyCollection(polys, facecolors="tab:blue", edgecolors="none", alpha=0.3, zorder=0))
+        c = np.clip(polys.reshape(-1, 2).mean(axis=0), [lo[a], lo[b]], [hi[a], hi[b]])
+        ax.annotate(name, c, fontsize=7, color="tab:blue", ha="center", zorder=3)
+
+
+def damage_views(pos, damage, path_top, path_side, title="", reference=None, surfaces=None):
+    """Damage seen from above (x–y, topmost particles drawn last) and from the side (x–z), with the
+    structures' surfaces behind. The view is the reference configuration's box with a margin, so that
+    a few far-flung fragments do not shrink the picture; particles beyond it are drawn on its edge as
+    grey crosses and counted in the title. A view much flatter than wide (a thin plate from the side)
+    is stretched across its thickness, and says by how much."""
+    from matplotlib.ticker import MaxNLocator
+
     ref = pos if reference is None else reference
     lo, hi = ref.min(axis=0), ref.max(axis=0)
     pad = 0.15 * (hi - lo) + 1e-9
     lo, hi = lo - pad, hi + pad
+    # the view takes in the bounded structures (not planes) within half the bodies' extent of them
+    reach_lo, reach_hi = lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo)
+    for _, verts, _, bounded in surfaces or ():
+        if bounded:
+            lo = np.minimum(lo, np.clip(verts.min(axis=0), reach_lo, lo))
+            hi = np.maximum(hi, np.clip(verts.max(axis=0), hi, reach_hi))
     inside = np.all((pos >= lo) & (pos <= hi), axis=1)
     outside = int((~inside).sum())
     for path, (a, b, depth), view in ((path_top, (0, 1, 2), "top"), (path_side, (0, 2, 1), "side")):
@@ -72,24 +98,87 @@ def damage_views(pos, damage, path_top, path_side, title="", reference=None):
         p, d = pos[order], damage[order]
         span = np.array([hi[a] - lo[a], hi[b] - lo[b]])
         w = 8.0
-        h = float(np.clip(w * span[1] / span[0], 1.5, 8.0))
+        ratio = span[1] / span[0]
+        stretch = 0.2 / ratio if ratio < 0.1 else 1.0  # a thin view shown a fifth as high as wide
+        h = float(np.clip(w * ratio * stretch, 1.5, 8.0))
         fig, ax = plt.subplots(figsize=(w, h + 1.1))
         n = len(p)
-        size = max(0.5, min(30.0, 2.0e4 / max(n, 1) ** 0.8 * 4))
+        # squares about one particle spacing wide (the reference box's volume per particle), in points
+        # of an axes about 0.75 of the figure wide; taller by the stretch
+        spacing = float(np.prod(np.maximum(ref.max(axis=0) - ref.min(axis=0), 1e-12)) / max(len(ref), 1)) ** (1 / 3)
+        side = 1.1 * spacing * 0.75 * w * 72 / span[0] * stretch
+        size = float(np.clip(side * side, 0.3, 400.0))
+        _draw_structures(ax, surfaces, a, b, lo, hi)
         sc = ax.scatter(p[:, a], p[:, b], c=d, s=size, cmap="inferno", vmin=0.0,
-                        vmax=max(0.4, float(d.max()) if n else 1.0), marker="s", linewidths=0)
+                        vmax=max(0.4, float(d.max()) if n else 1.0), marker="s", linewidths=0, zorder=1)
+        if outside:
+            edge = np.clip(pos[~inside], lo, hi)
+            ax.scatter(edge[:, a], edge[:, b], s=8, marker="x", color="0.5", linewidths=0.6, zorder=2)
         ax.set_xlim(lo[a], hi[a])
         ax.set_ylim(lo[b], hi[b])
-        ax.set_aspect("equal")
+        ax.set_aspect(stretch)
+        ax.xaxis.set_major_locator(MaxNLocator(7))
+        ax.yaxis.set_major_locator(MaxNLocator(max(2, int(h * 1.5))))
         ax.set_xlabel("xyz"[a] + " (m)")
         ax.set_ylabel("xyz"[b] + " (m)")
         what = f"damage, {'from above' if view == 'top' else 'from the side'}"
+        if stretch > 1:
+            what += f", {'z' if view == 'side' else 'y'} stretched {stretch:.3g}x"
         if outside:
-            what += f" ({outside} particle{'s' if outside > 1 else ''} flew out of view)"
+            what += f" ({outside} particle{'s' if outside > 1 else ''} beyond the frame, drawn on its edge as x)"
         ax.set_title(f"{title}\n{what}" if title else what, fontsize=10)
         fig.colorbar(sc, ax=ax, label="damage", shrink=0.8)
         fig.tight_layout()
         _save(fig, path)
+
+
+def force_displacement(hist, case, path, title=""):
+    """Force against displacement along the motion of every structure and named boundary that moves
+    (and moment against angle for a structure that rotates). Returns whether anything moved."""
+    from .history import moving_boundary
+
+    def along(prefix, d):  # the history's vector PREFIX{x,y,z} along the unit vector d
+        return sum(hist[f"{prefix}{c}"] * d[k] for k, c in enumerate("xyz"))
+
+    curves = []  # (label, x, y, x label, y label)
+    for n, s in case.structures.items():
+        v = np.asarray(s.velocity, dtype=float)
+        if np.any(v) and f"{n}.ux" in hist:
+            d = v / np.linalg.norm(v)
+            u, f = along(f"{n}.u", d), -along(f"{n}.f", d)
+            curves.append((f"structure {n}", u, f, "displacement along its velocity (m)",
+                           "force resisting its motion (N)"))
+        w = np.asarray(s.angular_velocity, dtype=float)
+        if np.any(w) and f"{n}.angle_x" in hist:
+            d = w / np.linalg.norm(w)
+            ang, m = along(f"{n}.angle_", d), -along(f"{n}.m", d)
+            curves.append((f"structure {n} (rotation)", ang, m, "angle about its axis (rad)",
+                           "moment resisting its rotation (N m)"))
+    for b in case.boundaries:
+        if b.name and moving_boundary(b) and f"{b.name}.ux" in hist:
+            v = np.asarray([x if m else 0.0 for m, x in zip(b.mask, b.velocity)], dtype=float)
+            d = v / np.linalg.norm(v)
+            u, f = along(f"{b.name}.u", d), along(f"{b.name}.f", d)
+            curves.append((f"boundary {b.name}", u, f, "prescribed displacement along its velocity (m)",
+                           "reaction on the body along it (N)"))
+    if not curves:
+        return False
+    fig, axes = plt.subplots(len(curves), 1, figsize=(7, 3.2 * len(curves)), squeeze=False)
+    for ax, (label, x, y, xl, yl) in zip(axes[:, 0], curves):
+        ax.plot(x, y, lw=1)
+        if len(y):
+            k = int(np.argmax(np.abs(y)))
+            ax.plot([x[k]], [y[k]], "o", ms=4, color="tab:red", label=f"peak {y[k]:.4g} at {x[k]:.4g}")
+            ax.legend(fontsize=7, loc="best")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+    return True
 
 
 def top_view(pos, values, path, title, label, reference, select=None, cmap="inferno", vmax=None):
@@ -187,7 +276,10 @@ def write_all(folder, hist, sim, title="", model=None):
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     history_plot(hist, folder / "history.png", title)
+    surfaces = model.surfaces.drawn(sim) if model is not None and model.surfaces else None
     damage_views(sim.positions(), sim.damage(), folder / "damage_top.png", folder / "damage_side.png", title,
-                 reference=sim.reference_positions())
+                 reference=sim.reference_positions(), surfaces=surfaces)
+    if model is not None:
+        force_displacement(hist, model.case, folder / "force_displacement.png", title)
     if model is not None and model.case.interfaces:
         interface_views(folder, model)

@@ -6,7 +6,8 @@ import sys
 import time
 
 # steps/s and the ETA come from the last minute of progress, so that a slow start (building bonds,
-# reading a checkpoint) or a stretch where the machine was busy does not skew them for the whole run
+# reading a checkpoint) or a stretch where the machine was busy does not skew them for the whole run;
+# the first engine call (the first step's one-off set-up: contact lists, the first frame) is left out
 WINDOW = 60.0
 
 
@@ -30,6 +31,7 @@ class Progress:
         self.last = -1e9
         self.every = 0.2 if self.tty else 10.0
         self.samples = collections.deque([(self.t0, start)])
+        self.warm = False  # whether the first update (after the first engine call) has been seen
 
     def rate(self, now, step):
         """Steps per second over the last WINDOW seconds (since the start while younger than that)."""
@@ -46,12 +48,18 @@ class Progress:
         if not force and now - self.last < self.every:
             return
         self.last = now
-        rate = self.rate(now, step)
-        eta = (self.steps - step) / rate if rate > 0 else 0.0
         frac = step / self.steps if self.steps else 1.0
         bar = "#" * int(24 * frac) + "-" * (24 - int(24 * frac))
-        line = (f"[{bar}] {100 * frac:5.1f}%  t = {sim_time:.3e} / {self.end:.3e} s  "
-                f"step {step}/{self.steps}  {_rate(rate)} steps/s  ETA {_clock(eta)}{note}")
+        head = f"[{bar}] {100 * frac:5.1f}%  t = {sim_time:.3e} / {self.end:.3e} s  step {step}/{self.steps}  "
+        if not self.warm and step < self.steps:
+            # the rate is measured from here on: the first call's set-up would make the ETA far off
+            self.warm = True
+            self.samples = collections.deque([(now, step)])
+            line = head + f"ETA (measuring){note}"
+        else:
+            rate = self.rate(now, step)
+            eta = (self.steps - step) / rate if rate > 0 else 0.0
+            line = head + f"{_rate(rate)} steps/s  ETA {_clock(eta)}{note}"
         if self.tty:
             self.stream.write("\r" + line)
         else:

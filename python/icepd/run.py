@@ -31,6 +31,7 @@ from .lock import NAME as LOCK_NAME, FolderLock
 from .model import Model, build
 from .plots import line_load_plot, snapshot, write_all
 from .progress import Progress
+from .strength import strengths
 
 
 @dataclass
@@ -149,7 +150,8 @@ def prepare_folder(out: Path, overwrite: bool, case: Case):
 
 def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=None):
     sim = model.sim
-    peaks = {c: float(max(abs(v) for v in hist[c])) if len(hist[c]) else 0.0 for c in hist}
+    quantities = [c for c in hist if c not in ("time", "step")]
+    peaks = {c: float(max(abs(v) for v in hist[c])) if len(hist[c]) else 0.0 for c in quantities}
     return {
         "status": status,
         "message": message,
@@ -164,9 +166,12 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "bond_updates_per_second": sim.bonds * (sim.step if steps_run is None else steps_run) / advance_wall
         if advance_wall > 0 else 0.0,
         "peaks": peaks,
+        "extremes": _extremes(hist, quantities),
         "bodies": {b.name: {"particles": b.particles, "bonds": b.bonds, "horizon": b.horizon,
                             "bond_constant": b.bond_constant, "critical_stretch": b.critical_stretch if b.critical_stretch != float("inf") else None,
-                            "model": b.model, "critical_bond_energy": b.wc if b.wc != float("inf") else None}
+                            "model": b.model, "critical_bond_energy": b.wc if b.wc != float("inf") else None,
+                            "mass": _mass(model, b), "layers": b.layers,
+                            "strength": strengths(b, model.case.materials[model.case.bodies[b.name].material])}
                    for b in model.bodies},
         "threads": getattr(model, "threads", 0),
         "interfaces": model.interfaces,
@@ -176,6 +181,30 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "icepd_version": __version__,
         "icepd_build": checkpoint.build(),
     }
+
+
+def _mass(model, b):
+    """A body's mass, kg (its particles' volumes x its density)."""
+    if "masses" not in model.meta:
+        vol, ids = model.sim.volumes(), model.sim.body_ids()
+        model.meta["masses"] = {x.name: float(vol[ids == x.index].sum()) * x.density for x in model.bodies}
+    return model.meta["masses"][b.name]
+
+
+def _extremes(hist, cols):
+    """Per history column its signed largest and smallest values and the times they were reached, and
+    `peak`, the one of larger magnitude with its sign (the `peaks` of the contract drop the sign)."""
+    t = hist.get("time", [])
+    out = {}
+    for c in cols:
+        v = np.asarray(hist[c], dtype=float)
+        if not len(v):
+            continue
+        hi, lo = int(np.argmax(v)), int(np.argmin(v))
+        k = hi if abs(v[hi]) >= abs(v[lo]) else lo
+        out[c] = {"max": float(v[hi]), "max_time": float(t[hi]), "min": float(v[lo]), "min_time": float(t[lo]),
+                  "peak": float(v[k]), "peak_time": float(t[k])}
+    return out
 
 
 def _iterations(sim, hist):
@@ -392,7 +421,7 @@ def _open_outputs(model: Model, out, restored):
     case, sim = model.case, model.sim
     cols = columns(model)
     try:
-        frames = FrameWriter(out / "frames", case.fields) if out else None
+        frames = FrameWriter(out / "frames", case.fields, model.surfaces) if out else None
         if restored:
             meta, state, old_rows = restored
             sim.set_state(state)

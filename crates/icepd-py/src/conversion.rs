@@ -64,6 +64,12 @@ pub fn array3<'py>(py: Python<'py>, v: &[[f64; 3]]) -> PyResult<Bound<'py, PyArr
     flat.into_pyarray(py).reshape([v.len(), 3])
 }
 
+/// Rows of `N` numbers as an (n, N) array.
+pub fn array_rows<'py, const N: usize>(py: Python<'py>, v: &[[f64; N]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flatten().copied().collect();
+    flat.into_pyarray(py).reshape([v.len(), N])
+}
+
 /// A state as the checkpoint's arrays (the key names of every checkpoint icepd wrote).
 pub fn state_dict<'py>(py: Python<'py>, s: &State) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);

@@ -72,6 +72,40 @@ fn structure_refusal(
         .map_err(PyValueError::new_err)
 }
 
+/// A structure's least gap to the particles (centres, contact radii) at each of `times`, with the
+/// distance any of its points within `reach` of the pivot can travel since the time before
+/// (contact/structure.rs `clearance`, `travel_bound`).
+#[pyfunction]
+fn structure_clearance(
+    py: Python<'_>,
+    structure: &Bound<'_, PyAny>,
+    points: PyReadonlyArray2<f64>,
+    radius: Vec<f64>,
+    times: Vec<f64>,
+    reach: f64,
+) -> PyResult<Vec<(f64, f64)>> {
+    let pts = points3(&points)?;
+    if radius.len() != pts.len() {
+        return Err(PyValueError::new_err("one radius per point is needed"));
+    }
+    let s = Structure::new(spec(structure, "structure")?, vec![1.0]).map_err(PyValueError::new_err)?;
+    py.detach(|| {
+        guarded(|| {
+            let mut prev = s.pose(times.first().copied().unwrap_or(0.0));
+            times
+                .iter()
+                .map(|&t| {
+                    let pose = s.pose(t);
+                    let travel = s.travel_bound(&prev, &pose, reach);
+                    prev = pose;
+                    (s.clearance(t, &pts, &radius), travel)
+                })
+                .collect()
+        })
+    })
+    .map_err(PyValueError::new_err)
+}
+
 /// The closest pair of particles of different bodies placed nearer than `factor (r_i + r_j)` (r the
 /// contact radius per body), as (i, j, distance), or None: bodies placed overlapping.
 #[pyfunction]
@@ -142,6 +176,9 @@ fn body_constants<'py>(py: Python<'py>, body: &Bound<'py, PyAny>) -> PyResult<Bo
     d.set_item("horizon", b.bond.horizon)?;
     d.set_item("density", b.density)?;
     d.set_item("wave_speed", m.material.wave_speed())?;
+    // PMB's Poisson's ratio is 1/4 whatever the material says
+    let nu = if b.bond.model == icepd_core::material::Model::Pmb { 0.25 } else { m.material.poissons_ratio };
+    d.set_item("failure_strain", icepd_core::material::failure::uniaxial_failure_strain(&b.bond, nu))?;
     Ok(d)
 }
 
@@ -213,6 +250,16 @@ impl Simulation {
     fn body_bonds(&self) -> Vec<u64> {
         self.sim.body_bonds.clone()
     }
+    /// Particle layers through each body's thinnest lattice dimension (thin.rs `layers`).
+    fn body_layers(&self) -> Vec<usize> {
+        let s = &self.sim;
+        s.body_ranges
+            .iter()
+            .zip(&s.bodies)
+            .map(|(r, b)| icepd_core::discretization::thin::layers(&s.x0[r.clone()], b.bond.spacing))
+            .collect()
+    }
+
     /// Tensile critical stretch per body as built (a flexural strength scaled to the body's layers).
     fn critical_stretch(&self) -> Vec<f64> {
         self.sim.params().iter().map(|p| p.failure.s0).collect()
@@ -332,6 +379,39 @@ impl Simulation {
     fn damage<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let d = self.pool.install(|| observe::damage(&self.sim));
         d.into_pyarray(py)
+    }
+    /// Peridynamic stress per particle, Pa, columns xx, yy, zz, xy, yz, xz (docs/theory.md §17).
+    fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.pool.install(|| observe::fields::stress(&self.sim));
+        conversion::array_rows(py, &s)
+    }
+    /// Green–Lagrange strain per particle, columns xx, yy, zz, xy, yz, xz (NaN where undefined).
+    fn strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.pool.install(|| observe::fields::strain(&self.sim));
+        conversion::array_rows(py, &s)
+    }
+    /// Dilatation per particle (docs/physics.md §5).
+    fn dilatation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let d = self.pool.install(|| observe::fields::dilatation(&self.sim));
+        d.into_pyarray(py)
+    }
+    /// Each structure's pose now: (rotation rows, pivot position, displacement of the pivot,
+    /// rotation vector, velocity, angular velocity); a surface point X of the reference placement
+    /// is at `R (X − pivot0) + pivot` (contact/structure.rs).
+    #[allow(clippy::type_complexity)]
+    fn structure_poses(&self) -> Vec<([[f64; 3]; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3])> {
+        let t = self.sim.time();
+        self.sim
+            .contact
+            .structures
+            .iter()
+            .map(|s| {
+                let p = s.pose(t);
+                let f = p.factor;
+                let sp = &s.spec;
+                (p.rot.0, s.pivot_at(&p), p.shift, p.theta, sp.velocity.map(|v| v * f), sp.angular_velocity.map(|w| w * f))
+            })
+            .collect()
     }
     fn energy_density<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let d = self.pool.install(|| observe::energy_density(&self.sim));
@@ -508,6 +588,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
     m.add_function(wrap_pyfunction!(structure_refusal, m)?)?;
+    m.add_function(wrap_pyfunction!(structure_clearance, m)?)?;
     m.add_function(wrap_pyfunction!(closest_across_bodies, m)?)?;
     m.add_function(wrap_pyfunction!(kernel, m)?)?;
     m.add_function(wrap_pyfunction!(survey, m)?)?;

@@ -311,6 +311,34 @@ impl Structure {
     }
 }
 
+impl Structure {
+    /// The least gap `distance − radius` between the structure at time `t` and the particles
+    /// (centres `pts`, contact radii `radius`; negative for one inside or pressed into it), exactly:
+    /// a sparse pass bounds it, and a full pass looks only that far (`icepd check`'s warning of a
+    /// structure that never reaches a body).
+    pub fn clearance(&self, t: f64, pts: &[V3], radius: &[f64]) -> f64 {
+        let pose = self.pose(t);
+        let gap = |i: usize, reach: f64| {
+            self.local_projection(&pose, pts[i], reach).map(|(l, p, inside)| {
+                let d = norm(sub(l, p));
+                (if inside { -d } else { d }) - radius[i]
+            })
+        };
+        let stride = (pts.len() / 4096).max(1);
+        let bound = (0..pts.len())
+            .into_par_iter()
+            .step_by(stride)
+            .filter_map(|i| gap(i, f64::INFINITY))
+            .reduce(|| f64::INFINITY, f64::min);
+        if !bound.is_finite() {
+            return bound;
+        }
+        let rmax = radius.iter().cloned().fold(0.0, f64::max);
+        let reach = bound.max(0.0) + rmax;
+        (0..pts.len()).into_par_iter().filter_map(|i| gap(i, reach)).reduce(|| bound, f64::min)
+    }
+}
+
 /// Particles that meet a structure at the start (`Structure::start_overlap`).
 pub struct StartOverlap {
     /// Centres inside the structure.

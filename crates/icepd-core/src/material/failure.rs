@@ -66,9 +66,94 @@ pub fn critical_bond_energy(fracture_energy: f64, m: f64, spacing: f64) -> f64 {
     fracture_energy / (crossing_moment(m) * spacing.powi(4))
 }
 
+/// The uniaxial strains (tension, compression; both positive, infinite for none) at which the first
+/// bond of a bulk particle breaks under a uniform uniaxial stress along a lattice axis, with lateral
+/// strain `−ν ε` (docs/theory.md §9b). Offset `n` of the family stretches `s_n ε` with
+/// `s_n = (n_x² − ν (n_y² + n_z²))/|n|²`; under compression the lateral bonds are the stretched
+/// ones. The criterion is `p.failure` as the kernels apply it, the energy measure that of the
+/// body's model (PMB `½ c s² l`; LPS `½ t e` with the uniform state's dilatation summed on the
+/// lattice).
+pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 2] {
+    let m = p.horizon / p.spacing;
+    let r = m.ceil() as i64;
+    let mut offsets = Vec::new();
+    for a in -r..=r {
+        for b in -r..=r {
+            for c in -r..=r {
+                let n2 = (a * a + b * b + c * c) as f64;
+                if n2 > 0.0 && n2.sqrt() <= m {
+                    let sn = ((a * a) as f64 - poisson * ((b * b + c * c) as f64)) / n2;
+                    offsets.push((n2.sqrt() * p.spacing, sn));
+                }
+            }
+        }
+    }
+    let vol = p.spacing.powi(3);
+    // LPS: the weighted volume and the dilatation per unit strain of a bulk particle (lps.rs)
+    let w = |l: f64| super::lps::influence(p, l) * partial_volume(l, p.horizon, p.spacing) * vol;
+    let mass: f64 = offsets.iter().map(|&(l, _)| w(l) * l * l).sum();
+    let theta = 3.0 * offsets.iter().map(|&(l, sn)| w(l) * l * l * sn).sum::<f64>() / mass;
+    let energy = |l: f64, sn: f64| match p.model {
+        super::Model::Pmb => 0.5 * p.c * l * sn * sn,
+        super::Model::Lps => {
+            let (pf, bf) = (theta * (3.0 * p.bulk - 5.0 * p.shear) / mass, 15.0 * p.shear / mass);
+            let t = super::lps::influence(p, l) * 2.0 * l * (pf + sn * bf);
+            0.5 * t * l * sn
+        }
+    };
+    let f = &p.failure;
+    let (mut tension, mut compression) = (f64::INFINITY, f64::INFINITY);
+    for &(l, sn) in &offsets {
+        if sn == 0.0 {
+            continue;
+        }
+        let stretch_limit = |stretched: bool| if stretched { f.s0 / sn.abs() } else { f.s0c / sn.abs() };
+        let e = energy(l, sn);
+        let energy_limit = if f.energy() && e > 0.0 { (f.wc / e).sqrt() } else { f64::INFINITY };
+        // tension: a bond with s_n > 0 is stretched; compression: one with s_n < 0
+        tension = tension.min(stretch_limit(sn > 0.0)).min(if sn > 0.0 { energy_limit } else { f64::INFINITY });
+        compression = compression.min(stretch_limit(sn < 0.0)).min(if sn < 0.0 { energy_limit } else { f64::INFINITY });
+    }
+    [tension, compression]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn pmb(failure: Criterion) -> super::super::BondParams {
+        super::super::BondParams {
+            model: super::super::Model::Pmb,
+            c: 1e20,
+            bulk: 1e9,
+            shear: 1e9,
+            inverse_length: false,
+            horizon: 3.015e-3,
+            spacing: 1e-3,
+            failure,
+        }
+    }
+
+    #[test]
+    fn uniaxial_strengths_of_the_stretch_criterion() {
+        // the axial bond is stretched ε; under compression the lateral ones stretch ν ε
+        let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, ..Criterion::NEVER }), 0.25);
+        assert!((s[0] - 1e-3).abs() < 1e-15 && (s[1] - 4e-3).abs() < 1e-15, "{s:?}");
+        let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, s0c: 2e-3, ..Criterion::NEVER }), 0.25);
+        assert!((s[1] - 2e-3).abs() < 1e-15, "{s:?}");
+        assert_eq!(uniaxial_failure_strain(&pmb(Criterion::NEVER), 0.25), [f64::INFINITY; 2]);
+    }
+
+    #[test]
+    fn uniaxial_strength_of_the_energy_criterion() {
+        // PMB: ½ c s² l = w_c first for the longest axial bond, l = 3 Δx: ε = sqrt(2 w_c/(3 c Δx))
+        let p = pmb(Criterion { wc: 5e8, ..Criterion::NEVER });
+        let s = uniaxial_failure_strain(&p, 0.25);
+        let want = (2.0 * 5e8 / (p.c * 3e-3)).sqrt();
+        assert!((s[0] / want - 1.0).abs() < 1e-12, "{} {want}", s[0]);
+        // under compression the lateral bonds stretch a quarter as much: four times the strain
+        assert!((s[1] / (4.0 * want) - 1.0).abs() < 1e-12, "{}", s[1]);
+    }
 
     #[test]
     fn crossing_moment_approaches_the_continuum() {

@@ -74,7 +74,7 @@ pub fn weighted_volume(vol: &[f64], fam: &Families, body: &[u16], params: &[Bond
 
 /// Dilatation `θ_i = (3/m_i) Σ_j ω |ξ| e β V_j` of particle i over its living bonds.
 #[inline]
-fn theta_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64) -> f64 {
+pub(crate) fn theta_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64) -> f64 {
     if m <= 0.0 {
         return 0.0;
     }
@@ -182,6 +182,21 @@ pub fn energy_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, m: f64)
         dev += influence(p, l) * ed * ed * partial_volume(l, p.horizon, p.spacing) * q[3];
     });
     0.5 * p.bulk * th * th + 7.5 * p.shear / m * dev
+}
+
+/// Peridynamic stress of an LPS particle, `σ_i = ½ Σ_j f_ij ⊗ d_ij` with the kernel's pair force
+/// `(t_ij + t_ji) β V_j Y/|Y|` (docs/theory.md §17); `pb` holds every particle's `[P, B]`.
+pub fn stress_row(i: usize, cur: &[Rec], fam: &Families, p: &BondParams, pb: &[[f64; 2]]) -> [f64; 6] {
+    let xi = cur[i];
+    let [pi, bi] = pb[i];
+    let mut s = [0.0; 6];
+    super::each_living_neighbour(i, cur, fam, |j, q, r, l| {
+        let [pj, bj] = pb[j];
+        let t = influence(p, l) * (l * (pi + pj) + (r - l) * (bi + bj));
+        let w = t * partial_volume(l, p.horizon, p.spacing) * q[3] / r;
+        super::add_pair_stress(&mut s, w, [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]]);
+    });
+    s
 }
 
 #[cfg(test)]

@@ -180,6 +180,12 @@ fn lps_block(inp: &Inputs, blk: usize) -> bool {
 /// the reference bond length (for the scalar observation passes; the kernels inline their own loop).
 #[inline]
 pub fn each_living_bond(i: usize, cur: &[Rec], fam: &Families, mut f: impl FnMut(&Rec, f64, f64)) {
+    each_living_neighbour(i, cur, fam, |_, q, r, l| f(q, r, l))
+}
+
+/// As `each_living_bond`, with the neighbour's index first: `f(j, q, r, l)`.
+#[inline]
+pub fn each_living_neighbour(i: usize, cur: &[Rec], fam: &Families, mut f: impl FnMut(usize, &Rec, f64, f64)) {
     let xi = cur[i];
     for g in fam.groups(i) {
         let a = fam.alive[g];
@@ -188,11 +194,53 @@ pub fn each_living_bond(i: usize, cur: &[Rec], fam: &Families, mut f: impl FnMut
                 continue;
             }
             let slot = g * crate::discretization::neighbors::GROUP + lane;
-            let q = &cur[fam.nbr[slot] as usize];
+            let j = fam.nbr[slot] as usize;
+            let q = &cur[j];
             let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-            f(q, r, fam.len[slot] as f64);
+            f(j, q, r, fam.len[slot] as f64);
         }
     }
+}
+
+/// Adds `w · ½ d⊗d` to a symmetric tensor stored `[xx, yy, zz, xy, yz, xz]` (the pair-force stress
+/// of docs/theory.md §17: a pair force density `w d` along the current bond `d`).
+#[inline]
+pub(crate) fn add_pair_stress(s: &mut [f64; 6], w: f64, d: [f64; 3]) {
+    let h = 0.5 * w;
+    s[0] += h * d[0] * d[0];
+    s[1] += h * d[1] * d[1];
+    s[2] += h * d[2] * d[2];
+    s[3] += h * d[0] * d[1];
+    s[4] += h * d[1] * d[2];
+    s[5] += h * d[0] * d[2];
+}
+
+/// The peridynamic stress of every particle (Pa, `[xx, yy, zz, xy, yz, xz]`, docs/theory.md §17),
+/// each by its body's model, from the bonds alone (interfaces and contact not included).
+pub fn stress(
+    cur: &[Rec],
+    scale: &[f64],
+    fam: &Families,
+    body: &[u16],
+    params: &[BondParams],
+    m: &[f64],
+) -> Vec<[f64; 6]> {
+    let pb = if params.iter().any(|p| p.model == Model::Lps) {
+        let mut pb = vec![[0.0; 2]; cur.len()];
+        lps::dilatation_with(cur, fam, body, params, m, &mut pb, Kernel::Portable);
+        pb
+    } else {
+        Vec::new()
+    };
+    per_particle(body, params, |i, p| match p.model {
+        Model::Pmb => pmb::stress_row(i, cur, scale[i], fam, p),
+        Model::Lps => lps::stress_row(i, cur, fam, p, &pb),
+    })
+}
+
+/// `f(i, its body's params)` for every particle, in parallel blocks.
+fn per_particle<T: Send>(body: &[u16], params: &[BondParams], f: impl Fn(usize, &BondParams) -> T + Sync) -> Vec<T> {
+    (0..body.len()).into_par_iter().with_min_len(BLOCK).map(|i| f(i, &params[body[i] as usize])).collect()
 }
 
 /// Strain energy density of every particle (J/m³), each by its body's model.
@@ -204,15 +252,8 @@ pub fn energy_density(
     params: &[BondParams],
     m: &[f64],
 ) -> Vec<f64> {
-    (0..cur.len())
-        .into_par_iter()
-        .with_min_len(BLOCK)
-        .map(|i| {
-            let p = &params[body[i] as usize];
-            match p.model {
-                Model::Pmb => pmb::energy_row(i, cur, scale[i], fam, p),
-                Model::Lps => lps::energy_row(i, cur, fam, p, m[i]),
-            }
-        })
-        .collect()
+    per_particle(body, params, |i, p| match p.model {
+        Model::Pmb => pmb::energy_row(i, cur, scale[i], fam, p),
+        Model::Lps => lps::energy_row(i, cur, fam, p, m[i]),
+    })
 }

@@ -98,6 +98,18 @@ pub fn energy_row(i: usize, cur: &[Rec], scale: f64, fam: &Families, p: &BondPar
     w * scale
 }
 
+/// Peridynamic stress of particle i, `σ_i = ½ Σ_j f_ij ⊗ d_ij` over living bonds with the kernel's
+/// pair force `f_ij = c β V_j s Y/|Y|` (docs/theory.md §17).
+pub fn stress_row(i: usize, cur: &[Rec], scale: f64, fam: &Families, p: &BondParams) -> [f64; 6] {
+    let xi = cur[i];
+    let mut s = [0.0; 6];
+    super::each_living_bond(i, cur, fam, |q, r, l| {
+        let w = p.c * partial_volume(l, p.horizon, p.spacing) * q[3] * (r - l) / (l * r);
+        super::add_pair_stress(&mut s, w, [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]]);
+    });
+    s.map(|x| x * scale)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! History quantities: energies, damage, broken bonds, reactions. Sums over particles run in fixed
 //! blocks, then in block order, so they are bit-identical on any number of threads.
 
+pub mod fields;
 pub mod fragments;
 
 use crate::discretization::neighbors::{BLOCK, GROUP};

@@ -1,0 +1,113 @@
+"""Set-up warnings of `icepd check` (docs/case-format.md "icepd check"): cases that run but are likely
+not what was meant. Each is (key, message); `--strict` makes them an error (exit 2)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .spec import spec
+
+# The ranges known for ice and for common structural materials; a value outside is most often a
+# unit slip. (name, case key, low, high, unit, what the range holds)
+MATERIAL_RANGES = (
+    ("youngs_modulus", 0.5e9, 450e9, "Pa", "ice 1-12 GPa, concrete 20-40 GPa, aluminium 70 GPa, steel 200-210 GPa"),
+    ("density", 300.0, 20000.0, "kg/m^3", "ice 850-930, sea ice 720-940, concrete 2400, aluminium 2700, steel 7850"),
+    ("fracture_energy", 0.05, 1e6, "J/m^2", "ice 0.1-10, concrete 50-200, metals 1e3-1e5"),
+    ("critical_stretch", 1e-5, 0.5, "", "ice 1e-4 to 1e-3, metals up to a few tenths"),
+    ("compressive_strength", 0.1e6, 2e9, "Pa", "ice 0.5-50 MPa, concrete 20-100 MPa, steels 0.25-2 GPa"),
+    ("flexural_strength", 0.05e6, 2e9, "Pa", "ice 0.1-3 MPa, concrete 3-10 MPa, steels 0.25-2 GPa"),
+)
+POISSON_RANGE = (0.1, 0.45)  # ice 0.29-0.33, metals ~0.3, concrete ~0.2 (LPS; PMB has 1/4)
+# A body is plate- or beam-like when its thinnest extent is at most this share of its largest.
+SLENDER = 1 / 3
+# Bending off by more than this share at 3-16 layers gets a warning.
+BENDING_TOLERANCE = 0.15
+# Times sampled along a moving structure's travel.
+SAMPLES = 129
+# Default wall-time limit of a run, seconds (`icepd check --wall-limit`).
+WALL_LIMIT = 12 * 3600.0
+
+
+def materials(case):
+    """Material constants outside the ranges known for ice and structural materials."""
+    out = []
+    used = {b.material for b in case.bodies.values()}
+    for name, m in case.materials.items():
+        if name not in used:
+            continue
+        for key, lo, hi, unit, known in MATERIAL_RANGES:
+            v = getattr(m, key, None)
+            if v is not None and not lo <= v <= hi:
+                out.append((f"materials.{name}.{key}", f"{v:g} {unit} is outside {lo:g}-{hi:g} {unit}, the range known "
+                            f"for ice and common structural materials ({known}): a unit slip?".replace("  ", " ")))
+        if m.model == "lps" and not POISSON_RANGE[0] <= m.poissons_ratio <= POISSON_RANGE[1]:
+            out.append((f"materials.{name}.poissons_ratio", f"{m.poissons_ratio:g} is outside {POISSON_RANGE[0]:g}-"
+                        f"{POISSON_RANGE[1]:g}, the range of ice (0.29-0.33), metals (~0.3) and concrete (~0.2)"))
+    return out
+
+
+def layers(case, infos, pts, ids):
+    """Plate- or beam-like bodies too few particle layers thick to bend right (docs/theory.md §6b)."""
+    out = []
+    for info, (name, b) in zip(infos, case.bodies.items()):
+        p = pts[ids == info.index]
+        if not len(p):
+            continue
+        ext = np.sort(p.max(axis=0) - p.min(axis=0) + b.spacing)
+        if ext[0] > SLENDER * ext[2]:
+            continue  # chunky: it need not bend
+        n = info.layers
+        if n < 3:
+            out.append((f"bodies.{name}.spacing",
+                        f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: a body this "
+                        "thin cannot carry bending (a floe or beam breaks into particles instead of bending); docs/"
+                        "theory.md §6b asks for at least 3 layers with thin = true, so a spacing of at most "
+                        f"{ext[0] / 3:.3g} m"))
+        elif info.plate is not None and not b.thin and abs(info.plate[1] - 1) > BENDING_TOLERANCE:
+            out.append((f"bodies.{name}.thin",
+                        f"{n} particle layers through its {ext[0]:.3g} m thickness: it bends with {info.plate[1]:.2f}x "
+                        "the continuum's stiffness; thin = true corrects that at 3-16 layers (docs/theory.md §6b)"))
+    return out
+
+
+def structures(case, infos, pts, ids, end):
+    """Moving structures that never come within reach of any body over the run."""
+    from . import _core
+
+    out = []
+    if not len(pts):
+        return out
+    radius = np.array([0.5 * i.spacing for i in infos])[ids]
+    times = np.linspace(0.0, end, SAMPLES).tolist()
+    for name, s in case.structures.items():
+        if not (any(s.velocity) or any(s.angular_velocity)):
+            continue
+        reach = float(np.linalg.norm(pts - np.asarray(s.pivot), axis=1).max())
+        gaps = _core.structure_clearance(spec(s), pts, radius.tolist(), times, reach)
+        k = int(np.argmin([g for g, _ in gaps]))
+        step = max(t for _, t in gaps)  # the most it moves between two samples
+        if all(g > t for g, t in gaps) and gaps[k][0] > step:
+            moved = math.hypot(*s.velocity) * s.time.integral(end)
+            out.append((f"{s.key}.velocity",
+                        f"it moves {moved:.3g} m over the run but comes no closer than {gaps[k][0]:.3g} m to any body "
+                        f"(at t = {times[k]:.3g} s): it never touches one; check its shape's placement, its velocity and "
+                        "time.end"))
+    return out
+
+
+def wall_time(case, seconds, limit):
+    """A run whose estimated wall time exceeds `limit` seconds."""
+    if seconds is None or not seconds > limit:
+        return []
+    return [("time.end", f"the run needs about {_hours(seconds)} on this machine (icepd check's estimate), more than the "
+             f"{_hours(limit)} stated (--wall-limit): use a coarser spacing, a shorter time.end, or state a longer limit")]
+
+
+def _hours(s):
+    return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min" if s >= 60 else f"{s:.3g} s"
+
+
+def all_warnings(case, infos, pts, ids, end, seconds, limit=WALL_LIMIT):
+    return (materials(case) + layers(case, infos, pts, ids) + structures(case, infos, pts, ids, end)
+            + wall_time(case, seconds, limit))
