@@ -44,6 +44,8 @@ shape = { cone = { base = [5.5, 0.0, -1.0], axis = [0, 0, 1], radius = 2.0, angl
     (TPB.replace("youngs_modulus = 6.83e9", "youngs_modulus = 6.83e6"), "materials.ice.youngs_modulus",
      "range known for ice"),
     (TPB.replace("density = 900.0", "density = 90.0"), "materials.ice.density", "unit slip"),
+    (TPB.replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.48'), "materials.ice.poissons_ratio",
+     "range of ice"),
     # a floe three layers thick against a cone (0.1 m through 0.3 m) bends 0.4x too soft
     (FLOE.replace("SPACING", "0.1"), "bodies.floe.thin", "thin = true corrects"),
     # two layers cannot bend at all
@@ -80,12 +82,27 @@ def test_a_sound_case_has_no_warning_and_reports_mass_and_strength(tmp_path):
 
 
 def test_the_probe_times_the_model_itself(tmp_path, small_case):
+    """The estimate is the probe's parts added up, for the rows, frames and checkpoints the run then
+    writes (counted against a run of the case)."""
+    import numpy as np
+
+    text = small_case.read_text().replace("[output]", "[output]\ncheckpoint_every = 1.5e-5")
+    small_case.write_text(text)
     rc, out, err = run_cli("check", small_case, "--json")
     rep = json.loads(out)
     e = rep["estimate"]
     assert rc == 0 and rep["estimate_basis"] == "probe" and e["steps_timed"] > 0 and e["step_seconds"] > 0
+    o = e["outputs"]
     parts = (e["build_seconds"] + e["first_step_seconds"] + (rep["steps"] - 1) * e["step_seconds"]
-             + e["outputs"]["rows"] * e["row_seconds"] + e["outputs"]["frames"] * e["frame_seconds"]
-             + e["outputs"]["checkpoints"] * e["checkpoint_seconds"] + e["plots_seconds"])
+             + e["row_seconds"] + (o["rows"] - 1) * e["next_row_seconds"]
+             + e["frame_seconds"] + (o["frames"] - 1) * e["next_frame_seconds"] + e["plots_seconds"]
+             + e["checkpoint_seconds"] + (o["checkpoints"] - 1) * e["next_checkpoint_seconds"])
     assert rep["run_seconds_estimate"] == pytest.approx(parts, rel=1e-12)
-    assert e["outputs"]["frames"] == 3 and e["outputs"]["rows"] == 21  # every 2e-5 and 2e-6 s over 4e-5 s
+    rc, _, err = run_cli("run", small_case, "--out", tmp_path / "run", "--quiet")
+    assert rc == 0, err
+    rows = np.genfromtxt(tmp_path / "run" / "history.csv", delimiter=",", names=True)
+    frames = list((tmp_path / "run" / "frames").glob("frame_*.vtu"))
+    meta = json.loads(sorted((tmp_path / "run" / "checkpoints").glob("ckpt_*.json"))[-1].read_text())
+    # checkpoints keep the newest two: the last one's step says how many strides were written
+    stride = round(1.5e-5 / rep["dt"])
+    assert (len(rows), len(frames), meta["step"] // stride) == (o["rows"], o["frames"], o["checkpoints"])

@@ -6,6 +6,7 @@ Python API::
     case = icepd.load_case("examples/notched_plate.toml")   # or icepd.case_from_dict({...})
     result = icepd.run(case, out="runs/plate")              # out=None: nothing written
     result.history["time"], result.history["strain_energy"]
+    frames = icepd.read_frames("runs/plate")                 # each frame's arrays, structures included
 """
 import os as _os
 import signal as _signal
@@ -46,8 +47,10 @@ except PackageNotFoundError:  # running from a source tree
 
 from .case import from_dict as case_from_dict, load as load_case  # noqa: E402
 from .errors import CaseError, SimulationFailed  # noqa: E402
+from .frames import read_frames  # noqa: E402
 from .model import build  # noqa: E402
 from .run import Result, run  # noqa: E402
 
-__all__ = ["load_case", "case_from_dict", "build", "run", "Result", "CaseError", "SimulationFailed", "__version__"]
+__all__ = ["load_case", "case_from_dict", "build", "run", "Result", "read_frames", "CaseError", "SimulationFailed",
+           "__version__"]
 

@@ -1084,36 +1084,38 @@ def _generated_shape(v, kind, spec, k):
 
 def _sloping_shape(v, kind, spec, k):
     """A cone or a wedge (geometry.py), as the mesh its parameters give."""
-    import numpy as np
-
     from . import geometry
 
     if kind == "cone":
         v.table(spec, k, {"base", "axis", "radius", "angle", "height"}, ("base", "axis", "radius", "angle"))
         args = dict(base=v.vec3(spec["base"], f"{k}.base"), axis=v.vec3(spec["axis"], f"{k}.axis"),
                     radius=v.number(spec["radius"], f"{k}.radius", positive=True))
-        if "height" in spec:
-            args["height"] = v.number(spec["height"], f"{k}.height", positive=True)
         vecs = ("axis",)
     else:
         v.table(spec, k, {"base", "up", "facing", "width", "angle", "height"},
                 ("base", "facing", "width", "angle", "height"))
         args = dict(base=v.vec3(spec["base"], f"{k}.base"), up=v.vec3(spec.get("up", [0.0, 0.0, 1.0]), f"{k}.up"),
                     facing=v.vec3(spec["facing"], f"{k}.facing"),
-                    width=v.number(spec["width"], f"{k}.width", positive=True),
-                    height=v.number(spec["height"], f"{k}.height", positive=True))
+                    width=v.number(spec["width"], f"{k}.width", positive=True))
         vecs = ("up", "facing")
-        if math.hypot(*np.cross(args["up"], args["facing"])) == 0:
-            v.err(f"{k}.facing", "must not be parallel to up")
     for n in vecs:
         if math.hypot(*args[n]) == 0:
             v.err(f"{k}.{n}", "must not be the zero vector")
-    angle = v.number(spec["angle"], f"{k}.angle", positive=True)
-    if not 1.0 <= angle < 90.0:
-        v.err(f"{k}.angle", f"is the slope against the base in degrees, 1 <= angle < 90, got {angle:g}"
-              + (" (radians? a 45° cone is angle = 45)" if angle < 1 else ""))
-    make = geometry.cone if kind == "cone" else geometry.wedge
-    verts, tris = make(angle=angle, **args)
+    if kind == "wedge":
+        u, f = args["up"], args["facing"]
+        along = sum(a * b for a, b in zip(u, f)) / math.hypot(*u)
+        if not math.sqrt(max(sum(x * x for x in f) - along * along, 0.0)) > 1e-9 * math.hypot(*f):
+            v.err(f"{k}.facing", "must not be parallel to up")
+    try:
+        args["angle"] = geometry.check_angle(v.number(spec["angle"], f"{k}.angle", positive=True), kind)
+    except ValueError as e:
+        v.err(f"{k}.angle", str(e))
+    if "height" in spec:
+        args["height"] = v.number(spec["height"], f"{k}.height", positive=True)
+        if kind == "cone" and not args["height"] < geometry.cone_height(args["radius"], args["angle"]):
+            v.err(f"{k}.height", f"is at or above the apex, {geometry.cone_height(args['radius'], args['angle']):g} m "
+                  "above the base: leave it out for a full cone")
+    verts, tris = (geometry.cone if kind == "cone" else geometry.wedge)(**args)
     return _mesh_shape(v, verts, tris, k)
 
 

@@ -58,6 +58,8 @@ def layers(case, infos, pts, ids):
         if ext[0] > SLENDER * ext[2]:
             continue  # chunky: it need not bend
         n = info.layers
+        if n == 0:
+            continue  # not on a lattice (a points file): no layer count
         if n < 3:
             out.append((f"bodies.{name}.spacing",
                         f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: a body this "
@@ -88,11 +90,13 @@ def structures(case, infos, pts, ids, end):
         k = int(np.argmin([g for g, _ in gaps]))
         step = max(t for _, t in gaps)  # the most it moves between two samples
         if all(g > t for g, t in gaps) and gaps[k][0] > step:
-            moved = math.hypot(*s.velocity) * s.time.integral(end)
-            out.append((f"{s.key}.velocity",
-                        f"it moves {moved:.3g} m over the run but comes no closer than {gaps[k][0]:.3g} m to any body "
-                        f"(at t = {times[k]:.3g} s): it never touches one; check its shape's placement, its velocity and "
-                        "time.end"))
+            f = s.time.integral(end)
+            what = (("velocity", f"moves {math.hypot(*s.velocity) * f:.3g} m") if any(s.velocity) else
+                    ("angular_velocity", f"turns {math.degrees(math.hypot(*s.angular_velocity) * f):.3g}°"))
+            out.append((f"{s.key}.{what[0]}",
+                        f"it {what[1]} over the run but comes no closer than {gaps[k][0]:.3g} m to any body "
+                        f"(at t = {times[k]:.3g} s): it never touches one; check its shape's placement, its {what[0]} "
+                        "and time.end"))
     return out
 
 
@@ -100,11 +104,12 @@ def wall_time(case, seconds, limit):
     """A run whose estimated wall time exceeds `limit` seconds."""
     if seconds is None or not seconds > limit:
         return []
-    return [("time.end", f"the run needs about {_hours(seconds)} on this machine (icepd check's estimate), more than the "
-             f"{_hours(limit)} stated (--wall-limit): use a coarser spacing, a shorter time.end, or state a longer limit")]
+    return [("time.end", f"the run needs about {duration(seconds)} on this machine (icepd check's estimate), more than the "
+             f"{duration(limit)} stated (--wall-limit): use a coarser spacing, a shorter time.end, or state a longer limit")]
 
 
-def _hours(s):
+def duration(s):
+    """Seconds as `42 s`, `3.5 min` or `2.1 h`."""
     return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min" if s >= 60 else f"{s:.3g} s"
 
 

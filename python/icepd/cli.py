@@ -93,6 +93,11 @@ def _run(a):
     s = res.summary
     print(f"completed: {s['particles']} particles, {s['bonds']} bonds, {s['steps']} steps in "
           f"{s['wall_seconds']:.1f} s ({s['bond_updates_per_second']:.3g} bond-updates/s) -> {a.out}")
+    for name, st in case.structures.items():  # a moving structure that never touched anything is news
+        if (any(st.velocity) or any(st.angular_velocity)) and not any(
+                s["peaks"].get(f"{name}.{c}", 0.0) for c in ("fx", "fy", "fz", "mean_fx", "mean_fy", "mean_fz")):
+            print(f"note: structure {name!r} moved but never touched a body (its force was zero throughout; "
+                  "`icepd check` warns of this before a run)")
     return 0
 
 
@@ -146,11 +151,13 @@ def cmd_check(a):
     from .case import load
     from .estimate import check_report
 
+    from .checks import duration
     from .errors import CaseError
     from .strength import fmt as strength_text
 
     case = load(a.case)
-    rep = check_report(case, threads=_threads(a.threads), probe_model=not a.no_probe, wall_limit=a.wall_limit)
+    rep = check_report(case, threads=_threads(a.threads), probe_model=not a.no_probe,
+                       **({"wall_limit": a.wall_limit} if a.wall_limit else {}))
     if a.json:
         print(json.dumps(rep, indent=2))
     else:
@@ -173,13 +180,13 @@ def cmd_check(a):
             e = rep["estimate"]
             if e:
                 o = e["outputs"]
-                print(f"run time      ~{_duration(rep['run_seconds_estimate'])} ({rep['threads_used']} threads), from a "
+                print(f"run time      ~{duration(rep['run_seconds_estimate'])} ({rep['threads_used']} threads), from a "
                       f"probe of this model: build {e['build_seconds']:.3g} s, first step {e['first_step_seconds']:.3g} s, "
                       f"{e['step_seconds'] * 1e3:.3g} ms per step over {e['steps_timed']:,} steps, {o['rows']:,} rows, "
                       f"{o['frames']:,} frames x {e['frame_seconds']:.2g} s, {o['checkpoints']:,} checkpoints x "
                       f"{e['checkpoint_seconds']:.2g} s, plots {e['plots_seconds']:.2g} s")
             else:
-                print(f"run time      ~{_duration(rep['run_seconds_estimate'])} at {rep['rate_estimate']:.3g} bond-updates/s "
+                print(f"run time      ~{duration(rep['run_seconds_estimate'])} at {rep['rate_estimate']:.3g} bond-updates/s "
                       f"({rep['threads_used']} threads; {rep['estimate_basis']})")
             if case.solver.viscous_damping or case.solver.local_damping:
                 print(f"damping       viscous {case.solver.viscous_damping:g} 1/s, local {case.solver.local_damping:g} "
@@ -206,16 +213,12 @@ def cmd_check(a):
                   f"{c['area']:.4g} m², critical stretch {c['tensile_critical_stretch']:.4g} (tensile), "
                   f"{c['shear_critical_stretch']:.4g} (shear)")
         for w in rep["warnings"]:
-            print(f"warning: {a.case}: {w['key']}: {w['message']}")
+            print(f"warning: {Path(a.case).name}: {w['key']}: {w['message']}")
     if rep["warnings"] and a.strict:
         w = rep["warnings"][0]
         more = f" (and {len(rep['warnings']) - 1} more warning(s))" if len(rep["warnings"]) > 1 else ""
         raise CaseError(Path(a.case).name, w["key"], w["message"] + more + "; --strict makes warnings errors")
     return 0
-
-
-def _duration(s):
-    return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min" if s >= 60 else f"{s:.3g} s"
 
 
 def _compressive_note(m):
@@ -323,7 +326,7 @@ def _main(argv):
     c.add_argument("--strict", action="store_true", help="treat warnings as errors (exit 2)")
     c.add_argument("--no-probe", action="store_true",
                    help="estimate the run time from a small block's bond rate instead of building the model")
-    c.add_argument("--wall-limit", type=_seconds, default=12 * 3600.0, metavar="TIME",
+    c.add_argument("--wall-limit", type=_seconds, default=None, metavar="TIME",
                    help="warn when the run would take longer (seconds, or with a unit: 90m, 12h; default 12h)")
     b = sub.add_parser("bench", help="time the PMB step on standard ice blocks")
     b.add_argument("--json", action="store_true")

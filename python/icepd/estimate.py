@@ -9,7 +9,7 @@ from pathlib import Path
 
 
 from . import afloat, checks
-from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_points, survey
+from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_masses, body_points, survey
 from .strength import strengths
 
 # The probe builds the case's model and times its first steps for about this long (plus the build):
@@ -54,18 +54,21 @@ def calibrate_rate(threads=0, n=24, steps=8):
 
 
 def _outputs(case, dt, steps):
-    """How many history rows, frames and checkpoints a run writes (run.py's strides)."""
+    """How many history rows, frames and checkpoints a run writes (run.py `_Run.write_due`): row 0,
+    one per stride and the last; frame 0 (with `frame_every`), one per stride and the last (without
+    it, the last only); a checkpoint per stride before the end (those every `checkpoint_wall_seconds`
+    are added from the run time, `run_seconds`)."""
+    from types import SimpleNamespace
+
     from .run import _rows, _stride
 
-    class _M:  # the two fields _rows reads
-        pass
+    def strided(stride):  # step 0, the multiples of stride, and the last step
+        return 1 + steps // stride + (1 if steps % stride else 0)
 
-    m = _M()
-    m.dt, m.steps = dt, steps
-    count = lambda stride: steps // stride + 1  # noqa: E731
-    frames = count(_stride(case.frame_every, dt, steps, 0)) if case.frame_every is not None else 0
-    return {"rows": count(_stride(case.history_every, dt, steps, _rows(case, m))), "frames": frames,
-            "checkpoints": steps // _stride(case.checkpoint_every, dt, steps, 0) if case.checkpoint_every else 0}
+    h = _stride(case.history_every, dt, steps, _rows(case, SimpleNamespace(steps=steps)))
+    frames = strided(_stride(case.frame_every, dt, steps, 0)) if case.frame_every is not None else 1
+    ckpt = (steps - 1) // _stride(case.checkpoint_every, dt, steps, 0) if case.checkpoint_every and steps else 0
+    return {"rows": strided(h), "frames": frames, "checkpoints": ckpt, "checkpoint_wall": case.checkpoint_wall}
 
 
 def probe(case, threads, steps, seconds=PROBE_SECONDS):
@@ -99,17 +102,23 @@ def probe(case, threads, steps, seconds=PROBE_SECONDS):
     out["steps_timed"] = done
     out["step_seconds"] = spent / done if done else out["first_step_seconds"]
     with tempfile.TemporaryDirectory(prefix="icepd-check-") as tmp:
-        t0 = time.perf_counter()
+        # the first row, frame and checkpoint of a process pay one-off costs (imports, first use):
+        # each is timed twice, the first counted once and the second for all the others
+        def twice(write):
+            times = []
+            for _ in range(2):
+                t0 = time.perf_counter()
+                write()
+                times.append(time.perf_counter() - t0)
+            return times
+
         cols = history.columns(model)
         hist = history.HistoryWriter(None, cols)
-        hist.add(history.row(model, 0.0))
-        out["row_seconds"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        FrameWriter(Path(tmp) / "frames", case.fields, model.surfaces).write(sim)
-        out["frame_seconds"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        checkpoint.write(Path(tmp) / "checkpoints", sim, "probe", 1, [])
-        out["checkpoint_seconds"] = time.perf_counter() - t0
+        out["row_seconds"], out["next_row_seconds"] = twice(lambda: hist.add(history.row(model, 0.0)))
+        frames = FrameWriter(Path(tmp) / "frames", case.fields, model.surfaces)
+        out["frame_seconds"], out["next_frame_seconds"] = twice(lambda: frames.write(sim))
+        out["checkpoint_seconds"], out["next_checkpoint_seconds"] = twice(
+            lambda: checkpoint.write(Path(tmp) / "checkpoints", sim, "probe", 1, []))
         t0 = time.perf_counter()
         write_all(Path(tmp) / "plots", hist.arrays(), sim, case.title, model)
         out["plots_seconds"] = time.perf_counter() - t0
@@ -117,15 +126,14 @@ def probe(case, threads, steps, seconds=PROBE_SECONDS):
 
 
 def run_seconds(p, steps, outputs):
-    """The run's wall time from a probe: build, first step, the rest of the steps, and the outputs."""
-    return (p["build_seconds"] + p["first_step_seconds"] + max(steps - 1, 0) * p["step_seconds"]
-            + outputs["rows"] * p["row_seconds"] + outputs["frames"] * p["frame_seconds"]
-            + outputs["checkpoints"] * p["checkpoint_seconds"] + p["plots_seconds"])
+    """The run's wall time from a probe: build, first step, the rest of the steps, and the outputs,
+    with a checkpoint every `checkpoint_wall` seconds of it besides those the strides ask for."""
+    def writes(n, what):  # the first of them at its own cost, the others at the second's
+        return p[what + "_seconds"] + (n - 1) * p["next_" + what + "_seconds"] if n else 0.0
 
-
-def _masses(case, infos, pts, vols, ids):
-    return {i.name: float(vols[ids == i.index].sum()) * case.materials[case.bodies[i.name].material].density
-            for i in infos}
+    t = (p["build_seconds"] + p["first_step_seconds"] + max(steps - 1, 0) * p["step_seconds"]
+         + writes(outputs["rows"], "row") + writes(outputs["frames"], "frame") + p["plots_seconds"])
+    return t + writes(outputs["checkpoints"] + int(t // outputs["checkpoint_wall"]), "checkpoint")
 
 
 def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT):
@@ -155,7 +163,7 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
             if p:
                 estimate = {**p, "outputs": outputs, "run_seconds": run_seconds(p, steps, outputs)}
     seconds = (estimate["run_seconds"] if estimate else bonds * steps / rate) if not case.relaxation else None
-    masses = _masses(case, infos, pts, vols, ids)
+    masses = body_masses(infos, vols, ids)
     return {
         "particles": particles,
         "bonds": bonds,

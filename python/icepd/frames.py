@@ -5,6 +5,7 @@ one time series. `read_frames` reads them back (docs/case-format.md "Run folder"
 from __future__ import annotations
 
 import base64
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -12,10 +13,6 @@ import meshio
 import numpy as np
 
 from .atomic import atomic_path, write_text
-
-# symmetric tensors as VTK orders their 6 components
-TENSOR = ("xx", "yy", "zz", "xy", "yz", "xz")
-
 
 def _full(t):
     """(n, 6) symmetric tensors [xx, yy, zz, xy, yz, xz] as (n, 3, 3)."""
@@ -188,16 +185,18 @@ def read_frames(run, frames=None):
     pvd = p if p.suffix == ".pvd" else (p / "frames.pvd" if (p / "frames.pvd").exists() else p / "frames" / "frames.pvd")
     if not pvd.is_file():
         raise FileNotFoundError(f"{pvd}: no frames.pvd (was the run given output.frame_every?)")
-    steps = {}
+    steps = {}  # NNNNN of frame_NNNNN -> (time, [(part, file)])
     for d in ET.parse(pvd).getroot().iter("DataSet"):
-        steps.setdefault(float(d.get("timestep")), []).append((int(d.get("part", "0")), d.get("file")))
-    items = sorted(steps.items())
+        f = d.get("file")
+        entry = steps.setdefault(int(re.match(r"frame_(\d+)", f).group(1)), (float(d.get("timestep")), []))
+        entry[1].append((int(d.get("part", "0")), f))
+    items = [steps[k] for k in sorted(steps)]
     if frames is not None:
         items = [items[frames]] if isinstance(frames, int) else (
             items[frames] if isinstance(frames, slice) else [items[k] for k in frames])
     out = []
     for t, parts in items:
-        parts = sorted(parts)
+        parts = sorted(parts)  # part 0, the particles, first
         mesh = meshio.read(pvd.parent / parts[0][1])
         structures = {}
         for _, f in parts[1:]:

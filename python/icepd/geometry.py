@@ -247,16 +247,28 @@ def revolved(base, axis, profile, segments=96):
     return _oriented(np.asarray(verts), tris)
 
 
+def check_angle(angle, what="cone"):
+    """A slope angle in degrees, 1 <= angle < 90; ValueError (with a hint where it looks like radians)."""
+    if not 1.0 <= angle < 90.0:
+        raise ValueError(f"is the slope against the base in degrees, 1 <= angle < 90, got {angle:g}"
+                         + (f" (radians? a 45° {what} is angle = 45)" if 0 < angle < 1 else ""))
+    return angle
+
+
+def cone_height(radius, angle):
+    """The height of a full cone of base `radius` and side slope `angle` (degrees)."""
+    return radius * math.tan(math.radians(angle))
+
+
 def cone(base, axis, radius, angle, height=None, segments=128):
     """A cone (or, cut off at `height` below its apex, a frustum with a flat top) standing on its base
     circle of `radius` about `base`, its apex along `axis`; `angle` (degrees) is the slope of its side
     against the base plane, so that the side rises `tan(angle)` per unit of radius (a 45° ice-breaking
     cone: angle = 45). An upward-breaking cone points its axis up, a downward-breaking one down."""
-    if not 1.0 <= angle < 90.0:
-        raise ValueError(f"angle is the side's slope in degrees, 1 <= angle < 90, got {angle:g}"
-                         + (" (in radians? 45° is angle = 45)" if 0 < angle < 1 else ""))
-    full = radius * math.tan(math.radians(angle))
-    h = full if height is None else min(height, full)
+    full = cone_height(radius, check_angle(angle))
+    if height is not None and not height < full:
+        raise ValueError(f"height {height:g} is at or above the apex ({full:g} m up): leave it out for a full cone")
+    h = full if height is None else height
     top = radius * (1 - h / full)
     prof = [(radius, 0.0), (top if top > 1e-9 * radius else 0.0, h)]
     return revolved(base, axis, prof, segments)
@@ -266,14 +278,12 @@ def wedge(base, up, facing, width, angle, height):
     """A sloping structure: a prism whose side facing `facing` rises at `angle` degrees from its toe
     line (centred on `base`, `width` long across `facing`) to `height` above the base along `up`,
     with a vertical back face `height/tan(angle)` behind the toe."""
-    if not 1.0 <= angle < 90.0:
-        raise ValueError(f"angle is the slope in degrees, 1 <= angle < 90, got {angle:g}"
-                         + (" (in radians? 45° is angle = 45)" if 0 < angle < 1 else ""))
+    check_angle(angle, "wedge")
     u = np.asarray(up, dtype=np.float64)
     u /= np.linalg.norm(u)
     f = np.asarray(facing, dtype=np.float64)
     f = f - (f @ u) * u
-    if not np.linalg.norm(f) > 1e-9:
+    if not np.linalg.norm(f) > 1e-9 * np.linalg.norm(facing):
         raise ValueError("facing must not be parallel to up")
     f /= np.linalg.norm(f)
     e = np.cross(u, f)

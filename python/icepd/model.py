@@ -34,7 +34,8 @@ class BodyInfo:
     shear: float = 0.0
     influence: str = "constant"
     wc: float = math.inf
-    failure_strain: list = field(default_factory=lambda: [math.inf, math.inf])  # uniaxial (tension, compression)
+    # uniaxial strains at the first bond to break: tension, compression (axial bonds), splitting (lateral)
+    failure_strain: list = field(default_factory=lambda: [math.inf, math.inf, math.inf])
 
 
 @dataclass
@@ -83,6 +84,11 @@ class Model:
                     raise CaseError(self.case.path.name, f"{w.key}.region", f"selects no particle of body {w.body!r}")
             masks[w.name] = m
         return masks[w.name]
+
+
+def body_masses(infos, volumes, ids) -> dict:
+    """Each body's mass, kg: its particles' volumes times its density."""
+    return {i.name: float(volumes[ids == i.index].sum()) * i.density for i in infos}
 
 
 def inside(shape: Shape, points):

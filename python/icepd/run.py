@@ -28,7 +28,7 @@ from .frames import FrameWriter
 from .history import HistoryWriter, columns, row, whole_rows
 from .line_load import LineLoadWriter
 from .lock import NAME as LOCK_NAME, FolderLock
-from .model import Model, build
+from .model import Model, body_masses, build
 from .plots import line_load_plot, snapshot, write_all
 from .progress import Progress
 from .strength import strengths
@@ -184,10 +184,9 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
 
 
 def _mass(model, b):
-    """A body's mass, kg (its particles' volumes x its density)."""
+    """A body's mass, kg (model.body_masses, cached)."""
     if "masses" not in model.meta:
-        vol, ids = model.sim.volumes(), model.sim.body_ids()
-        model.meta["masses"] = {x.name: float(vol[ids == x.index].sum()) * x.density for x in model.bodies}
+        model.meta["masses"] = body_masses(model.bodies, model.sim.volumes(), model.sim.body_ids())
     return model.meta["masses"][b.name]
 
 

@@ -12,35 +12,37 @@ def strengths(info, material) -> dict:
     stretch scaled to its layers), `material` its case.Material."""
     E = material.youngs_modulus
     nu = 0.25 if info.model == "pmb" else material.poissons_ratio
-    tension, compression = info.failure_strain
+    tension, axial, lateral = info.failure_strain
     notes = {}
     flexural_input = material.flexural_strength is not None and material.critical_stretch is None
     if math.isfinite(info.critical_stretch) and flexural_input:
         # the stretch as built (scaled to the layers): the axial bond takes the strain, the lateral
         # bonds ν of it in compression
-        tension = info.critical_stretch
-        sc = info.compressive_critical_stretch if info.compressive_critical_stretch is not None else math.inf
-        compression = min(sc, info.critical_stretch / nu)
+        tension, lateral = info.critical_stretch, info.critical_stretch / nu
     out = {"tensile": E * tension if math.isfinite(tension) else None}
-    if material.compressive_strength is not None:
-        out["compressive"] = material.compressive_strength
-        notes["compressive"] = "as given" + (" at the rate law's reference rate" if material.compressive_strength_rate else "")
-    elif math.isfinite(compression):
-        out["compressive"] = E * compression
-        lateral = info.compressive_critical_stretch is None or compression < info.compressive_critical_stretch * (1 - 1e-12)
-        notes["compressive"] = ("lateral bonds break in tension first (splitting), at the Poisson strain" if lateral
-                                else "the compressive critical stretch")
-    else:
+    # compression: the shortened axial bonds at the compressive limit (a given compressive strength
+    # at its reference rate), or the stretched lateral ones first (splitting), whichever is lower
+    axial_stress = material.compressive_strength if material.compressive_strength is not None else E * axial
+    split = E * lateral
+    if not (math.isfinite(axial_stress) or math.isfinite(split)):
         out["compressive"] = None
+    elif split < axial_stress:
+        out["compressive"] = split
+        notes["compressive"] = "the lateral bonds break in tension first (splitting, at the Poisson strain)"
+    else:
+        out["compressive"] = axial_stress
+        notes["compressive"] = ("as given" + (" at the rate law's reference rate" if material.compressive_strength_rate
+                                              else "") if material.compressive_strength is not None
+                                else "the compressive critical stretch")
     n = info.layers
     if flexural_input:
         out["flexural"] = material.flexural_strength
         notes["flexural"] = f"as given (s0 scaled to the {n} layers, docs/theory.md §6b)"
-    elif out["tensile"] is not None and n >= 2:
+    elif out["tensile"] is not None and n >= 2:  # (0: off the lattice, no layer count)
         # the outermost layer sees (1 − 1/n) of the outer fibre's strain (docs/theory.md §6b)
         out["flexural"] = out["tensile"] / (1 - 1 / n)
         notes["flexural"] = (f"tensile / (1 - 1/{n}) for {n} layers" if n <= 16
-                             else "within 6% of the tensile strength (more than 16 layers)")
+                             else "within 6.25% of the tensile strength (more than 16 layers)")
     else:
         out["flexural"] = None
         if n == 1:

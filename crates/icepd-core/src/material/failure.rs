@@ -66,14 +66,15 @@ pub fn critical_bond_energy(fracture_energy: f64, m: f64, spacing: f64) -> f64 {
     fracture_energy / (crossing_moment(m) * spacing.powi(4))
 }
 
-/// The uniaxial strains (tension, compression; both positive, infinite for none) at which the first
-/// bond of a bulk particle breaks under a uniform uniaxial stress along a lattice axis, with lateral
-/// strain `−ν ε` (docs/theory.md §9b). Offset `n` of the family stretches `s_n ε` with
+/// The uniaxial strains (tension; compression by the shortened axial bonds; compression by the
+/// stretched lateral bonds, splitting; all positive, infinite for none) at which the first bond of a
+/// bulk particle breaks under a uniform uniaxial stress along a lattice axis, with lateral strain
+/// `−ν ε` (docs/theory.md §9b). Offset `n` of the family stretches `s_n ε` with
 /// `s_n = (n_x² − ν (n_y² + n_z²))/|n|²`; under compression the lateral bonds are the stretched
 /// ones. The criterion is `p.failure` as the kernels apply it, the energy measure that of the
 /// body's model (PMB `½ c s² l`; LPS `½ t e` with the uniform state's dilatation summed on the
 /// lattice).
-pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 2] {
+pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 3] {
     let m = p.horizon / p.spacing;
     let r = m.ceil() as i64;
     let mut offsets = Vec::new();
@@ -102,19 +103,25 @@ pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 2] 
         }
     };
     let f = &p.failure;
-    let (mut tension, mut compression) = (f64::INFINITY, f64::INFINITY);
+    let (mut tension, mut axial, mut lateral) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for &(l, sn) in &offsets {
         if sn == 0.0 {
             continue;
         }
-        let stretch_limit = |stretched: bool| if stretched { f.s0 / sn.abs() } else { f.s0c / sn.abs() };
         let e = energy(l, sn);
         let energy_limit = if f.energy() && e > 0.0 { (f.wc / e).sqrt() } else { f64::INFINITY };
-        // tension: a bond with s_n > 0 is stretched; compression: one with s_n < 0
-        tension = tension.min(stretch_limit(sn > 0.0)).min(if sn > 0.0 { energy_limit } else { f64::INFINITY });
-        compression = compression.min(stretch_limit(sn < 0.0)).min(if sn < 0.0 { energy_limit } else { f64::INFINITY });
+        let a = sn.abs();
+        if sn > 0.0 {
+            // tension stretches it; compression shortens it
+            tension = tension.min(f.s0 / a).min(energy_limit);
+            axial = axial.min(f.s0c / a);
+        } else {
+            // tension shortens it; compression stretches it (splitting)
+            tension = tension.min(f.s0c / a);
+            lateral = lateral.min(f.s0 / a).min(energy_limit);
+        }
     }
-    [tension, compression]
+    [tension, axial, lateral]
 }
 
 #[cfg(test)]
@@ -138,10 +145,10 @@ mod tests {
     fn uniaxial_strengths_of_the_stretch_criterion() {
         // the axial bond is stretched ε; under compression the lateral ones stretch ν ε
         let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, ..Criterion::NEVER }), 0.25);
-        assert!((s[0] - 1e-3).abs() < 1e-15 && (s[1] - 4e-3).abs() < 1e-15, "{s:?}");
+        assert!((s[0] - 1e-3).abs() < 1e-15 && s[1].is_infinite() && (s[2] - 4e-3).abs() < 1e-15, "{s:?}");
         let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, s0c: 2e-3, ..Criterion::NEVER }), 0.25);
-        assert!((s[1] - 2e-3).abs() < 1e-15, "{s:?}");
-        assert_eq!(uniaxial_failure_strain(&pmb(Criterion::NEVER), 0.25), [f64::INFINITY; 2]);
+        assert!((s[1] - 2e-3).abs() < 1e-15 && (s[2] - 4e-3).abs() < 1e-15, "{s:?}");
+        assert_eq!(uniaxial_failure_strain(&pmb(Criterion::NEVER), 0.25), [f64::INFINITY; 3]);
     }
 
     #[test]
@@ -152,7 +159,7 @@ mod tests {
         let want = (2.0 * 5e8 / (p.c * 3e-3)).sqrt();
         assert!((s[0] / want - 1.0).abs() < 1e-12, "{} {want}", s[0]);
         // under compression the lateral bonds stretch a quarter as much: four times the strain
-        assert!((s[1] / (4.0 * want) - 1.0).abs() < 1e-12, "{}", s[1]);
+        assert!(s[1].is_infinite() && (s[2] / (4.0 * want) - 1.0).abs() < 1e-12, "{:?}", s);
     }
 
     #[test]
