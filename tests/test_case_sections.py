@@ -392,7 +392,7 @@ def test_structure_given():
 
 @pytest.mark.parametrize("change, key, says", [
     ({"shape": None}, "structures.wall.shape", "is required"),
-    ({"shape": {"cone": {}}}, "structures.wall.shape.cone", "unknown shape"),
+    ({"shape": {"torus": {}}}, "structures.wall.shape.torus", "unknown shape"),
     ({"shape": {"plane": {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 0.0]}}}, "structures.wall.shape.plane.normal",
      "zero vector"),
     ({"friction": -0.1}, "structures.wall.friction", "must not be negative"),

@@ -47,15 +47,27 @@ def materials(case):
     return out
 
 
+def extents(case, infos, pts, ids):
+    """Each body's extents (m, smallest first, from its particles' boxes), None for an empty one."""
+    out = {}
+    for info, (name, b) in zip(infos, case.bodies.items()):
+        p = pts[ids == info.index]
+        out[name] = np.sort(p.max(axis=0) - p.min(axis=0) + b.spacing) if len(p) else None
+    return out
+
+
+def slender(ext) -> bool:
+    """Whether a body of these extents is plate- or beam-like (it may be loaded in bending)."""
+    return bool(ext is not None and ext[0] <= SLENDER * ext[2])
+
+
 def layers(case, infos, pts, ids):
     """Plate- or beam-like bodies too few particle layers thick to bend right (docs/theory.md §6b)."""
     out = []
+    ext_all = extents(case, infos, pts, ids)
     for info, (name, b) in zip(infos, case.bodies.items()):
-        p = pts[ids == info.index]
-        if not len(p):
-            continue
-        ext = np.sort(p.max(axis=0) - p.min(axis=0) + b.spacing)
-        if ext[0] > SLENDER * ext[2]:
+        ext = ext_all[name]
+        if not slender(ext):
             continue  # chunky: it need not bend
         n = info.layers
         if n == 0:

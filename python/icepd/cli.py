@@ -199,7 +199,7 @@ def cmd_check(a):
                   f"c = {b['bond_constant']:.4g}, {fail}")
             print(f"  mass {b['mass']:.4g} kg; strength at this spacing: {strength_text(b['strength'])} "
                   "(docs/theory.md §9b)")
-            if b["plate_moduli"] is not None:
+            if b["plate_moduli"] is not None and b["slender"]:  # how a plate or beam bends
                 print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin)}")
             m = case.materials[case.bodies[name].material]
             if m.compressive_strength is not None:

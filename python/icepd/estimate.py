@@ -14,8 +14,8 @@ from .strength import strengths
 
 # The probe builds the case's model and times its first steps for about this long (plus the build):
 # the estimate is then that model's own cost per step, contact and all (docs/performance.md
-# "Run-time estimate"). Models larger than PROBE_MAX_PARTICLES are not built: their estimate is the
-# bond rate of a small block.
+# "Run-time estimate of `icepd check`"). Models larger than PROBE_MAX_PARTICLES are not built:
+# their estimate is the bond rate of a small block.
 PROBE_SECONDS = 2.0
 PROBE_MAX_PARTICLES = 2_000_000
 PROBE_MAX_STEPS = 2000
@@ -89,18 +89,22 @@ def probe(case, threads, steps, seconds=PROBE_SECONDS):
         t0 = time.perf_counter()
         sim.advance(1)
         out["first_step_seconds"] = time.perf_counter() - t0
-        done, spent, n = 0, 0.0, 1
+        # chunks of 1, 2, 4, ... steps until `seconds` have passed; the pace is the last chunk's (at
+        # least half the steps timed, and the furthest from the start's cold caches)
+        done, spent, n, last = 0, 0.0, 1, None
         while spent < seconds and sim.step < min(steps, PROBE_MAX_STEPS):
             n = min(n, min(steps, PROBE_MAX_STEPS) - sim.step)
             t0 = time.perf_counter()
             sim.advance(n)
-            spent += time.perf_counter() - t0
+            dt_chunk = time.perf_counter() - t0
+            spent += dt_chunk
             done += n
+            last = (n, dt_chunk)
             n *= 2
     except Exception as e:  # an instability in the first steps: the run would say so itself
         return None, f"the probe's first steps failed ({str(e).splitlines()[0][:120]})"
     out["steps_timed"] = done
-    out["step_seconds"] = spent / done if done else out["first_step_seconds"]
+    out["step_seconds"] = last[1] / last[0] if last else out["first_step_seconds"]
     with tempfile.TemporaryDirectory(prefix="icepd-check-") as tmp:
         # the first row, frame and checkpoint of a process pay one-off costs (imports, first use):
         # each is timed twice, the first counted once and the second for all the others
@@ -164,6 +168,7 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
                 estimate = {**p, "outputs": outputs, "run_seconds": run_seconds(p, steps, outputs)}
     seconds = (estimate["run_seconds"] if estimate else bonds * steps / rate) if not case.relaxation else None
     masses = body_masses(infos, vols, ids)
+    ext = checks.extents(case, infos, pts, ids)
     return {
         "particles": particles,
         "bonds": bonds,
@@ -184,6 +189,7 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
                             "critical_stretch": i.critical_stretch if i.critical_stretch != float("inf") else None,
                             "critical_bond_energy": i.wc if i.wc != float("inf") else None,
                             "layers": i.layers, "plate_moduli": i.plate, "mass": masses[i.name],
+                            "slender": checks.slender(ext[i.name]),
                             "strength": strengths(i, case.materials[case.bodies[i.name].material])}
                    for i in infos},
         "warnings": [{"key": k, "message": m} for k, m in
