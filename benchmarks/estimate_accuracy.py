@@ -102,7 +102,7 @@ def main():
 def table(d):
     """Each case: the median estimate and run, their ratio, and the median of the per-repeat ratios
     (an estimate and the run after it share the machine's load of the moment)."""
-    print(f"| case | what | particles | estimate (s) | run (s) | process (s) | ratio of medians | median of paired ratios |")
+    print("| case | what | particles | estimate (s) | run (s) | process (s) | ratio of medians | median of paired ratios |")
     print("|---|---|---|---|---|---|---|---|")
     for name, r in d["results"].items():
         paired = statistics.median(e / w for e, w in zip(r["estimates"], r["walls"]))
