@@ -142,8 +142,7 @@ angular_velocity = [0.0, 0.0, 50.0]
     assert pts.mean(axis=0)[0] == pytest.approx(h["paddle.x"][-1], abs=1e-12)
     a = 50.0 * last.time
     half = np.array([0.01, 0.025])
-    corner = np.abs(np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ half).max() \
-        if False else abs(math.cos(a) * half[0]) + abs(math.sin(a) * half[1])
+    corner = abs(math.cos(a) * half[0]) + abs(math.sin(a) * half[1])
     assert pts[:, 0].max() - h["paddle.x"][-1] == pytest.approx(corner, rel=1e-9)
     assert (tmp_path / "m" / "plots" / "force_displacement.png").stat().st_size > 10_000
     s = json.loads((tmp_path / "m" / "summary.json").read_text())

@@ -9,7 +9,7 @@ use icepd_core::material::calibrate::body_params;
 use icepd_core::observe;
 use icepd_core::observe::fragments;
 use icepd_core::solver::simulation::{survey_model, BodyParams, Simulation as CoreSim};
-use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, SolverSpec, StructureSpec, WaterSpec};
+use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, SolverSpec, WaterSpec};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -61,15 +61,25 @@ fn structure_refusal(
     points: PyReadonlyArray2<f64>,
     radius: Vec<f64>,
 ) -> PyResult<Option<String>> {
-    let pts = points3(&points)?;
+    let (s, pts) = structure_with_points(structure, &points, &radius)?;
+    let name = s.spec.name.clone();
+    py.detach(|| guarded(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
+        .map_err(PyValueError::new_err)
+}
+
+/// A case's structure (unit penalty: the checks that build no model) and the points it is checked
+/// against, one contact radius per point.
+fn structure_with_points(
+    structure: &Bound<'_, PyAny>,
+    points: &PyReadonlyArray2<f64>,
+    radius: &[f64],
+) -> PyResult<(Structure, Vec<[f64; 3]>)> {
+    let pts = points3(points)?;
     if radius.len() != pts.len() {
         return Err(PyValueError::new_err("one radius per point is needed"));
     }
-    let sp: StructureSpec = spec(structure, "structure")?;
-    let name = sp.name.clone();
-    let s = Structure::new(sp, vec![1.0]).map_err(PyValueError::new_err)?;
-    py.detach(|| guarded(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
-        .map_err(PyValueError::new_err)
+    let s = Structure::new(spec(structure, "structure")?, vec![1.0]).map_err(PyValueError::new_err)?;
+    Ok((s, pts))
 }
 
 /// A structure's least gap to the particles (centres, contact radii) at each of `times`, with the
@@ -84,11 +94,7 @@ fn structure_clearance(
     times: Vec<f64>,
     reach: f64,
 ) -> PyResult<Vec<(f64, f64)>> {
-    let pts = points3(&points)?;
-    if radius.len() != pts.len() {
-        return Err(PyValueError::new_err("one radius per point is needed"));
-    }
-    let s = Structure::new(spec(structure, "structure")?, vec![1.0]).map_err(PyValueError::new_err)?;
+    let (s, pts) = structure_with_points(structure, &points, &radius)?;
     py.detach(|| {
         guarded(|| {
             let mut prev = s.pose(times.first().copied().unwrap_or(0.0));
