@@ -11,7 +11,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from icepd import checkpoint
+from icepd.run import checkpoint
 from icepd.bench import block
 
 

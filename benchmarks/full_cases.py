@@ -20,7 +20,7 @@ import resource
 import subprocess
 import sys
 import time
-from icepd._toml import tomllib
+from icepd.case.toml import tomllib
 from pathlib import Path
 
 import tomli_w

@@ -7,7 +7,7 @@ unchanged by a redesign). Run it once with each build's Python, then compare the
 
 For each bundled example it writes `NAME.check.json` (`icepd check --json`: particles, bonds, the
 stable and chosen time step, the step count) and `NAME.history.csv`, the history of its first 200
-steps on one thread; with `--validation` also the quick validation's checks as printed, its store
+steps on one thread (10 load steps under dynamic relaxation); with `--validation` also the quick validation's checks as printed, its store
 (validation.json, full precision) and the history.csv of each validation run that writes a folder.
 """
 from __future__ import annotations
@@ -19,11 +19,11 @@ import sys
 from pathlib import Path
 
 from icepd import case as case_mod
-from icepd import model
 from icepd.run import run as run_case
 
 ROOT = Path(__file__).resolve().parent.parent
 STEPS = 200
+RELAXED_STEPS = 10  # load steps of a dynamic relaxation (each relaxes to equilibrium)
 # what `icepd check --json` reports that depends on the build (the rest is timing or the machine)
 CHECK_KEYS = ("particles", "bonds", "model_bytes", "stable_dt", "dt", "steps", "bodies", "interfaces")
 
@@ -35,10 +35,12 @@ def check(path: Path):
     return {k: d[k] for k in CHECK_KEYS if k in d}
 
 
-def first_steps(path: Path, folder: Path):
+def first_steps(path: Path, folder: Path, dt: float):
     c = case_mod.load(path)
-    dt = model.survey(c, threads=1)[2]
     c.end = STEPS * dt
+    if c.relaxation:  # its first load steps, each as large as the case's
+        c.solver.load_steps = RELAXED_STEPS
+        c.end = RELAXED_STEPS * dt
     run_case(c, folder, threads=1, progress=False, overwrite=True)
     return (folder / "history.csv").read_text()
 
@@ -54,8 +56,9 @@ def main():
     for path in sorted((ROOT / "examples").glob("*.toml")):
         if a.only is not None and path.stem not in a.only:
             continue
-        (out / f"{path.stem}.check.json").write_text(json.dumps(check(path), indent=1, sort_keys=True))
-        (out / f"{path.stem}.history.csv").write_text(first_steps(path, out / "runs" / path.stem))
+        c = check(path)
+        (out / f"{path.stem}.check.json").write_text(json.dumps(c, indent=1, sort_keys=True))
+        (out / f"{path.stem}.history.csv").write_text(first_steps(path, out / "runs" / path.stem, c["dt"]))
         print(path.stem, flush=True)
     if a.validation:
         runs = out / "validation_runs"

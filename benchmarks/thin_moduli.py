@@ -18,7 +18,7 @@ def moduli(layers, correction):
                             "shape": {"box": {"min": [0, 0, 0], "max": [24, 24, layers]}},
                             **({"surface_correction": True} if correction == "surface" else {}),
                             **({"thin": True} if correction == "thin" else {})}}}
-    info = survey(from_dict(raw, EXAMPLES / "thin.toml"))[0][0]
+    info = survey(from_dict(raw, EXAMPLES / "thin.toml")).bodies[0]
     assert info.layers == layers, (info.layers, layers)
     return info.plate
 

@@ -191,7 +191,7 @@ def test_the_reader_raises_nothing_but_case_errors(tmp_path, monkeypatch):
     def broken(*args):
         raise ZeroDivisionError("a slip in the reader")
 
-    monkeypatch.setattr(icepd.case, "_material", broken)
+    monkeypatch.setattr(icepd.case.parse, "_material", broken)
     refused(write(tmp_path, SMALL), "materials", "ZeroDivisionError: a slip in the reader")
     with pytest.raises(icepd.case.CaseError, match="^<case>: materials: .*ZeroDivisionError"):
         icepd.case.from_dict({"time": {"end": 1.0}, "materials": {"ice": {}}, "bodies": {"b": {}}})

@@ -155,7 +155,7 @@ def test_a_new_title_still_resumes(reference, tmp_path):
     """The title is shown in plots and the summary only, so a resume with another title goes on
     (it was refused as another case); checkpoints written before the title was left out of the
     fingerprint still resume."""
-    from icepd import checkpoint
+    from icepd.run import checkpoint
     from icepd.case import load as load_case
     case, ref = reference
     out = tmp_path / "run"

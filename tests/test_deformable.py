@@ -8,8 +8,8 @@ import pytest
 
 from conftest import run_cli
 from icepd.case import from_dict
-from icepd.history import read
-from icepd.line_load import read as read_lines
+from icepd.outputs.history import read
+from icepd.outputs.line_load import read as read_lines
 
 CASE = """
 [time]
@@ -173,7 +173,7 @@ def test_line_load_needs_another_body(tmp_path):
     one_body = "\n".join(ln for ln in CASE.split("[bodies.plate]")[0].splitlines()
                           if not ln.startswith("max_displacement")).replace('body = "plate"', 'body = "ice"')
     from icepd.errors import CaseError
-    from icepd._toml import tomllib
+    from icepd.case.toml import tomllib
 
     with pytest.raises(CaseError, match="at least two bodies"):
         from_dict(tomllib.loads(one_body), tmp_path / "x.toml")

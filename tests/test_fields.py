@@ -3,7 +3,7 @@ pressure, the strain and dilatation beside it, and `icepd.read_frames` against V
 import numpy as np
 import pytest
 
-from icepd.frames import read_frames
+from icepd.outputs.frames import read_frames
 from icepd.run import run
 from icepd.case import load
 

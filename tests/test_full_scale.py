@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import run_cli
-from icepd import geometry, meshes
-from icepd.history import read
+from icepd.case import geometry, meshes
+from icepd.outputs.history import read
 
 
 @pytest.mark.parametrize("stem,entrance,flare", [(22.0, 30.0, 45.0), (35.0, 20.0, 0.0), (15.0, 40.0, 60.0)])

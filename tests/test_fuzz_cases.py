@@ -2,7 +2,7 @@
 missing and extra keys) either load and build, or raise CaseError — never anything else."""
 import copy
 import math
-from icepd._toml import tomllib
+from icepd.case.toml import tomllib
 
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st

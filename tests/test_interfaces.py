@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import run_cli
-from icepd.history import read
+from icepd.outputs.history import read
 
 LAYER = """
 title = "adhered layer"

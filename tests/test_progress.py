@@ -1,7 +1,7 @@
 """The progress line's steps/s and ETA follow the last minute of progress, not the whole run."""
 import io
 
-from icepd.progress import Progress
+from icepd.run.progress import Progress
 
 
 class Clock:

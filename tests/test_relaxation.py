@@ -186,7 +186,7 @@ def test_explicit_damping_brings_a_tip_loaded_cantilever_to_the_relaxed_deflecti
 
 def test_the_static_example_is_the_validation_set_up():
     """examples/three_point_bending_static.toml is what `icepd validate three_point_bending_relaxed` runs."""
-    from icepd._toml import tomllib
+    from icepd.case.toml import tomllib
     from icepd.validation.structures import EXAMPLES, relaxed_bending_case
 
     raw = tomllib.loads((EXAMPLES / "three_point_bending_static.toml").read_text())

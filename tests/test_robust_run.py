@@ -292,7 +292,7 @@ def folder_bytes(folder, skip=("plots",)):
 def test_a_full_disk_ends_the_run_in_one_line_and_resumes_identically(tmp_path, tiny_disk, reference):
     """A run folder on a tmpfs too small for the whole run: exit 4 in one line, no torn row, the
     summary says why, and the folder copied to a larger disk resumes to the uninterrupted history."""
-    reserve = getattr(importlib.import_module("icepd.run"), "RESERVE_BYTES", 1 << 18)
+    reserve = getattr(importlib.import_module("icepd.run.driver"), "RESERVE_BYTES", 1 << 18)
     size = reserve + int(0.5 * folder_bytes(reference))  # the reserve, and half the outputs
     disk = tiny_disk(size)
     case = case_file(tmp_path, LONG)
@@ -312,7 +312,7 @@ def test_a_full_disk_ends_the_run_in_one_line_and_resumes_identically(tmp_path, 
 
 
 def test_an_appender_never_leaves_a_torn_record(tiny_disk):
-    from icepd.atomic import Appender
+    from icepd.run.atomic import Appender
 
     disk = tiny_disk("64k")
     a = Appender(disk / "rows.csv")
@@ -342,7 +342,7 @@ def test_a_folder_deleted_mid_run_fails_the_run(tmp_path):
 
 
 def test_a_folder_deleted_during_the_final_plots_fails_the_run(tmp_path, monkeypatch):
-    runner = importlib.import_module("icepd.run")  # the module (icepd.run is the function)
+    runner = importlib.import_module("icepd.run.driver")  # the module (icepd.run is the function)
     plots = runner.write_all
 
     def delete_then_plot(folder, *a, **k):
@@ -432,7 +432,7 @@ def test_a_completed_run_whose_summary_cannot_be_written_exits_4(tmp_path, monke
     summary that still says "running"."""
     import errno
 
-    runner = importlib.import_module("icepd.run")
+    runner = importlib.import_module("icepd.run.driver")
     write = runner.write_json
 
     def full_at_the_end(path, obj):

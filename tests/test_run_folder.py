@@ -10,7 +10,7 @@ import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
 from conftest import read_frame, run_cli
-from icepd.history import read
+from icepd.outputs.history import read
 
 
 def test_run_writes_complete_folder(small_case, tmp_path):
@@ -34,7 +34,7 @@ def test_run_writes_complete_folder(small_case, tmp_path):
     assert h["time"][-1] >= 4.0e-5 - s["dt"]
     assert s["peaks"]["top.fy"] == pytest.approx(np.abs(h["top.fy"]).max())
     # the resolved case carries the automatic dt
-    from icepd._toml import tomllib
+    from icepd.case.toml import tomllib
     resolved = tomllib.loads((out / "case.toml").read_text())
     assert resolved["time"]["dt"] == pytest.approx(s["dt"])
 
@@ -139,7 +139,7 @@ def test_overwrite_with_a_refused_case_leaves_nothing_complete(small_case, tmp_p
 def test_resolved_case_reruns_identically(small_case, tmp_path):
     """DIR/case.toml writes the defaults in (ν, velocities, contact switches) and, run again,
     gives the same history bit for bit."""
-    from icepd._toml import tomllib
+    from icepd.case.toml import tomllib
     a, b = tmp_path / "a", tmp_path / "b"
     assert run_cli("run", small_case, "--out", a, "--quiet")[0] == 0
     resolved = tomllib.loads((a / "case.toml").read_text())
@@ -157,7 +157,7 @@ def test_resolved_case_with_files_reruns_from_elsewhere(tmp_path):
     kept the case's relative path, so it could not be run); run from another working directory
     it gives the same history."""
     from conftest import SMALL
-    from icepd._toml import tomllib
+    from icepd.case.toml import tomllib
     (tmp_path / "cases" / "tab").mkdir(parents=True)
     (tmp_path / "cases" / "tab" / "f.csv").write_text("t,factor\n0,0\n1e-5,1\n2e-5,0\n")
     case = tmp_path / "cases" / "tab.toml"

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from conftest import run_cli
-from icepd import geometry
+from icepd.case import geometry
 from icepd.case import load
-from icepd.frames import read_frames
+from icepd.outputs.frames import read_frames
 from icepd.run import run
 
 WEDGE = """

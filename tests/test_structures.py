@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from conftest import run_cli
-from icepd.history import read
+from icepd.outputs.history import read
 
 IMPACT = """
 [time]

@@ -47,9 +47,9 @@ except PackageNotFoundError:  # running from a source tree
 
 from .case import from_dict as case_from_dict, load as load_case  # noqa: E402
 from .errors import CaseError, SimulationFailed  # noqa: E402
-from .frames import read_frames  # noqa: E402
+from .outputs.frames import read_frames  # noqa: E402
 from .model import build  # noqa: E402
-from .run import Result, run  # noqa: E402
+from .run.driver import Result, run  # noqa: E402
 
 __all__ = ["load_case", "case_from_dict", "build", "run", "Result", "read_frames", "CaseError", "SimulationFailed",
            "__version__"]

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _core
 from .case import Body, Material, Shape
-from .spec import body_model, spec
+from .case.spec import body_model, spec
 
 BLOCKS = [37, 58, 93]  # 50,653 / 195,112 / 804,357 particles, as in docs/performance.md ("Design notes")
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .spec import spec
+from .case.spec import spec
 
 # The ranges known for ice and for common structural materials; a value outside is most often a
 # unit slip. (name, case key, low, high, unit, what the range holds)

@@ -51,8 +51,8 @@ def cmd_run(a):
     from pathlib import Path
 
     from .errors import CaseError
-    from .lock import FolderBusy, FolderLock
-    from .run import clear_outputs
+    from .run.lock import FolderBusy, FolderLock
+    from .run.driver import clear_outputs
 
     try:
         return _run(a)
@@ -71,7 +71,7 @@ def cmd_run(a):
 def _run(a):
     from .case import load
     from .model import step_count
-    from .run import run
+    from .run.driver import run
 
     case = load(a.case)
     if a.resume:
@@ -129,7 +129,7 @@ def cmd_sweep(a):
 def cmd_geometry(a):
     from pathlib import Path
 
-    from . import geometry, meshes
+    from .case import geometry, meshes
     from .errors import CaseError
 
     make, keys = geometry.GENERATORS[a.kind]
@@ -308,7 +308,7 @@ def _main(argv):
     w.add_argument("--quiet", action="store_true")
     g = sub.add_parser("geometry", help="write a generated hull or propeller as STL (docs/geometry.md)")
     gs = g.add_subparsers(dest="kind", required=True)
-    from .geometry import GENERATORS
+    from .case.geometry import GENERATORS
 
     for kind, (_, keys) in GENERATORS.items():
         q = gs.add_parser(kind)

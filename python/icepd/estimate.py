@@ -9,7 +9,7 @@ from pathlib import Path
 
 
 from . import afloat, checks
-from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_masses, body_points, survey
+from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_masses, survey
 from .strength import strengths
 
 # The probe builds the case's model and times its first steps for about this long (plus the build):
@@ -25,7 +25,7 @@ PROBE_MAX_STEPS = 2000
 # the block runs of benchmarks/memory.py (docs/performance.md "Memory estimate").
 TRANSIENT_BYTES_PER_PARTICLE = 290
 OUTPUT_BYTES = 18 * 2**20
-# Contact lists per particle (model.py's constants): the skin's reference positions (24 B) for
+# Contact lists per particle (the engine's, model/points.rs): the skin's reference positions (24 B) for
 # structure candidates, and for short-range pairs another 24 B with the skin's cell, order and cell
 # place (12 B), the alive-bit snapshot (~16 B), row and side-list ends (8 B; intact ice lists no
 # pairs), the list search's work arrays kept between builds (cell and order 8 B, position and reach
@@ -54,13 +54,13 @@ def calibrate_rate(threads=0, n=24, steps=8):
 
 
 def _outputs(case, dt, steps):
-    """How many history rows, frames and checkpoints a run writes (run.py `_Run.write_due`): row 0,
+    """How many history rows, frames and checkpoints a run writes (run/driver.py `_Run.write_due`): row 0,
     one per stride and the last; frame 0 (with `frame_every`), one per stride and the last (without
     it, the last only); a checkpoint per stride before the end (those every `checkpoint_wall_seconds`
     are added from the run time, `run_seconds`)."""
     from types import SimpleNamespace
 
-    from .run import _rows, _stride
+    from .run.driver import _rows, _stride
 
     def strided(stride):  # step 0, the multiples of stride, and the last step
         return 1 + steps // stride + (1 if steps % stride else 0)
@@ -76,10 +76,11 @@ def probe(case, threads, steps, seconds=PROBE_SECONDS):
     the one-off set-up), the steps after it for about `seconds`, one history row, one frame and one
     checkpoint (written to a scratch folder) and the end-of-run plots. Returns those seconds, or None
     with the reason where the model cannot be probed."""
-    from . import checkpoint, history
-    from .frames import FrameWriter
+    from .run import checkpoint
+    from .outputs import history
+    from .outputs.frames import FrameWriter
     from .model import build
-    from .plots import write_all
+    from .outputs.plots import write_all
 
     t0 = time.perf_counter()
     model = build(case, threads)
@@ -141,16 +142,15 @@ def run_seconds(p, steps, outputs):
 
 
 def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT):
-    from . import run  # noqa: F401  (the run's own imports, so that the baseline matches a run's)
+    from .run import driver  # noqa: F401  (the run's own imports, so that the baseline matches a run's)
 
     base = rss_bytes()
-    survey.interfaces = {}
-    infos, stable, dt, steps, nbytes = survey(case, threads)
-    interfaces = dict(survey.interfaces)
+    sv = survey(case, threads)
+    infos, stable, dt, steps, nbytes, interfaces = sv.bodies, sv.stable_dt, sv.dt, sv.steps, sv.bytes, sv.interfaces
     particles = sum(i.particles for i in infos)
     bonds = sum(i.bonds for i in infos)
     rate = calibrate_rate(threads)
-    pts, vols, ids = body_points(case, infos)
+    pts, vols, ids = sv.points, sv.volumes, sv.body_ids
     water = afloat.rest(case, infos, pts, vols, ids) if case.water else {}
     if case.structures:
         nbytes += STRUCTURE_BYTES_PER_PARTICLE * particles

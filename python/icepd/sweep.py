@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._toml import tomllib
-from .atomic import write_json, write_text
+from .case.toml import tomllib
+from .run.atomic import write_json, write_text
 from .errors import CaseError
 
 STATS = ("mean", "max", "min", "peak", "final", "rms")
@@ -141,10 +141,10 @@ def default_quantities(columns) -> list:
 
 def sweep(case_path, params, out, quantities=None, window=None, zipped=False, threads=0, progress=True):
     """Run every variant and write sweep.csv, sweep.json and sweep.png into `out`; return the rows."""
-    from . import history
+    from .outputs import history
     from .case import Case, from_dict, load
     from .errors import SimulationFailed
-    from .run import check_out, ensure_run, make_folder
+    from .run.driver import check_out, ensure_run, make_folder
 
     if isinstance(case_path, Case):  # a case built in Python (validations)
         base, case_path = case_path, case_path.path
@@ -221,7 +221,7 @@ def sweep(case_path, params, out, quantities=None, window=None, zipped=False, th
 def plot(rows, params, labels, path, title, window):
     import matplotlib.pyplot as plt
 
-    from .plots import _save
+    from .outputs.plots import _save
 
     qs = [k for k in labels if k != "wall_seconds"]
     x = [r[params[0].key] for r in rows]

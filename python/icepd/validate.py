@@ -211,7 +211,7 @@ def validate(names=None, quick=False, out=None, threads=0, stream=sys.stdout, ru
 
 def _store(out: Path, store_path: Path, new: dict):
     """Merge `new` results into the JSON store and rewrite the markdown."""
-    from .atomic import write_text
+    from .run.atomic import write_text
     out.parent.mkdir(parents=True, exist_ok=True)
     # re-read just before writing, so that validations run side by side do not drop each other's results
     store = json.loads(store_path.read_text()) if store_path.exists() else {}

@@ -19,7 +19,7 @@ import os
 import random
 import shutil
 import struct
-from icepd._toml import tomllib
+from icepd.case.toml import tomllib
 from pathlib import Path
 
 import tomli_w

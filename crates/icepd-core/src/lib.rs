@@ -12,6 +12,7 @@ pub mod error;
 pub mod forces;
 pub mod geometry;
 pub mod material;
+pub mod model;
 pub mod observe;
 pub mod solver;
 pub mod spec;

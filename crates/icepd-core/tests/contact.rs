@@ -3,8 +3,9 @@
 
 mod common;
 
-use icepd_core::contact::structure::{Geometry, Structure};
+use icepd_core::contact::structure::Structure;
 use icepd_core::geometry::lattice::lattice;
+use icepd_core::geometry::shape::Shape as Geometry;
 use icepd_core::geometry::shape::Shape;
 use icepd_core::observe;
 use icepd_core::solver::simulation::{BodyParams, Simulation};
@@ -21,9 +22,7 @@ fn ice(s0: f64) -> BodyParams {
 fn sphere(r: f64, c: [f64; 3], v: [f64; 3], s0: f64) -> Simulation {
     let pts = lattice(&Shape::Sphere { center: c, radius: r }, DX);
     let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &vec![0; pts.len()], &[ice(s0)]).unwrap();
-    for x in sim.vel.iter_mut() {
-        *x = v;
-    }
+    sim.set_velocity(&(0..sim.len() as u32).collect::<Vec<_>>(), v).unwrap();
     sim
 }
 
@@ -33,9 +32,8 @@ fn two_bodies(a: Shape, b: Shape, va: [f64; 3], vb: [f64; 3]) -> Simulation {
     let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
     let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
     let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(2e-3), ice(1.0)]).unwrap();
-    for (i, v) in sim.vel.iter_mut().enumerate() {
-        *v = if sim.body[i] == 0 { va } else { vb };
-    }
+    let vel = sim.body().iter().map(|&b| if b == 0 { va } else { vb }).collect();
+    sim.set_velocities(vel).unwrap();
     sim
 }
 
@@ -52,10 +50,10 @@ fn newtons_third_law_with_friction() {
     let plate = structure("plate", Geometry::Plane { point: [0.0; 3], normal: [0.2, 0.0, 1.0] }, &sim, 1.0, 0.4);
     sim.add_structure(plate).unwrap();
     sim.enable_short_range(15.0, 0.9);
-    sim.dt = 0.5 * sim.stable_dt;
+    sim.set_dt(0.5 * sim.stable_dt());
     sim.advance(1).unwrap();
     let mut p0 = observe::momentum(&sim);
-    let mut f0 = sim.contact.resultant[0];
+    let mut f0 = sim.contact().resultant[0];
     let mut peak = 0.0f64;
     // the plate's normal, and the tangential part of the sphere's velocity along it
     let n = [0.2f64, 0.0, 1.0].map(|x| x / 1.04f64.sqrt());
@@ -66,7 +64,7 @@ fn newtons_third_law_with_friction() {
     for _ in 0..400 {
         sim.advance(1).unwrap();
         let p1 = observe::momentum(&sim);
-        let f1 = sim.contact.resultant[0];
+        let f1 = sim.contact().resultant[0];
         // Coulomb: the tangential resultant is at most μ times the normal one (each particle's is)
         let f_n = f1[0] * n[0] + f1[2] * n[2];
         let f_t: Vec<f64> = (0..3).map(|k| f1[k] - f_n * n[k]).collect();
@@ -82,7 +80,7 @@ fn newtons_third_law_with_friction() {
         }
         for k in 0..3 {
             let dp = p1[k] - p0[k];
-            let impulse = -0.5 * sim.dt * (f0[k] + f1[k]);
+            let impulse = -0.5 * sim.dt() * (f0[k] + f1[k]);
             let scale = 1e-9 * (p0.iter().map(|x| x.abs()).sum::<f64>()) + 1e-18;
             assert!((dp - impulse).abs() < scale, "component {k}: dp {dp} vs impulse {impulse}");
         }
@@ -104,12 +102,12 @@ fn no_particle_passes_through_a_thin_plate() {
     let plate = structure("plate", g, &sim, 1.0, 0.0);
     sim.add_structure(plate).unwrap();
     sim.enable_short_range(15.0, 0.9);
-    sim.dt = 0.7 * sim.stable_dt;
-    let steps = (2.0 * 0.0095 / 400.0 / sim.dt) as u64;
+    sim.set_dt(0.7 * sim.stable_dt());
+    let steps = (2.0 * 0.0095 / 400.0 / sim.dt()) as u64;
     sim.advance(steps).unwrap();
-    let lowest = sim.cur.iter().map(|c| c[2]).fold(f64::INFINITY, f64::min);
+    let lowest = sim.cur().iter().map(|c| c[2]).fold(f64::INFINITY, f64::min);
     assert!(lowest > DX, "a particle reached z = {lowest} (plate top at {DX})");
-    assert!(sim.contact.resultant.iter().all(|r| r.iter().all(|x| x.is_finite())));
+    assert!(sim.contact().resultant.iter().all(|r| r.iter().all(|x| x.is_finite())));
 }
 
 /// A penalty far too soft for the impact stops the run with a penetration error instead of
@@ -120,14 +118,14 @@ fn too_soft_contact_is_an_error_not_a_leak() {
     let g = Geometry::Box { min: [-0.02, -0.02, 0.0], max: [0.02, 0.02, DX] };
     let plate = structure("plate", g, &sim, 1e-4, 0.0);
     sim.add_structure(plate).unwrap();
-    sim.dt = 0.7 * sim.stable_dt;
-    let steps = (2.0 * 0.0095 / 400.0 / sim.dt) as u64;
+    sim.set_dt(0.7 * sim.stable_dt());
+    let steps = (2.0 * 0.0095 / 400.0 / sim.dt()) as u64;
     match sim.advance(steps) {
         Err(Error::Penetration { structure, depth, step, .. }) => {
             assert_eq!(structure, "plate");
             assert!(depth > 0.25 * DX);
             // the run stops at the step it names, so the state kept is that step's
-            assert_eq!(step, sim.step, "stopped {} steps after the penetration", sim.step - step);
+            assert_eq!(step, sim.step(), "stopped {} steps after the penetration", sim.step() - step);
         }
         other => panic!("expected a penetration error, got {other:?}"),
     }
@@ -186,15 +184,15 @@ fn short_range_forces_keep_bodies_apart() {
         if short_range {
             sim.enable_short_range(15.0, 0.9);
         }
-        sim.dt = 0.5 * sim.stable_dt;
+        sim.set_dt(0.5 * sim.stable_dt());
         let p0 = observe::momentum(&sim);
-        sim.advance((0.0006 / sim.dt) as u64).unwrap();
+        sim.advance((0.0006 / sim.dt()) as u64).unwrap();
         let p1 = observe::momentum(&sim);
         let mean_x = |b: u16| {
             let (s, n) = sim
-                .cur
+                .cur()
                 .iter()
-                .zip(&sim.body)
+                .zip(sim.body())
                 .filter(|(_, &x)| x == b)
                 .fold((0.0, 0), |(s, n), (c, _)| (s + c[0], n + 1));
             s / n as f64
@@ -227,20 +225,22 @@ fn repulsion_law_by_hand() {
         let pts = [[0.0, 0.0, 0.0], [placed, 0.0, 0.0]];
         let mut sim = Simulation::new(&pts, &[v, v], &[0, 1], &[a, b]).unwrap();
         sim.enable_short_range(15.0, 0.9);
-        sim.dt = 1e-9;
+        sim.set_dt(1e-9);
         // move body 1's particle (wherever the Morton order put it) to `pushed` along x
-        let j = (0..2).find(|&i| sim.body[i] == 1).unwrap();
-        sim.cur[j][0] = pushed;
+        let j = (0..2).find(|&i| sim.body()[i] == 1).unwrap();
+        let mut state = sim.state();
+        state.cur[j][0] = pushed;
+        sim.restore(state).unwrap();
         sim.advance(0).unwrap();
         let i = 1 - j;
         let expect = d.map_or(0.0, |d| kab * (pushed - d) / pushed * pushed * v);
-        for (p, f, sign) in [(i, sim.force[i][0], 1.0), (j, sim.force[j][0], -1.0)] {
+        for (p, f, sign) in [(i, sim.force()[i][0], 1.0), (j, sim.force()[j][0], -1.0)] {
             assert!(
                 (f - sign * expect).abs() <= 1e-12 * expect.abs().max(1.0),
                 "particle {p}: {f} vs {}",
                 sign * expect
             );
-            assert_eq!((sim.force[p][1], sim.force[p][2]), (0.0, 0.0));
+            assert_eq!((sim.force()[p][1], sim.force()[p][2]), (0.0, 0.0));
         }
         if d.is_some() {
             assert!(expect < 0.0, "body 0's particle is pushed away from body 1's (−x)");
@@ -258,9 +258,9 @@ fn contact_is_thread_independent() {
             let s = structure("plate", Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, &sim, 1.0, 0.3);
             sim.add_structure(s).unwrap();
             sim.enable_short_range(15.0, 0.9);
-            sim.dt = 0.7 * sim.stable_dt;
+            sim.set_dt(0.7 * sim.stable_dt());
             sim.advance(300).unwrap();
-            (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), sim.contact.resultant.clone())
+            (sim.cur().iter().map(|c| c.0).collect::<Vec<_>>(), sim.contact().resultant.clone())
         })
     };
     let (a, ra) = run(1);
@@ -283,17 +283,17 @@ fn skins_change_nothing() {
         let pusher = Structure::new(spec, k).unwrap();
         sim.add_structure(pusher).unwrap();
         sim.enable_short_range(15.0, 0.9);
-        sim.dt = 0.7 * sim.stable_dt;
+        sim.set_dt(0.7 * sim.stable_dt());
         let mut history = Vec::new();
         for _ in 0..250 {
             if rebuild_every_step {
                 sim.invalidate_contact();
             }
             sim.advance(1).unwrap();
-            history.push(sim.contact.resultant.clone());
+            history.push(sim.contact().resultant.clone());
         }
-        let sr = sim.short_range.as_ref().unwrap();
-        (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), history, sr.rebuilds, sim.contact.rebuilds)
+        let sr = sim.short_range().unwrap();
+        (sim.cur().iter().map(|c| c.0).collect::<Vec<_>>(), history, sr.rebuilds, sim.contact().rebuilds)
     };
     let (a, ra, sr_kept, st_kept) = run(false);
     let (b, rb, sr_all, _) = run(true);
@@ -322,16 +322,16 @@ fn skins_change_nothing_for_a_rotating_structure() {
         let paddle = Structure::new(spec, k).unwrap();
         sim.add_structure(paddle).unwrap();
         sim.enable_short_range(15.0, 0.9);
-        sim.dt = 0.7 * sim.stable_dt;
+        sim.set_dt(0.7 * sim.stable_dt());
         let mut history = Vec::new();
         for _ in 0..400 {
             if rebuild_every_step {
                 sim.invalidate_contact();
             }
             sim.advance(1).unwrap();
-            history.push(sim.contact.resultant.clone());
+            history.push(sim.contact().resultant.clone());
         }
-        (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), history, sim.contact.rebuilds)
+        (sim.cur().iter().map(|c| c.0).collect::<Vec<_>>(), history, sim.contact().rebuilds)
     };
     let (a, ra, kept) = run(false);
     let (b, rb, all) = run(true);
@@ -348,18 +348,20 @@ fn moments_about_the_pivot_by_hand() {
     let (xa, xb) = ([0.003, -0.002, 0.0], [-0.007, 0.004, 0.0]);
     let pts = [[xa[0], xa[1], 0.0005], [xb[0], xb[1], 0.0005]];
     let mut sim = Simulation::new(&pts, &[1e-9, 1e-9], &[0, 0], &[ice(1e-2)]).unwrap();
-    assert_eq!(sim.fam.bonds, 0);
+    assert_eq!(sim.fam().bonds, 0);
     let k = vec![2.0e5]; // N/m (particles without bonds have no automatic stiffness)
     let pivot = [0.01, -0.02, 0.005];
     let plane = Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] };
     let s = Structure::new(StructureSpec { pivot, ..StructureSpec::fixed("plane", plane) }, k.clone()).unwrap();
     sim.add_structure(s).unwrap();
-    sim.dt = 1e-9;
+    sim.set_dt(1e-9);
     let r = 0.5 * DX;
-    for c in sim.cur.iter_mut() {
+    let mut state = sim.state();
+    for c in state.cur.iter_mut() {
         let pen = if (c[0] - xa[0]).abs() < 1e-12 { 1e-4 } else { 2e-4 };
         c[2] = r - pen;
     }
+    sim.restore(state).unwrap();
     sim.advance(0).unwrap();
     let mut expect = [0.0; 6];
     for (p, pen) in [(xa, 1e-4), (xb, 2e-4)] {
@@ -370,7 +372,7 @@ fn moments_about_the_pivot_by_hand() {
         expect[3] += d[1] * fz;
         expect[4] -= d[0] * fz;
     }
-    let got = sim.contact.resultant[0];
+    let got = sim.contact().resultant[0];
     for a in 0..6 {
         assert!((got[a] - expect[a]).abs() <= 1e-12 * expect[2].abs(), "component {a}: {} vs {}", got[a], expect[a]);
     }
@@ -387,33 +389,32 @@ fn pair_lists_match_brute_force() {
     let pts: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
     let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
     let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &[ice(2e-3), ice(1.0)]).unwrap();
-    for (i, v) in sim.vel.iter_mut().enumerate() {
-        *v = if sim.body[i] == 0 { [0.0, 0.0, -60.0] } else { [0.0; 3] };
-    }
+    let vel = sim.body().iter().map(|&b| if b == 0 { [0.0, 0.0, -60.0] } else { [0.0; 3] }).collect();
+    sim.set_velocities(vel).unwrap();
     sim.enable_short_range(15.0, 0.9);
-    sim.dt = 0.7 * sim.stable_dt;
+    sim.set_dt(0.7 * sim.stable_dt());
     sim.advance(20).unwrap();
     sim.invalidate_contact();
     sim.advance(1).unwrap();
-    let sr = sim.short_range.as_ref().unwrap();
-    let n = sim.cur.len();
+    let sr = sim.short_range().unwrap();
+    let n = sim.cur().len();
     let (mut listed, mut broken, mut whole, mut near_bonded) = (0usize, 0usize, 0usize, 0usize);
     for i in 0..n {
-        let intact = (0..sim.fam.groups(i).len() * 8)
-            .filter(|&k| sim.fam.nbr[sim.fam.groups(i).start * 8 + k] as usize != i)
-            .all(|k| sim.fam.is_alive(sim.fam.groups(i).start * 8 + k));
+        let intact = (0..sim.fam().groups(i).len() * 8)
+            .filter(|&k| sim.fam().nbr[sim.fam().groups(i).start * 8 + k] as usize != i)
+            .all(|k| sim.fam().is_alive(sim.fam().groups(i).start * 8 + k));
         whole += intact as usize;
         let mut expect = Vec::new();
         for j in 0..n {
             if j == i {
                 continue;
             }
-            let (a, b) = (sim.cur[i], sim.cur[j]);
+            let (a, b) = (sim.cur()[i], sim.cur()[j]);
             let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
-            let reach = 1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j] as usize]) + sr.skin_width;
-            let bonded = sim.fam.slot_of(i, j).is_some_and(|k| sim.fam.is_alive(k));
+            let reach = 1.35 * (sr.radius[sim.body()[i] as usize] + sr.radius[sim.body()[j] as usize]) + sr.skin_width;
+            let bonded = sim.fam().slot_of(i, j).is_some_and(|k| sim.fam().is_alive(k));
             near_bonded += (!intact && bonded && d2 < reach * reach) as usize;
-            broken += sim.fam.slot_of(i, j).is_some_and(|k| !sim.fam.is_alive(k)) as usize;
+            broken += sim.fam().slot_of(i, j).is_some_and(|k| !sim.fam().is_alive(k)) as usize;
             // pairs within a rounding error of the reach may go either way
             if d2 < reach * reach * (1.0 - 1e-12) && !bonded {
                 expect.push(j as u32);
@@ -422,19 +423,19 @@ fn pair_lists_match_brute_force() {
                 expect.retain(|&x| x as usize != j);
             }
         }
-        let mut got = sr.partners(i, &sim.fam);
+        let mut got = sr.partners(i, sim.fam());
         got.retain(|&j| {
-            let (a, b) = (sim.cur[i], sim.cur[j as usize]);
+            let (a, b) = (sim.cur()[i], sim.cur()[j as usize]);
             let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
             let reach =
-                1.35 * (sr.radius[sim.body[i] as usize] + sr.radius[sim.body[j as usize] as usize]) + sr.skin_width;
+                1.35 * (sr.radius[sim.body()[i] as usize] + sr.radius[sim.body()[j as usize] as usize]) + sr.skin_width;
             (d2 - reach * reach).abs() > 1e-12 * reach * reach
         });
         assert_eq!(got, expect, "particle {i}");
         listed += got.len();
     }
     // intact, partly and fully broken sphere particles; bonded pairs in reach that must stay out
-    let whole_sphere = whole - sim.body_ranges[1].len();
+    let whole_sphere = whole - sim.body_ranges()[1].len();
     assert!(
         listed > 1000 && broken > 1000 && whole_sphere > 100 && near_bonded > 1000,
         "{listed} {broken} {whole_sphere} {near_bonded}"
@@ -452,26 +453,26 @@ fn body_contact_forces_balance_and_give_the_impulse() {
         [-20.0, 0.0, 0.0],
     );
     sim.enable_short_range(15.0, 0.9);
-    sim.dt = 0.5 * sim.stable_dt;
+    sim.set_dt(0.5 * sim.stable_dt());
     let body_momentum = |sim: &Simulation| {
         let mut p = [0.0; 3];
-        for i in sim.body_ranges[0].clone() {
-            for (pc, v) in p.iter_mut().zip(sim.vel[i]) {
-                *pc += 900.0 * sim.vol[i] * v;
+        for i in sim.body_ranges()[0].clone() {
+            for (pc, v) in p.iter_mut().zip(sim.vel()[i]) {
+                *pc += 900.0 * sim.vol()[i] * v;
             }
         }
         p
     };
     sim.advance(1).unwrap();
     let p0 = body_momentum(&sim);
-    let forces = |sim: &Simulation| sim.short_range.as_ref().unwrap().body_forces(&sim.vol, &sim.body_ranges);
+    let forces = |sim: &Simulation| sim.short_range().unwrap().body_forces(sim.vol(), sim.body_ranges());
     let mut f_prev = forces(&sim);
     let (mut impulse, mut peak) = ([0.0; 3], 0.0f64);
-    for _ in 0..(0.0006 / sim.dt) as usize {
+    for _ in 0..(0.0006 / sim.dt()) as usize {
         sim.advance(1).unwrap();
         let f = forces(&sim);
         for c in 0..3 {
-            impulse[c] += 0.5 * (f_prev[0][c] + f[0][c]) * sim.dt;
+            impulse[c] += 0.5 * (f_prev[0][c] + f[0][c]) * sim.dt();
             assert!((f[0][c] + f[1][c]).abs() <= 1e-9 * f[0][c].abs().max(1.0), "not opposite: {f:?}");
         }
         peak = peak.max(f[0][0].abs());
@@ -503,11 +504,11 @@ fn reference_factor_sets_when_touching_bodies_meet() {
             [0.0; 3],
         );
         sim.enable_short_range(15.0, factor);
-        sim.dt = 0.5 * sim.stable_dt;
+        sim.set_dt(0.5 * sim.stable_dt());
         let mut peak = 0.0f64;
-        for _ in 0..(0.02 * DX / v.max(1.0) / sim.dt).ceil() as u64 {
+        for _ in 0..(0.02 * DX / v.max(1.0) / sim.dt()).ceil() as u64 {
             sim.advance(1).unwrap();
-            peak = peak.max(sim.short_range.as_ref().unwrap().body_forces(&sim.vol, &sim.body_ranges)[1][0]);
+            peak = peak.max(sim.short_range().unwrap().body_forces(sim.vol(), sim.body_ranges())[1][0]);
         }
         peak
     };
@@ -524,27 +525,25 @@ fn reference_factor_sets_when_touching_bodies_meet() {
 fn bar_on_plane(constraint: bool, k_scale: f64, dt_scale: f64, n: usize) -> (Vec<f64>, f64) {
     let pts = lattice(&Shape::Box { min: [0.0, 0.0, 0.0], max: [0.006, 0.006, n as f64 * DX] }, DX);
     let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &vec![0; pts.len()], &[ice(1.0)]).unwrap();
-    let stable = sim.stable_dt;
-    for v in sim.vel.iter_mut() {
-        *v = [0.0, 0.0, -10.0];
-    }
+    let stable = sim.stable_dt();
+    sim.set_velocity(&(0..sim.len() as u32).collect::<Vec<_>>(), [0.0, 0.0, -10.0]).unwrap();
     let k = sim.auto_contact_stiffness().iter().map(|k| k * k_scale).collect();
     let plane = Geometry::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] };
     let spec = StructureSpec { constraint, ..StructureSpec::fixed("plane", plane) };
     sim.add_structure(Structure::new(spec, k).unwrap()).unwrap();
     // the penalty shortens the stable step; the constraint leaves it
-    assert!(if constraint { sim.stable_dt == stable } else { sim.stable_dt < stable });
-    sim.dt = dt_scale * sim.stable_dt;
+    assert!(if constraint { sim.stable_dt() == stable } else { sim.stable_dt() < stable });
+    sim.set_dt(dt_scale * sim.stable_dt());
     let c = (0.8219 * 1.8e9 / 900.0f64).sqrt();
-    let steps = (3.0 * n as f64 * DX / c / sim.dt) as u64;
+    let steps = (3.0 * n as f64 * DX / c / sim.dt()) as u64;
     let h = (0..steps)
         .map(|_| {
             sim.advance(1).unwrap();
-            assert!(sim.cur.iter().all(|p| p[2] > 0.0), "a particle crossed the plane");
-            sim.contact.resultant[0][2]
+            assert!(sim.cur().iter().all(|p| p[2] > 0.0), "a particle crossed the plane");
+            sim.contact().resultant[0][2]
         })
         .collect();
-    (h, sim.dt)
+    (h, sim.dt())
 }
 
 /// The constraint contact has no penalty to choose: the bar's pulse, averaged over 5 µs (a sixth of

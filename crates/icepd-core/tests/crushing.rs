@@ -27,7 +27,7 @@ fn cube(sc: f64, m: f64) -> (Simulation, Vec<BondParams>) {
     let body = body_params(&BodyModel { material: mat, body: common::lattice_body(DX) }).unwrap();
     let pts = lattice(&Shape::Box { min: [0.0; 3], max: [0.006; 3] }, DX);
     let sim = Simulation::new(&pts, &vec![DX.powi(3); pts.len()], &vec![0; pts.len()], &[body]).unwrap();
-    let params = sim.bodies.iter().map(|b| b.bond.clone()).collect();
+    let params = sim.bodies().iter().map(|b| b.bond).collect();
     (sim, params)
 }
 
@@ -37,27 +37,40 @@ fn cube(sc: f64, m: f64) -> (Simulation, Vec<BondParams>) {
 /// left alive, of how many.
 fn axial_bonds_held(sc: f64, m: f64, s: f64, elapsed: Option<f64>) -> (usize, usize) {
     let (mut sim, params) = cube(sc, m);
-    for i in 0..sim.len() {
-        sim.cur[i].0[2] = sim.x0[i][2] * (1.0 - s);
+    let mut state = sim.state();
+    for (c, x) in state.cur.iter_mut().zip(sim.x0()) {
+        c.0[2] = x[2] * (1.0 - s);
     }
+    sim.restore(state).unwrap();
     let mut start = vec![f64::INFINITY; sim.len()];
     let t = 1.0;
     if let Some(e) = elapsed {
         // the clock starts a step before the step that found the compression
         let dt = 1e-7;
-        crushing::record_loading(&sim.x0, &sim.cur, &sim.vol, &sim.fam, &sim.body, &params, t - e + dt, dt, &mut start);
+        crushing::record_loading(
+            sim.x0(),
+            sim.cur(),
+            sim.vol(),
+            sim.fam(),
+            sim.body(),
+            &params,
+            t - e + dt,
+            dt,
+            &mut start,
+        );
         assert!(start.iter().all(|&x| (x - (t - e)).abs() < 1e-15), "every particle is compressed");
     }
-    let before = sim.fam.alive.clone();
-    sim.fam.alive.iter_mut().for_each(|a| *a = 0);
-    crushing::hold(&sim.x0, &sim.cur, &sim.vol, t, &start, &mut sim.fam, &sim.body, &params, &before);
+    let mut fam = sim.fam().clone();
+    let before = fam.alive.clone();
+    fam.alive.iter_mut().for_each(|a| *a = 0);
+    crushing::hold(sim.x0(), sim.cur(), sim.vol(), t, &start, &mut fam, sim.body(), &params, &before);
     let (mut alive, mut all) = (0, 0);
     for i in 0..sim.len() {
-        sim.fam.each_bond(i, |slot, j| {
-            let d = [0, 1, 2].map(|a| sim.x0[j][a] - sim.x0[i][a]);
+        fam.each_bond(i, |slot, j| {
+            let d = [0, 1, 2].map(|a| sim.x0()[j][a] - sim.x0()[i][a]);
             if d[0] == 0.0 && d[1] == 0.0 && (d[2].abs() - DX).abs() < 1e-12 {
                 all += 1;
-                alive += sim.fam.is_alive(slot) as usize;
+                alive += fam.is_alive(slot) as usize;
             }
         });
     }
@@ -99,13 +112,14 @@ fn rate_law_holds_or_crushes_by_the_loading_rate() {
 fn a_rotation_starts_no_loading_clock() {
     let (mut sim, params) = cube(8.9e6, 0.15);
     let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
-    for i in 0..sim.len() {
-        let x = sim.x0[i];
-        sim.cur[i].0[1] = c * x[1] - s * x[2];
-        sim.cur[i].0[2] = s * x[1] + c * x[2];
+    let mut state = sim.state();
+    for (r, x) in state.cur.iter_mut().zip(sim.x0()) {
+        r.0[1] = c * x[1] - s * x[2];
+        r.0[2] = s * x[1] + c * x[2];
     }
+    sim.restore(state).unwrap();
     let mut start = vec![f64::INFINITY; sim.len()];
-    crushing::record_loading(&sim.x0, &sim.cur, &sim.vol, &sim.fam, &sim.body, &params, 0.5, 1e-7, &mut start);
+    crushing::record_loading(sim.x0(), sim.cur(), sim.vol(), sim.fam(), sim.body(), &params, 0.5, 1e-7, &mut start);
     assert!(start.iter().all(|x| x.is_infinite()));
 }
 

@@ -9,38 +9,43 @@ use icepd_core::geometry::lattice::lattice;
 use icepd_core::geometry::shape::Shape;
 use icepd_core::observe;
 use icepd_core::solver::simulation::Simulation;
+use icepd_core::spec::ContactSpec;
 
 const DX: f64 = 1e-3;
 
 /// Two lone particles of two bodies, the second at `b` from the first (out of contact: their contact
 /// distance is 0.9 |b|), moving with `va` and `vb`, under restitution `e` and friction `mu`.
+/// Short-range forces as `[contact]` sets them, with restitution `e` and friction `mu`.
+fn contact(e: f64, mu: f64) -> ContactSpec {
+    ContactSpec { short_range: true, short_range_factor: 15.0, reference_factor: 0.9, restitution: e, friction: mu }
+}
+
 fn pair(b: [f64; 3], va: [f64; 3], vb: [f64; 3], e: f64, mu: f64) -> Simulation {
     let pts = [[0.0, 0.0, 0.0], b];
     let ice = common::pmb_body(1.8e9, 900.0, DX, 1.0);
-    let mut sim = Simulation::new(&pts, &[DX * DX * DX; 2], &[0, 1], &[ice.clone(), ice]).unwrap();
-    sim.vel = vec![va, vb];
-    sim.enable_short_range(15.0, 0.9);
-    sim.short_range.as_mut().unwrap().granular = Granular::new(e, mu, vec![900.0, 900.0]);
+    let mut sim = Simulation::new(&pts, &[DX * DX * DX; 2], &[0, 1], &[ice, ice]).unwrap();
+    sim.set_velocities(vec![va, vb]).unwrap();
+    sim.enable_contact(&contact(e, mu));
     // lone particles have no bond step: take 1/50 of the pair's contact frequency sqrt(K/m*)
-    let k = sim.short_range.as_ref().unwrap().stiffness[0] * DX.powi(6);
-    sim.dt = 0.02 / (k / (0.5 * 900.0 * DX.powi(3))).sqrt();
+    let k = sim.short_range().unwrap().stiffness[0] * DX.powi(6);
+    sim.set_dt(0.02 / (k / (0.5 * 900.0 * DX.powi(3))).sqrt());
     sim
 }
 
 fn rel(sim: &Simulation) -> [f64; 3] {
-    [0, 1, 2].map(|k| sim.vel[1][k] - sim.vel[0][k])
+    [0, 1, 2].map(|k| sim.vel()[1][k] - sim.vel()[0][k])
 }
 
 /// Run until the pair has met and parted (or `steps` pass); the momentum stays what it was. Returns
 /// the relative velocity's change summed step by step along and across the line of centres.
 fn collide(sim: &mut Simulation, steps: usize) -> (f64, f64) {
     let p0 = observe::momentum(sim);
-    let dc = 0.9 * (0..3).map(|k| (sim.x0[1][k] - sim.x0[0][k]).powi(2)).sum::<f64>().sqrt();
+    let dc = 0.9 * (0..3).map(|k| (sim.x0()[1][k] - sim.x0()[0][k]).powi(2)).sum::<f64>().sqrt();
     let (mut met, mut jn, mut jt) = (false, 0.0, 0.0);
     for _ in 0..steps {
         let v0 = rel(sim);
         sim.advance(1).unwrap();
-        let d = [0, 1, 2].map(|k| sim.cur[1][k] - sim.cur[0][k]);
+        let d = [0, 1, 2].map(|k| sim.cur()[1][k] - sim.cur()[0][k]);
         let r = d.iter().map(|x| x * x).sum::<f64>().sqrt();
         let v1 = rel(sim);
         let dv = [0, 1, 2].map(|k| v1[k] - v0[k]);
@@ -95,12 +100,10 @@ fn heap(side: f64, v: [f64; 3], e: f64, mu: f64) -> Simulation {
     let ids: Vec<u16> = (0..pts.len()).map(|i| (i >= a.len()) as u16).collect();
     let bodies = [common::pmb_body(1.8e9, 900.0, DX, 1e-9), common::pmb_body(1.8e9, 900.0, DX, 1.0)];
     let mut sim = Simulation::new(&pts, &vec![DX * DX * DX; pts.len()], &ids, &bodies).unwrap();
-    for (i, x) in sim.vel.iter_mut().enumerate() {
-        *x = if sim.body[i] == 0 { v } else { [0.0; 3] };
-    }
-    sim.enable_short_range(15.0, 0.9);
-    sim.short_range.as_mut().unwrap().granular = Granular::new(e, mu, vec![900.0, 900.0]);
-    sim.dt = 0.7 * sim.stable_dt;
+    let vel = sim.body().iter().map(|&b| if b == 0 { v } else { [0.0; 3] }).collect();
+    sim.set_velocities(vel).unwrap();
+    sim.enable_contact(&contact(e, mu));
+    sim.set_dt(0.7 * sim.stable_dt());
     sim
 }
 
@@ -119,7 +122,7 @@ fn pulverised_granular_block_is_thread_independent_and_dissipates() {
                 assert!((p1[k] - p0[k]).abs() < 1e-9 * p0[2].abs(), "momentum {k}: {} -> {}", p0[k], p1[k]);
             }
             let ke = observe::kinetic_energy(&sim);
-            (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), ke)
+            (sim.cur().iter().map(|c| c.0).collect::<Vec<_>>(), ke)
         })
     };
     let (a, ke) = run(1, 0.2, 0.5);
@@ -158,7 +161,7 @@ fn least_restitution_is_stable_at_the_default_step() {
     let mut sim = heap(0.008, [0.0, 0.0, -30.0], 0.05, 0.3);
     let ke0 = observe::kinetic_energy(&sim);
     sim.advance(3000).unwrap();
-    let fastest = sim.vel.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+    let fastest = sim.vel().iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
     assert!(fastest < 60.0, "a grain reached {fastest} m/s");
     assert!(observe::kinetic_energy(&sim) < ke0, "kinetic energy grew");
 }

@@ -98,7 +98,7 @@ fn the_area_is_where_the_bodies_face_each_other() {
 #[test]
 fn crossing_bonds_and_calibration() {
     let mut sim = stack(8, 4, 3);
-    let dt0 = sim.stable_dt;
+    let dt0 = sim.stable_dt();
     let cal = sim.add_interface(&spec(Strength::Energy(1.0), Strength::Energy(0.4))).unwrap();
     assert_eq!(cal.tensile_bonds, 6 * 64);
     assert!((cal.area - 64.0 * DX * DX).abs() < 1e-12, "{}", cal.area);
@@ -109,7 +109,7 @@ fn crossing_bonds_and_calibration() {
     // about 0.4 of the shear bonds' energy coefficient leans along an in-plane axis
     assert!(cal.slip_share > 0.3 && cal.slip_share < 0.5, "{}", cal.slip_share);
     // the stiffer interface bonds shorten the stable step, never lengthen it
-    assert!(sim.stable_dt <= dt0);
+    assert!(sim.stable_dt() <= dt0);
     // a second interface between the same bodies is refused
     assert!(sim.add_interface(&spec(Strength::Energy(1.0), Strength::Energy(0.4))).is_err());
 }
@@ -162,16 +162,15 @@ fn momentum_threads_and_stripping() {
         pool.install(|| {
             let mut sim = stack(6, 3, 3);
             sim.add_interface(&spec(Strength::Stretch(2e-4), Strength::Stretch(1e-4))).unwrap();
-            sim.dt = 0.5 * sim.stable_dt;
-            for (v, &b) in sim.vel.iter_mut().zip(&sim.body) {
-                // apart along the normal; the body momenta nearly cancel (2700/900 · 3/3 layers)
-                *v = if b == 0 { [0.0, 0.0, 2.0] } else { [0.0, 0.0, -0.6667] };
-            }
+            sim.set_dt(0.5 * sim.stable_dt());
+            // apart along the normal; the body momenta nearly cancel (2700/900 · 3/3 layers)
+            let v = sim.body().iter().map(|&b| if b == 0 { [0.0, 0.0, 2.0] } else { [0.0, 0.0, -0.6667] }).collect();
+            sim.set_velocities(v).unwrap();
             let p0 = observe::momentum(&sim);
             sim.advance(1500).unwrap();
             let p1 = observe::momentum(&sim);
-            let strip = sim.interfaces[0].stripping_rate();
-            (sim.cur.iter().map(|c| c.0).collect::<Vec<_>>(), p0, p1, strip)
+            let strip = sim.interfaces()[0].stripping_rate();
+            (sim.cur().iter().map(|c| c.0).collect::<Vec<_>>(), p0, p1, strip)
         })
     };
     let (a, p0, p1, strip) = run(1);

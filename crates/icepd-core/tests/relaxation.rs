@@ -26,7 +26,7 @@ fn bar(s0: f64) -> Simulation {
 }
 
 fn select(sim: &Simulation, keep: impl Fn(&[f64; 3]) -> bool) -> Vec<u32> {
-    (0..sim.len() as u32).filter(|&i| keep(&sim.x0[i as usize])).collect()
+    (0..sim.len() as u32).filter(|&i| keep(&sim.x0()[i as usize])).collect()
 }
 
 fn boundary(mask: [bool; 3], velocity: [f64; 3]) -> BoundarySpec {
@@ -56,7 +56,7 @@ fn pulled_bar(s0: f64, dt: f64) -> Simulation {
     sim.add_constraint(right, &boundary([true, false, false], [1.0, 0.0, 0.0])).unwrap();
     sim.add_constraint(vec![0], &boundary([false, true, true], [0.0; 3])).unwrap();
     sim.set_solver(relaxation(1e-5)).unwrap();
-    sim.dt = dt;
+    sim.set_dt(dt);
     sim
 }
 
@@ -65,7 +65,7 @@ fn relaxation(tolerance: f64) -> SolverSpec {
 }
 
 fn mean_tip_u(sim: &Simulation, tip: &[u32]) -> f64 {
-    tip.iter().map(|&i| sim.cur[i as usize][0] - sim.x0[i as usize][0]).sum::<f64>() / tip.len() as f64
+    tip.iter().map(|&i| sim.cur()[i as usize][0] - sim.x0()[i as usize][0]).sum::<f64>() / tip.len() as f64
 }
 
 #[test]
@@ -73,21 +73,21 @@ fn a_relaxed_bar_matches_an_explicit_run_brought_to_rest() {
     let f = 200.0;
     let (mut dr, tip) = clamped_bar(f);
     dr.set_solver(relaxation(1e-6)).unwrap();
-    dr.dt = 1.0; // one load step over a pseudo-time of 1 s
+    dr.set_dt(1.0); // one load step over a pseudo-time of 1 s
     dr.advance(1).unwrap();
     let u_dr = mean_tip_u(&dr, &tip);
     // the clamp's reaction balances the load to the tolerance (Σ|f V| bounds the net force)
-    let r = dr.constraints[0].reaction(&dr.force, &dr.vol)[0];
+    let r = dr.constraints()[0].reaction(dr.force(), dr.vol())[0];
     assert!((r + f).abs() < 2e-6 * f, "reaction {r} N against a load of {f} N");
-    assert!(dr.relaxed.iterations > 10 && dr.relaxed.residual <= 1e-6, "{:?}", dr.relaxed);
+    assert!(dr.relaxed().iterations > 10 && dr.relaxed().residual <= 1e-6, "{:?}", dr.relaxed());
 
     // explicit, critically damped for the fundamental axial mode ω₁ = π c / (2 L), run to rest
     let (mut ex, _) = clamped_bar(f);
     let c = (E / RHO).sqrt();
     let omega = std::f64::consts::PI * c / (2.0 * L);
     ex.set_solver(SolverSpec { viscous_damping: 2.0 * omega, ..SolverSpec::default() }).unwrap();
-    ex.dt = 0.7 * ex.stable_dt;
-    let steps = (40.0 / omega / ex.dt) as u64;
+    ex.set_dt(0.7 * ex.stable_dt());
+    let steps = (40.0 / omega / ex.dt()) as u64;
     ex.advance(steps).unwrap();
     let u_ex = mean_tip_u(&ex, &tip);
     // the tip load stretches the bar by about F L / (E A) = 2.5e-5 m
@@ -109,7 +109,7 @@ fn a_slow_pull_breaks_the_bar_above_its_strength_and_not_below() {
     let broken = |sim: &Simulation| {
         let mut n = 0;
         for i in 0..sim.len() {
-            sim.fam.each_bond(i, |slot, _| n += !sim.fam.is_alive(slot) as usize);
+            sim.fam().each_bond(i, |slot, _| n += !sim.fam().is_alive(slot) as usize);
         }
         n
     };
@@ -120,7 +120,7 @@ fn a_slow_pull_breaks_the_bar_above_its_strength_and_not_below() {
     let above = pulled(1.3 * s0);
     // somewhere a whole cross-section has gone: no bond crosses it
     // and it has failed: the pulled end needs less force than the intact bar carried at 0.7 s0
-    let pull = |sim: &Simulation| sim.constraints[1].reaction(&sim.force, &sim.vol)[0].abs();
+    let pull = |sim: &Simulation| sim.constraints()[1].reaction(sim.force(), sim.vol())[0].abs();
     let (weak, intact) = (pull(&above), pull(&below));
     assert!(broken(&above) > 0 && weak < 0.5 * intact, "{} bonds broken; {weak} N against {intact} N", broken(&above));
 }
@@ -133,7 +133,7 @@ fn a_step_that_cannot_converge_is_undone() {
     sim.advance(1).unwrap();
     let state = sim.state();
     let zeros = |alive: &[u8]| alive.iter().map(|b| b.count_zeros()).sum::<u32>();
-    let broken = zeros(&state.alive) - zeros(&bar(1e-3).fam.alive);
+    let broken = zeros(&state.alive) - zeros(&bar(1e-3).fam().alive);
     sim.set_solver(SolverSpec { max_iterations: 5, ..relaxation(1e-5) }).unwrap();
     match sim.advance(1) {
         Err(Error::NotConverged { step, iterations, residual, .. }) => {
@@ -142,14 +142,17 @@ fn a_step_that_cannot_converge_is_undone() {
         }
         other => panic!("expected no convergence, got {other:?}"),
     }
-    assert!(sim.state() == state, "the model stays as step 1 left it: positions, velocities, forces, bonds, boundaries");
+    assert!(
+        sim.state() == state,
+        "the model stays as step 1 left it: positions, velocities, forces, bonds, boundaries"
+    );
     assert!(broken > 0, "step 1 broke bonds (so their rollback is tested)");
     // and goes on from there as if the failed step had not been tried
     sim.set_solver(relaxation(1e-5)).unwrap();
     sim.advance(1).unwrap();
     let mut again = pulled_bar(1e-3, 1.1e-3 * 0.017);
     again.advance(2).unwrap();
-    assert!(sim.cur == again.cur && sim.fam.alive == again.fam.alive);
+    assert!(sim.cur() == again.cur() && sim.fam().alive == again.fam().alive);
 }
 
 #[test]
@@ -169,9 +172,9 @@ fn relaxation_is_the_same_on_one_and_two_threads() {
             let load = LoadSpec { key: "loads[0]".into(), force: [0.0, 0.0, -50.0], time: TimeFn::Constant };
             sim.add_load(tip, v, &load).unwrap();
             sim.set_solver(relaxation(1e-3)).unwrap();
-            sim.dt = 0.5;
+            sim.set_dt(0.5);
             sim.advance(2).unwrap();
-            (sim.cur.iter().map(|r| r.0.map(f64::to_bits)).collect::<Vec<_>>(), sim.relaxed.total_iterations)
+            (sim.cur().iter().map(|r| r.0.map(f64::to_bits)).collect::<Vec<_>>(), sim.relaxed().total_iterations)
         })
     };
     assert_eq!(run(1), run(2));
@@ -196,25 +199,25 @@ fn free_bar(v0: f64, force: f64, solver: SolverSpec) -> Simulation {
     sim.add_load(all, v, &LoadSpec { key: "loads[0]".into(), force: [force, 0.0, 0.0], time: TimeFn::Constant })
         .unwrap();
     sim.set_solver(solver).unwrap();
-    sim.dt = 0.5 * sim.stable_dt;
+    sim.set_dt(0.5 * sim.stable_dt());
     sim
 }
 
 #[test]
 fn viscous_damping_decays_a_free_motion_exponentially() {
-    let alpha = 0.01 / (0.5 * bar(1.0).stable_dt); // α Δt = 0.01
+    let alpha = 0.01 / (0.5 * bar(1.0).stable_dt()); // α Δt = 0.01
     let mut sim = free_bar(1.0, 0.0, SolverSpec { viscous_damping: alpha, ..SolverSpec::default() });
     sim.advance(200).unwrap();
     let t = sim.time();
-    let v = sim.vel[0][0];
+    let v = sim.vel()[0][0];
     // exp(−α t) = exp(−2), to the first order in α Δt of a damping force taken at the half-step
     // velocity (about α t · α Δt / 2 = 1% here; measured 1.0%)
     assert!((v / (-alpha * t).exp() - 1.0).abs() < 1.5e-2, "v = {v}, exp(-α t) = {}", (-alpha * t).exp());
     // and it converges at that order: half the step, half the error
     let mut fine = free_bar(1.0, 0.0, SolverSpec { viscous_damping: alpha, ..SolverSpec::default() });
-    fine.dt *= 0.5;
+    fine.set_dt(0.5 * fine.dt());
     fine.advance(400).unwrap();
-    let (e1, e2) = (v / (-alpha * t).exp() - 1.0, fine.vel[0][0] / (-alpha * t).exp() - 1.0);
+    let (e1, e2) = (v / (-alpha * t).exp() - 1.0, fine.vel()[0][0] / (-alpha * t).exp() - 1.0);
     assert!((e2 / e1 - 0.5).abs() < 0.05, "errors {e1:e}, {e2:e}");
 }
 
@@ -227,7 +230,6 @@ fn local_damping_takes_its_share_of_the_force() {
     // moving along the force: the mean acceleration is (1 − a) F / m (the lattice's own tiny
     // reference forces sum to zero, and so do their damped shares while every particle moves along x)
     let expect = 1e-3 + (1.0 - a) * f / m * sim.time();
-    let mean = sim.vel.iter().map(|v| v[0]).sum::<f64>() / sim.len() as f64;
+    let mean = sim.vel().iter().map(|v| v[0]).sum::<f64>() / sim.len() as f64;
     assert!((mean / expect - 1.0).abs() < 1e-9, "{mean} vs {expect}");
 }
-

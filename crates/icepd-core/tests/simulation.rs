@@ -18,14 +18,15 @@ fn block_with(n: usize, bp: BodyParams) -> Simulation {
     let dx = 1e-3;
     let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
     let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
-    sim.dt = 0.5 * sim.stable_dt;
+    sim.set_dt(0.5 * sim.stable_dt());
     sim
 }
 
 /// A pseudo-random but reproducible velocity field.
 fn shake(sim: &mut Simulation, amp: f64) {
     let mut state = 0x2545F4914F6CDD1Du64;
-    for v in sim.vel.iter_mut() {
+    let mut vel = vec![[0.0; 3]; sim.len()];
+    for v in vel.iter_mut() {
         for c in v.iter_mut() {
             state ^= state << 13;
             state ^= state >> 7;
@@ -33,6 +34,7 @@ fn shake(sim: &mut Simulation, amp: f64) {
             *c = amp * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
         }
     }
+    sim.set_velocities(vel).unwrap();
 }
 
 #[test]
@@ -59,9 +61,9 @@ fn kernels_agree(side: usize) {
     sim.advance(20).unwrap(); // deform and break some bonds
     let n = sim.len();
     let (mut a, mut b) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-    let sc = &sim.root_lambda;
+    let sc = sim.root_lambda();
     // the tensile criterion alone, with a compressive one, and the energy criterion alone
-    let p = sim.bodies[0].bond;
+    let p = sim.bodies()[0].bond;
     let (f, wc) = (p.failure, 0.5 * p.c * p.failure.s0 * p.failure.s0 * 1e-3);
     for (k, bond) in [
         p,
@@ -71,18 +73,18 @@ fn kernels_agree(side: usize) {
     .into_iter()
     .enumerate()
     {
-        let mut fa = sim.fam.clone();
-        material::forces_with(&sim.cur, sc, None, &mut fa, &sim.body, &[bond], &mut a, Kernel::Portable);
-        assert!(fa.alive_bonds() < sim.fam.bonds, "some bonds should have broken");
+        let mut fa = sim.fam().clone();
+        material::forces_with(sim.cur(), sc, None, &mut fa, sim.body(), &[bond], &mut a, Kernel::Portable);
+        assert!(fa.alive_bonds() < sim.fam().bonds, "some bonds should have broken");
         // the compressive and the energy criterion break more in this call
-        assert!(k == 0 || fa.alive_bonds() < sim.fam.alive_bonds(), "variant {k}: no bond broke");
+        assert!(k == 0 || fa.alive_bonds() < sim.fam().alive_bonds(), "variant {k}: no bond broke");
         let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(scale > 0.0);
         // every wider kernel this processor runs gives the portable forces and broken bonds
         for kernel in Kernel::available().into_iter().skip(1) {
-            let mut fb = sim.fam.clone();
+            let mut fb = sim.fam().clone();
             b.iter_mut().for_each(|f| *f = [0.0; 3]);
-            material::forces_with(&sim.cur, sc, None, &mut fb, &sim.body, &[bond], &mut b, kernel);
+            material::forces_with(sim.cur(), sc, None, &mut fb, sim.body(), &[bond], &mut b, kernel);
             for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
                 assert!((x - y).abs() <= 1e-12 * scale, "{kernel:?}: {x} vs {y}");
             }
@@ -99,7 +101,7 @@ fn thread_count_does_not_change_results() {
             let mut sim = block(12, 4e-4);
             shake(&mut sim, 2.0);
             sim.advance(30).unwrap();
-            (sim.cur.clone(), sim.fam.alive.clone(), observe::strain_energy(&sim), observe::kinetic_energy(&sim))
+            (sim.cur().to_vec(), sim.fam().alive.clone(), observe::strain_energy(&sim), observe::kinetic_energy(&sim))
         })
     };
     let (a, b) = (run(1), run(2));
@@ -123,11 +125,11 @@ fn thread_count_does_not_change_lps_results() {
             shake(&mut sim, 2.0);
             sim.advance(30).unwrap();
             (
-                sim.cur.clone(),
-                sim.fam.alive.clone(),
+                sim.cur().to_vec(),
+                sim.fam().alive.clone(),
                 observe::strain_energy(&sim),
                 observe::kinetic_energy(&sim),
-                sim.fam.alive_bonds() < sim.fam.bonds,
+                sim.fam().alive_bonds() < sim.fam().bonds,
             )
         })
     };
@@ -145,7 +147,7 @@ fn momentum_is_conserved_with_fracture() {
     let p0 = observe::momentum(&sim);
     sim.advance(200).unwrap();
     let p1 = observe::momentum(&sim);
-    assert!(sim.fam.alive_bonds() < sim.fam.bonds);
+    assert!(sim.fam().alive_bonds() < sim.fam().bonds);
     let m = 900.0 * 1e-9 * sim.len() as f64 * 3.0;
     for k in 0..3 {
         assert!((p1[k] - p0[k]).abs() < 1e-12 * m, "{:?} vs {:?}", p0, p1);
@@ -155,12 +157,11 @@ fn momentum_is_conserved_with_fracture() {
 /// Gives every particle the velocity that carries every bond to stretch `s` within one step (a
 /// homogeneous dilatation about the centre; negative `s` compresses).
 fn dilate(sim: &mut Simulation, s: f64) {
-    let c = sim.x0.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|x| x / sim.len() as f64);
-    for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
-        for k in 0..3 {
-            v[k] = s / sim.dt * (x[k] - c[k]);
-        }
-    }
+    let c =
+        sim.x0().iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|x| x / sim.len() as f64);
+    let dt = sim.dt();
+    let vel = sim.x0().iter().map(|x| [0, 1, 2].map(|k| s / dt * (x[k] - c[k]))).collect();
+    sim.set_velocities(vel).unwrap();
 }
 
 #[test]
@@ -171,11 +172,11 @@ fn critical_stretch_vectors() {
         let mut sim = block(8, s0);
         dilate(&mut sim, f * s0);
         sim.advance(1).unwrap();
-        let alive = sim.fam.alive_bonds();
+        let alive = sim.fam().alive_bonds();
         if expect_all {
             assert_eq!(alive, 0);
         } else {
-            assert_eq!(alive, sim.fam.bonds);
+            assert_eq!(alive, sim.fam().bonds);
         }
     }
 }
@@ -191,7 +192,7 @@ fn compressive_critical_stretch_vectors() {
         let mut sim = block_with(8, bp);
         dilate(&mut sim, -f * s0c);
         sim.advance(1).unwrap();
-        assert_eq!(sim.fam.alive_bonds(), if expect_all { 0 } else { sim.fam.bonds }, "f = {f}");
+        assert_eq!(sim.fam().alive_bonds(), if expect_all { 0 } else { sim.fam().bonds }, "f = {f}");
     }
 }
 
@@ -210,16 +211,16 @@ fn energy_criterion_cuts_at_the_bond_length_it_implies() {
         sim.advance(1).unwrap();
         let (mut held, mut real) = (0u64, 0u64);
         for i in 0..sim.len() {
-            let first = sim.fam.group_start[i] as usize * icepd_core::discretization::neighbors::GROUP;
-            for slot in first..first + sim.fam.real_len(i) {
-                let short = (sim.fam.len[slot] as f64) < 1.9 * dx;
+            let first = sim.fam().group_start[i] as usize * icepd_core::discretization::neighbors::GROUP;
+            for slot in first..first + sim.fam().real_len(i) {
+                let short = (sim.fam().len[slot] as f64) < 1.9 * dx;
                 let expect = sign < 0.0 || short;
-                assert_eq!(sim.fam.is_alive(slot), expect, "bond of length {} (sign {sign})", sim.fam.len[slot]);
+                assert_eq!(sim.fam().is_alive(slot), expect, "bond of length {} (sign {sign})", sim.fam().len[slot]);
                 held += expect as u64;
                 real += 1;
             }
         }
-        assert_eq!(real, sim.fam.bonds);
+        assert_eq!(real, sim.fam().bonds);
         // the cut falls inside the family: some bonds of each kind
         assert!(held > 0 && (sign < 0.0 || held < real), "{held} of {real}");
     }
@@ -228,8 +229,8 @@ fn energy_criterion_cuts_at_the_bond_length_it_implies() {
 #[test]
 fn runaway_is_reported() {
     let mut sim = block(6, 1.0);
-    sim.speed_limit = 10.0;
-    sim.vel[5] = [100.0, 0.0, 0.0];
+    sim.set_speed_limit(10.0);
+    sim.set_velocity(&[5], [100.0, 0.0, 0.0]).unwrap();
     let e = sim.advance(1).unwrap_err();
     assert!(e.to_string().contains("unstable at step 1"), "{e}");
 }
@@ -265,17 +266,23 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
             flexural: false,
         };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
-        sim.dt = 1e-9;
+        sim.set_dt(1e-9);
         let c = 0.5 * n as f64 * dx;
-        for (v, x) in sim.vel.iter_mut().zip(&sim.x0) {
-            let (a, b) = (x[0] - c, x[1] - c);
-            *v = [1e-2 * a * a / sim.dt, 1e-2 * a * b / sim.dt, 3e-3 * b * b / sim.dt];
-        }
+        let dt = sim.dt();
+        let vel = sim
+            .x0()
+            .iter()
+            .map(|x| {
+                let (a, b) = (x[0] - c, x[1] - c);
+                [1e-2 * a * a / dt, 1e-2 * a * b / dt, 3e-3 * b * b / dt]
+            })
+            .collect();
+        sim.set_velocities(vel).unwrap();
         sim.advance(1).unwrap();
         let inner: Vec<usize> = (0..sim.len())
-            .filter(|&i| sim.x0[i].iter().all(|&x| x > 2.0 * d + dx && x < n as f64 * dx - 2.0 * d - dx))
+            .filter(|&i| sim.x0()[i].iter().all(|&x| x > 2.0 * d + dx && x < n as f64 * dx - 2.0 * d - dx))
             .collect();
-        (inner.iter().map(|&i| sim.force[i]).collect::<Vec<_>>(), inner.len())
+        (inner.iter().map(|&i| sim.force()[i]).collect::<Vec<_>>(), inner.len())
     };
     let (fp, np) = forces(Model::Pmb);
     let (fl, nl) = forces(Model::Lps);
@@ -297,7 +304,7 @@ fn lps_simd_and_portable_kernels_agree() {
         let bond = common::lps_bond(dx, 3e-4, inverse_length);
         let bp = BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
-        sim.dt = 0.5 * sim.stable_dt;
+        sim.set_dt(0.5 * sim.stable_dt());
         shake(&mut sim, 2.0);
         sim.advance(20).unwrap();
         let np = sim.len();
@@ -313,15 +320,15 @@ fn lps_simd_and_portable_kernels_agree() {
             // every kernel this processor runs, the portable one first
             for kernel in Kernel::available() {
                 let mut pb = vec![[0.0; 2]; np];
-                lps::dilatation_with(&sim.cur, &sim.fam, &sim.body, &[bond], &sim.lps_m, &mut pb, kernel);
-                let mut fam = sim.fam.clone();
+                lps::dilatation_with(sim.cur(), sim.fam(), sim.body(), &[bond], sim.lps_m(), &mut pb, kernel);
+                let mut fam = sim.fam().clone();
                 let mut f = vec![[0.0; 3]; np];
                 material::forces_with(
-                    &sim.cur,
-                    &sim.root_lambda,
+                    sim.cur(),
+                    sim.root_lambda(),
                     Some(&pb),
                     &mut fam,
-                    &sim.body,
+                    sim.body(),
                     &[bond],
                     &mut f,
                     kernel,
@@ -337,8 +344,8 @@ fn lps_simd_and_portable_kernels_agree() {
                 assert_eq!(out[0].2, o.2, "variant {v}");
             }
             let left = out[0].2.iter().map(|m| m.count_ones() as u64).sum::<u64>();
-            assert!(left < sim.fam.bonds, "some bonds broke");
-            assert!(v == 0 || left < sim.fam.alive_bonds(), "variant {v}: no bond broke in this call");
+            assert!(left < sim.fam().bonds, "some bonds broke");
+            assert!(v == 0 || left < sim.fam().alive_bonds(), "variant {v}: no bond broke in this call");
         }
     }
 }

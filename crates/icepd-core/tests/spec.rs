@@ -3,14 +3,13 @@
 
 mod common;
 
-use icepd_core::forces::boundary::Constraint;
 use icepd_core::forces::time_fn::TimeFn;
 use icepd_core::geometry::lattice::lattice;
 use icepd_core::geometry::shape::Shape;
 use icepd_core::material::calibrate::body_params;
 use icepd_core::material::{failure, lps, pmb, Model};
 use icepd_core::solver::simulation::Simulation;
-use icepd_core::spec::{BodyModel, BondConstant, Failure};
+use icepd_core::spec::{BodyModel, BondConstant, BoundarySpec, Failure};
 use std::f64::consts::PI;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -78,17 +77,17 @@ fn pulled() -> Simulation {
         &[common::pmb_body(7e9, 900.0, dx, 2e-3)],
     )
     .unwrap();
-    let face: Vec<u32> = (0..sim.len() as u32).filter(|&i| sim.x0[i as usize][0] > 5.0 * dx).collect();
-    sim.constraints.push(Constraint {
-        indices: face,
+    let face: Vec<u32> = (0..sim.len() as u32).filter(|&i| sim.x0()[i as usize][0] > 5.0 * dx).collect();
+    let pull = BoundarySpec {
+        key: "boundaries[0]".into(),
+        name: None,
         mask: [true, false, false],
         velocity: [20.0, 0.0, 0.0],
         time: TimeFn::Ramp { duration: 1e-6 },
-        displacement: [0.0; 3],
         spring: None,
-        spring_force: [0.0; 3],
-    });
-    sim.dt = 0.5 * sim.stable_dt;
+    };
+    sim.add_constraint(face, &pull).unwrap();
+    sim.set_dt(0.5 * sim.stable_dt());
     sim
 }
 

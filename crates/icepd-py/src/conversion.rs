@@ -1,5 +1,5 @@
 //! Python objects into engine specs and engine values back into Python: the binding's one place of
-//! conversion. Specs arrive as the case parser's records turned into dicts (`icepd/spec.py`) and are
+//! conversion. Specs arrive as the case parser's records turned into dicts (`icepd/case/spec.py`) and are
 //! read by field name (serde through pythonize), so a new spec field needs no code here.
 
 use icepd_core::discretization::record::Rec;

@@ -1,14 +1,15 @@
 //! Thin PyO3 binding of icepd-core: conversion (conversion.rs) and error mapping only, no physics.
-//! Case sections arrive as spec dicts (`icepd/spec.py`) and become the engine's typed specs.
+//! Case sections arrive as spec dicts (`icepd/case/spec.py`) and become the engine's typed specs.
 
 use icepd_core::contact::structure::Structure;
 use icepd_core::forces::time_fn::TimeFn;
 use icepd_core::geometry::lattice;
 use icepd_core::geometry::shape::Shape;
 use icepd_core::material::calibrate::body_params;
+use icepd_core::model::CaseSpec;
 use icepd_core::observe;
 use icepd_core::observe::fragments;
-use icepd_core::solver::simulation::{survey_model, BodyParams, Simulation as CoreSim};
+use icepd_core::solver::simulation::{BodyParams, Simulation as CoreSim};
 use icepd_core::spec::{BodyModel, BoundarySpec, ContactSpec, InterfaceSpec, LoadSpec, SolverSpec, WaterSpec};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -51,23 +52,7 @@ fn contains<'py>(
     Ok(m.into_pyarray(py))
 }
 
-/// Why particles (reference centres `points`, contact radii `radius`) cannot start where they are
-/// against a structure (inside it, or pressed into it), or None; the check `add_structure` makes,
-/// for `icepd check`, which builds no model.
-#[pyfunction]
-fn structure_refusal(
-    py: Python<'_>,
-    structure: &Bound<'_, PyAny>,
-    points: PyReadonlyArray2<f64>,
-    radius: Vec<f64>,
-) -> PyResult<Option<String>> {
-    let (s, pts) = structure_with_points(structure, &points, &radius)?;
-    let name = s.spec.name.clone();
-    py.detach(|| guarded(|| s.start_overlap(0.0, pts.len(), |i| pts[i], |i| radius[i]).refusal(&name, &pts)))
-        .map_err(PyValueError::new_err)
-}
-
-/// A case's structure (unit penalty: the checks that build no model) and the points it is checked
+/// A case's structure (unit penalty: `icepd check`, which builds no model) and the points it is checked
 /// against, one contact radius per point.
 fn structure_with_points(
     structure: &Bound<'_, PyAny>,
@@ -112,36 +97,6 @@ fn structure_clearance(
     .map_err(PyValueError::new_err)
 }
 
-/// The closest pair of particles of different bodies placed nearer than `factor (r_i + r_j)` (r the
-/// contact radius per body), as (i, j, distance), or None: bodies placed overlapping.
-#[pyfunction]
-fn closest_across_bodies(
-    py: Python<'_>,
-    points: PyReadonlyArray2<f64>,
-    body: Vec<u16>,
-    radius: Vec<f64>,
-    factor: f64,
-) -> PyResult<Option<(usize, usize, f64)>> {
-    let pts = points3(&points)?;
-    if body.len() != pts.len() || body.iter().any(|&b| b as usize >= radius.len()) {
-        return Err(PyValueError::new_err("one body id per point, each with a radius, is needed"));
-    }
-    let cur: Vec<icepd_core::discretization::record::Rec> =
-        pts.iter().map(|p| icepd_core::discretization::record::Rec([p[0], p[1], p[2], 0.0])).collect();
-    let most = factor * radius.iter().cloned().fold(0.0, f64::max);
-    py.detach(|| {
-        guarded(|| {
-            icepd_core::contact::cell_pairs::closest_across_bodies(
-                &cur,
-                &body,
-                |i| factor * radius[body[i] as usize],
-                most,
-            )
-        })
-    })
-    .map_err(PyValueError::new_err)
-}
-
 /// The bond kernel this processor runs (`portable`, `avx2` or `avx512`; `ICEPD_KERNEL` may ask for a
 /// narrower one).
 #[pyfunction]
@@ -166,26 +121,13 @@ fn particles(
     Ok((points3(&points)?, volumes.as_slice()?.to_vec(), body.as_slice()?.to_vec(), bodies(models)?))
 }
 
-/// A body's derived constants (material/calibrate.rs) for `icepd check` and the limits: the
-/// micromodulus, moduli, horizon (m), critical stretches and bond energy, density and bar wave speed.
+/// A body's constants before its lattice is made (model/report.rs `BodyReport`, particles, bonds
+/// and layers zero), for the validation cases.
 #[pyfunction]
-fn body_constants<'py>(py: Python<'py>, body: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+fn body_constants<'py>(py: Python<'py>, body: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     let m: BodyModel = spec(body, "body")?;
-    let b = body_params(&m).map_err(to_py)?;
-    let d = PyDict::new(py);
-    d.set_item("bond_constant", b.bond.c)?;
-    d.set_item("critical_stretch", b.bond.failure.s0)?;
-    d.set_item("compressive_critical_stretch", b.bond.failure.s0c)?;
-    d.set_item("critical_bond_energy", b.bond.failure.wc)?;
-    d.set_item("bulk", b.bond.bulk)?;
-    d.set_item("shear", b.bond.shear)?;
-    d.set_item("horizon", b.bond.horizon)?;
-    d.set_item("density", b.density)?;
-    d.set_item("wave_speed", m.material.wave_speed())?;
-    // PMB's Poisson's ratio is 1/4 whatever the material says
-    let nu = if b.bond.model == icepd_core::material::Model::Pmb { 0.25 } else { m.material.poissons_ratio };
-    d.set_item("failure_strain", icepd_core::material::failure::uniaxial_failure_strain(&b.bond, nu))?;
-    Ok(d)
+    let (r, _) = icepd_core::model::report::BodyReport::new(&m.body.name, 0, &m).map_err(to_py)?;
+    to_python(py, &r)
 }
 
 fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
@@ -195,24 +137,55 @@ fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
         .map_err(|e| PyRuntimeError::new_err(format!("thread pool: {e}")))
 }
 
-/// Bond counts per body, stable dt, model bytes and the default contact stiffness per body
-/// (`ModelSurvey`), without building the families.
+/// A whole case (`icepd/case/spec.py` `case_spec`) as the engine's `CaseSpec`; a refusal without a key if
+/// a record does not read.
+fn case_spec(case: &Bound<'_, PyAny>) -> PyResult<CaseSpec> {
+    spec(case, "case")
+}
+
+/// Build the model a case asks for (model/build.rs): the simulation, ready to step, and its report
+/// (bodies, named boundaries, contact stiffness, interface calibrations, step).
 #[pyfunction]
-fn survey<'py>(
-    py: Python<'py>,
-    points: PyReadonlyArray2<f64>,
-    volumes: PyReadonlyArray1<f64>,
-    body: PyReadonlyArray1<u16>,
-    models: &Bound<'py, PyAny>,
-    threads: usize,
-) -> PyResult<Bound<'py, PyAny>> {
-    let (pts, vols, ids, bp) = particles(points, volumes, body, models)?;
+fn build<'py>(py: Python<'py>, case: &Bound<'py, PyAny>, threads: usize) -> PyResult<(Simulation, Bound<'py, PyAny>)> {
+    let c = case_spec(case)?;
     let pool = pool(threads)?;
-    let s = py
-        .detach(|| guarded(|| pool.install(|| survey_model(&pts, &vols, &ids, &bp))))
+    let (sim, report) = py
+        .detach(|| guarded(|| pool.install(|| icepd_core::model::build(&c))))
         .map_err(PyValueError::new_err)?
         .map_err(to_py)?;
-    to_python(py, &s)
+    let report = to_python(py, &report)?;
+    Ok((Simulation { sim, pool }, report))
+}
+
+/// What `icepd check` reports of a case (model/build.rs `survey`), with its particles before the
+/// engine orders them: `points`, `volumes`, `body_ids`.
+#[pyfunction]
+fn survey_case<'py>(py: Python<'py>, case: &Bound<'py, PyAny>, threads: usize) -> PyResult<Bound<'py, PyAny>> {
+    let c = case_spec(case)?;
+    let pool = pool(threads)?;
+    let (report, pts) = py
+        .detach(|| guarded(|| pool.install(|| icepd_core::model::survey(&c))))
+        .map_err(PyValueError::new_err)?
+        .map_err(to_py)?;
+    let d = to_python(py, &report)?;
+    d.set_item("points", array3(py, &pts.x)?)?;
+    d.set_item("volumes", pts.volume.into_pyarray(py))?;
+    d.set_item("body_ids", pts.body.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Memory the engine's guard counts on: bytes available now (None if unknown) and bytes per
+/// particle at a model's peak, for its structure and short-range contact lists (model/points.rs).
+#[pyfunction]
+fn memory_budget() -> (Option<u64>, u64, u64, u64) {
+    use icepd_core::model::points as p;
+    let b = |x: f64| x as u64;
+    (
+        p::available_memory().map(b),
+        b(p::PEAK_BYTES_PER_PARTICLE),
+        b(p::STRUCTURE_BYTES_PER_PARTICLE),
+        b(p::SHORT_RANGE_BYTES_PER_PARTICLE),
+    )
 }
 
 /// A model ready to advance in time; see `icepd_core::Simulation`.
@@ -250,19 +223,19 @@ impl Simulation {
     }
     #[getter]
     fn bonds(&self) -> u64 {
-        self.sim.fam.bonds
+        self.sim.fam().bonds
     }
     /// Directed bonds per body.
     fn body_bonds(&self) -> Vec<u64> {
-        self.sim.body_bonds.clone()
+        self.sim.body_bonds().to_vec()
     }
     /// Particle layers through each body's thinnest lattice dimension (thin.rs `layers`).
     fn body_layers(&self) -> Vec<usize> {
         let s = &self.sim;
-        s.body_ranges
+        s.body_ranges()
             .iter()
-            .zip(&s.bodies)
-            .map(|(r, b)| icepd_core::discretization::thin::layers(&s.x0[r.clone()], b.bond.spacing))
+            .zip(s.bodies())
+            .map(|(r, b)| icepd_core::discretization::thin::layers(&s.x0()[r.clone()], b.bond.spacing))
             .collect()
     }
 
@@ -276,19 +249,19 @@ impl Simulation {
     }
     #[getter]
     fn stable_dt(&self) -> f64 {
-        self.sim.stable_dt
+        self.sim.stable_dt()
     }
     #[getter]
     fn get_dt(&self) -> f64 {
-        self.sim.dt
+        self.sim.dt()
     }
     #[setter]
     fn set_dt(&mut self, dt: f64) {
-        self.sim.dt = dt;
+        self.sim.set_dt(dt);
     }
     #[getter]
     fn step(&self) -> u64 {
-        self.sim.step
+        self.sim.step()
     }
     #[getter]
     fn time(&self) -> f64 {
@@ -296,37 +269,37 @@ impl Simulation {
     }
     #[setter]
     fn set_speed_limit(&mut self, v: f64) {
-        self.sim.speed_limit = v;
+        self.sim.set_speed_limit(v);
     }
 
     fn reference_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array3(py, &self.sim.x0)
+        array3(py, self.sim.x0())
     }
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let p: Vec<[f64; 3]> = self.sim.cur.iter().map(|c| [c[0], c[1], c[2]]).collect();
+        let p: Vec<[f64; 3]> = self.sim.cur().iter().map(|c| [c[0], c[1], c[2]]).collect();
         array3(py, &p)
     }
     fn displacements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let u: Vec<[f64; 3]> =
-            self.sim.cur.iter().zip(&self.sim.x0).map(|(c, x)| [c[0] - x[0], c[1] - x[1], c[2] - x[2]]).collect();
+            self.sim.cur().iter().zip(self.sim.x0()).map(|(c, x)| [c[0] - x[0], c[1] - x[1], c[2] - x[2]]).collect();
         array3(py, &u)
     }
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array3(py, &self.sim.vel)
+        array3(py, self.sim.vel())
     }
     /// Force density (internal + loads) per particle, N/m³.
     fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array3(py, &self.sim.force)
+        array3(py, self.sim.force())
     }
     fn volumes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.sim.vol.clone().into_pyarray(py)
+        self.sim.vol().to_vec().into_pyarray(py)
     }
     fn body_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u16>> {
-        self.sim.body.clone().into_pyarray(py)
+        self.sim.body().to_vec().into_pyarray(py)
     }
     /// Input index of each (sorted) particle.
     fn order<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        self.sim.order.clone().into_pyarray(py)
+        self.sim.order().to_vec().into_pyarray(py)
     }
     /// Bond two bodies (engine indices `bodies`) across their shared surface (docs/physics.md §7);
     /// returns the calibration.
@@ -346,12 +319,12 @@ impl Simulation {
 
     #[getter]
     fn interface_count(&self) -> usize {
-        self.sim.interfaces.len()
+        self.sim.interfaces().len()
     }
 
     /// Shares of interface `k`'s tensile and shear bonds that broke.
     fn interface_broken(&self, k: usize) -> PyResult<(f64, f64)> {
-        let itf = self.sim.interfaces.get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
+        let itf = self.sim.interfaces().get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
         Ok(itf.broken_shares())
     }
 
@@ -359,7 +332,7 @@ impl Simulation {
     /// one body or short-range forces off).
     fn contact_force_density<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.sim.len();
-        let f = match &self.sim.short_range {
+        let f = match self.sim.short_range() {
             Some(sr) if sr.cross_force().len() == n => sr.cross_force().to_vec(),
             _ => vec![[0.0; 3]; n],
         };
@@ -368,7 +341,7 @@ impl Simulation {
 
     /// Whether each particle holds bonds across interface `k`.
     fn interface_particles<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let itf = self.sim.interfaces.get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
+        let itf = self.sim.interfaces().get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
         let mut on = vec![false; self.sim.len()];
         for i in itf.particles() {
             on[i] = true;
@@ -378,7 +351,7 @@ impl Simulation {
 
     /// Share of each particle's bonds across interface `k` that broke (0 where it has none).
     fn detachment<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let itf = self.sim.interfaces.get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
+        let itf = self.sim.interfaces().get(k).ok_or_else(|| PyValueError::new_err("no such interface"))?;
         Ok(itf.detachment().into_pyarray(py))
     }
 
@@ -408,14 +381,21 @@ impl Simulation {
     fn structure_poses(&self) -> Vec<([[f64; 3]; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3])> {
         let t = self.sim.time();
         self.sim
-            .contact
+            .contact()
             .structures
             .iter()
             .map(|s| {
                 let p = s.pose(t);
                 let f = p.factor;
                 let sp = &s.spec;
-                (p.rot.0, s.pivot_at(&p), p.shift, p.theta, sp.velocity.map(|v| v * f), sp.angular_velocity.map(|w| w * f))
+                (
+                    p.rot.0,
+                    s.pivot_at(&p),
+                    p.shift,
+                    p.theta,
+                    sp.velocity.map(|v| v * f),
+                    sp.angular_velocity.map(|w| w * f),
+                )
             })
             .collect()
     }
@@ -464,12 +444,12 @@ impl Simulation {
 
     /// Submerged volume (m³) of each body in the water, in `[water] bodies` order.
     fn submerged_volumes(&self) -> Vec<f64> {
-        self.sim.water.as_ref().map_or(Vec::new(), |w| w.submerged_volumes(&self.sim.cur, &self.sim.vol))
+        self.sim.water().map_or(Vec::new(), |w| w.submerged_volumes(self.sim.cur(), self.sim.vol()))
     }
 
     /// Fragment label per particle (fragments.rs), in the engine's particle order.
     fn fragment_labels<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        fragments::labels(&self.sim.fam, self.sim.len()).into_pyarray(py)
+        fragments::labels(self.sim.fam(), self.sim.len()).into_pyarray(py)
     }
 
     /// Default penalty stiffness per particle (N/m) of each body.
@@ -488,7 +468,7 @@ impl Simulation {
     /// Wall-clock seconds spent in contact and short-range forces so far.
     #[getter]
     fn contact_seconds(&self) -> f64 {
-        self.sim.contact_seconds
+        self.sim.contact_seconds()
     }
 
     /// Step as the `[solver]` section says (spec/solver.rs).
@@ -500,7 +480,7 @@ impl Simulation {
     /// The last dynamic-relaxation load step: (iterations, rounds, residual, all iterations so far).
     #[getter]
     fn relaxed(&self) -> (u64, u64, f64, u64) {
-        let r = &self.sim.relaxed;
+        let r = self.sim.relaxed();
         (r.iterations, r.rounds, r.residual, r.total_iterations)
     }
 
@@ -513,19 +493,19 @@ impl Simulation {
 
     /// Force and moment of the particles on each structure at the current step.
     fn structure_resultants(&self) -> Vec<[f64; 6]> {
-        self.sim.contact.resultant.clone()
+        self.sim.contact().resultant.clone()
     }
 
     /// Each structure's impulse (force and moment integrated over the steps) since the last call.
     fn take_impulses(&mut self) -> Vec<[f64; 6]> {
-        self.sim.contact.take_impulses()
+        self.sim.take_impulses()
     }
 
     /// Contact bookkeeping: structure candidates and list rebuilds, short-range pairs, their rebuilds
     /// and the seconds spent rebuilding them.
     fn contact_stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let sr = self.sim.short_range.as_ref();
-        let c = &self.sim.contact;
+        let sr = self.sim.short_range();
+        let c = self.sim.contact();
         let d = PyDict::new(py);
         d.set_item("structure_candidates", c.candidates())?;
         d.set_item("structure_rebuilds", c.rebuilds)?;
@@ -541,7 +521,7 @@ impl Simulation {
         // a panic is a failed run like an instability, at the step the engine had reached
         let r = py.detach(|| guarded(|| pool.install(|| sim.advance(steps))));
         r.map_err(|m| {
-            let (step, time) = (sim.step, sim.time());
+            let (step, time) = (sim.step(), sim.time());
             InstabilityError::new_err((
                 format!("at step {step} (t = {time:.6e} s): {m}"),
                 step,
@@ -593,11 +573,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lattice_points, m)?)?;
     m.add_function(wrap_pyfunction!(time_function, m)?)?;
     m.add_function(wrap_pyfunction!(contains, m)?)?;
-    m.add_function(wrap_pyfunction!(structure_refusal, m)?)?;
     m.add_function(wrap_pyfunction!(structure_clearance, m)?)?;
-    m.add_function(wrap_pyfunction!(closest_across_bodies, m)?)?;
     m.add_function(wrap_pyfunction!(kernel, m)?)?;
-    m.add_function(wrap_pyfunction!(survey, m)?)?;
+    m.add_function(wrap_pyfunction!(build, m)?)?;
+    m.add_function(wrap_pyfunction!(survey_case, m)?)?;
+    m.add_function(wrap_pyfunction!(memory_budget, m)?)?;
     m.add_function(wrap_pyfunction!(body_constants, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_class::<Simulation>()?;

@@ -354,7 +354,7 @@ def lps_poisson(quick=False, threads=0):
 
 
 def _plot_poisson(record, dx, quick):
-    from ..plots import plt, _save
+    from ..outputs.plots import plt, _save
     fig, ax = plt.subplots(figsize=(7, 4))
     for (model, nu, _), (ts, nus) in sorted(record.items()):
         ax.plot(np.array(ts) * 1e3, nus, label=f"{model.upper()} input {nu}")
@@ -450,7 +450,7 @@ def _separate_notched_block(quick, threads, v, safety, load_steps=None):
         raw["solver"] = {"kind": "dynamic_relaxation", "load_steps": load_steps}
         raw["output"]["history_every"] = t_end / load_steps
     from ..case import from_dict as _fd
-    from ..run import run as _run
+    from ..run.driver import run as _run
     wall = time.perf_counter()
     case = _fd(raw)
     res = _run(case, threads=threads, progress=False)

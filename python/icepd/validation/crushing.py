@@ -39,7 +39,7 @@ def cube_case(rate, strength, law=None, size=0.02, spacing=1.0e-3, tension=None)
 
 
 def _peak(raw, threads):
-    from ..run import run
+    from ..run.driver import run
 
     h = run(from_dict(raw, EXAMPLES / "crushing.toml"), None, threads=threads, progress=False).history
     return float(h["platen.fz"].max())

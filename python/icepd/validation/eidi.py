@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..case import from_dict, load
-from ..history import read
+from ..outputs.history import read
 from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
 
@@ -47,7 +47,7 @@ def _at(t, s, when):
 
 @register("eidi", "Electro-impulse de-icing of an aluminium skin: stripping rate and cracks (the EIDI study)")
 def eidi(quick=False, threads=0):
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     case = _case(COARSE if quick else None)
     out = runs_dir() / ("eidi_coarse" if quick else "eidi")
@@ -139,7 +139,7 @@ def _resolution_note(out, t, strip):
 def _figure(out, t, strip, path, case, quick):
     import matplotlib.image as mpimg
 
-    from ..plots import _save, plt
+    from ..outputs.plots import _save, plt
 
     pics = sorted((Path(out) / "plots").glob("ice_damage_t*.png"))
     fig = plt.figure(figsize=(12, 7.5))
@@ -169,7 +169,7 @@ RESOLVED = [1000.0]  # N: the resolved model (Δx = 1 mm) at a lower amplitude t
 @register("eidi_resolved", "Electro-impulse de-icing: the resolved model (Δx = 1 mm) at a lower pulse amplitude",
           quick=False)
 def eidi_resolved(quick=False, threads=0):
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     if quick:
         raise ValueError("eidi_resolved has no quick variant (each run is ~1 h here)")
@@ -199,7 +199,7 @@ def eidi_resolved(quick=False, threads=0):
 
 @register("eidi_amplitude", "Electro-impulse de-icing: stripping rate at 6 ms against pulse amplitude (coarse)")
 def eidi_amplitude(quick=False, threads=0):
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     amps = AMPLITUDES[1:4] if quick else AMPLITUDES
     end = 2.0e-3 if quick else 6.0e-3
@@ -237,7 +237,7 @@ def eidi_amplitude(quick=False, threads=0):
 
 
 def _sweep_plot(imp, rate, need, path, end):
-    from ..plots import _save, plt
+    from ..outputs.plots import _save, plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.semilogx(imp, 100 * rate, "o-")

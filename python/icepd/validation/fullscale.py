@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..case import from_dict, load
-from ..history import read
+from ..outputs.history import read
 from ..sweep import Parameter, Quantity, folder_name, sweep, variants
 from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
@@ -100,7 +100,7 @@ def _floating_note(res, window):
 @register("icebreaker", "Icebreaker sailing into level ice: load stages, resistance and vertical/horizontal "
                         "ratio against thickness (the icebreaker study)")
 def icebreaker(quick=False, threads=0):
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     case = _icebreaker_case(quick)
     # h = 1 m is the example as it is, for its whole 30 s; the thicker sheets go SWEEP_END s (time)
@@ -200,7 +200,7 @@ def icebreaker(quick=False, threads=0):
 def _icebreaker_figure(res, hists, order, shoulder, window, path, case):
     import matplotlib.pyplot as plt
 
-    from ..plots import _save
+    from ..outputs.plots import _save
 
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
     for k, h in enumerate(order):
@@ -324,7 +324,7 @@ def propeller_milling(quick=False, threads=0):
 def _propeller_figure(res, hists, path, case):
     import matplotlib.pyplot as plt
 
-    from ..plots import _save
+    from ..outputs.plots import _save
     from .plate import _frame
 
     fig = plt.figure(figsize=(16, 8))

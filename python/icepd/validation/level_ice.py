@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ..case import from_dict, load
-from ..history import read
+from ..outputs.history import read
 from ..ice_resistance import hull as hull_of, lindqvist, riska
 from ..validate import Check, register, runs_dir
 from .structures import EXAMPLES
@@ -67,7 +67,7 @@ def resistance(case, folder, window):
 @register("icebreaker_water", "Icebreaker in level ice on water: mean resistance against Lindqvist and Riska",
           quick=False)
 def icebreaker_water(quick=False, threads=0):
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     h, speed = 2.0, 2.572
     case = level_ice_case(h, speed)

@@ -42,12 +42,12 @@ def stable_steps(case):
     from ..model import survey
 
     raw = copy.deepcopy(case.raw)
-    out = {"as run": survey(case)[1]}  # with the plate's thin correction (stiffer outer-layer bonds)
+    out = {"as run": survey(case).stable_dt}  # with the plate's thin correction (stiffer outer-layer bonds)
     for kind in ("calibrated", "analytical"):
         for b in raw["bodies"].values():
             b["bond_constant"] = kind
             b["surface_correction"] = b["thin"] = False
-        out[kind] = survey(from_dict(raw, case.path))[1]
+        out[kind] = survey(from_dict(raw, case.path)).stable_dt
     return out
 
 
@@ -102,8 +102,8 @@ def _contact_note(k):
 
 def read_run(out):
     """History (time, plate force along x, plate max |u|) and the line-load profiles of a run."""
-    from ..history import read
-    from ..line_load import read as read_lines
+    from ..outputs.history import read
+    from ..outputs.line_load import read as read_lines
 
     h = read(Path(out) / "history.csv")
     times, pos, prof = read_lines(Path(out) / "line_load.csv")
@@ -193,7 +193,7 @@ def stiffened_plate(quick=False, threads=0):
     """The full variant is the example itself (ice at 4 mm, about 5.5 h on 2 cores; an interrupted run
     resumes from its checkpoints), quick puts the ice at 20 mm for 8 ms. A finished run at 10 mm
     (`RUNS["coarse"]`, 27 min) joins the notes' table of ice spacings."""
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     sp, end, folder = RUNS["quick" if quick else "full"]
     case = _case(sp, end=end)
@@ -254,7 +254,7 @@ def stiffened_plate_speed(quick=False, threads=0):
     speeds in the brittle range. In an elastic rise the ice force grows as (E A / L) v t, so the first
     peak should come at the same drive travel v t and, with rate-independent bond failure, at about
     the same force (Wang et al. 2018 §4.3: the high initial peak is typical of any speed above 0.9 mm/s)."""
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     speeds = (50, 100) if quick else tuple(SPEEDS)
     rows, stats = [], {}
@@ -297,7 +297,7 @@ def stiffened_plate_speed(quick=False, threads=0):
 def _speed_figure(stats, path):
     import matplotlib.pyplot as plt
 
-    from ..atomic import atomic_path
+    from ..run.atomic import atomic_path
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for v, k in stats.items():
@@ -335,7 +335,7 @@ def _frame(out, when):
 def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     import matplotlib.pyplot as plt
 
-    from ..atomic import atomic_path
+    from ..run.atomic import atomic_path
 
     fig, axes = plt.subplots(2, 3, figsize=(15, 8))
     ax = axes[0]
@@ -422,7 +422,7 @@ def plate_bending(quick=False, threads=0):
     mid-span deflection of a clamped–clamped strip against w = q L⁴/(384 E I) + q L²/(8 κ G A)
     (Timoshenko), averaged over the hold; without correction, with the surface correction and with
     `thin = true` (docs/theory.md §6b)."""
-    from ..run import run
+    from ..run.driver import run
 
     rows, checks = [], []
     variants = [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin")]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._toml import tomllib
+from ..case.toml import tomllib
 from ..case import from_dict
 from ..model import build
 from ..validate import Check, figure, register, runs_dir
@@ -82,7 +82,7 @@ def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0, ma
 
 
 def _plot_impact(runs, path, title):
-    from ..plots import _save, plt
+    from ..outputs.plots import _save, plt
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=False)
     for ax, v in zip(axes, sorted({r["v"] for r in runs})):
         for r in (r for r in runs if r["v"] == v):
@@ -282,7 +282,7 @@ def three_point_bending_relaxed(quick=False, threads=0):
 
 def _plot_bending(curves, path, title, pd_peak=True):
     """Indenter force against displacement: `curves` is [(displacement mm, force N, label, style)]."""
-    from ..plots import _save, plt
+    from ..outputs.plots import _save, plt
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for d, f, label, style in curves:
         ax.plot(d, f, style, ms=2.5, lw=1.0, label=label)
@@ -304,7 +304,7 @@ def ice_sheet_cylinder(quick=False, threads=0):
     """Runs examples/ice_sheet_cylinder.toml into runs/validation/ (resuming a cut-off run, reusing a
     finished one of the same case), then reads the channel and the force from the run folder."""
     from ..case import load
-    from ..run import ensure_run
+    from ..run.driver import ensure_run
 
     case = load(EXAMPLES / "ice_sheet_cylinder.toml")
     if quick:
@@ -365,7 +365,7 @@ def _sheet_report(out, case, s, quick):
 
 
 def _plot_sheet(t, f, pos, d, x0, path, quick):
-    from ..plots import _save, plt
+    from ..outputs.plots import _save, plt
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [1.5, 1]})
     a.plot(t, f, lw=0.6)
     a.set_xlabel("time (s)")

@@ -49,7 +49,7 @@ def timoshenko_cantilever(load, arm, width):
 
 def _hold(case, names, hold, threads):
     """Mean over t >= hold of each named max_displacement column, and the largest peak-to-peak."""
-    from ..run import run
+    from ..run.driver import run
 
     h = run(case, None, threads=threads, progress=False).history
     sel = h["time"] >= hold

@@ -19,7 +19,7 @@ HETENYI = "Hetényi (1946): semi-infinite beam on a Winkler foundation under an 
 
 
 def _run(raw, threads):
-    from ..run import run
+    from ..run.driver import run
 
     return run(from_dict(raw, EXAMPLES / "water.toml"), None, threads=threads, progress=False).history
 

@@ -5,6 +5,7 @@
 //! time t it has moved to `x = R(θ(t)) (X − p) + p + T(t)` with `T = v F(t)`, `θ = ω F(t)` and
 //! `F(t) = ∫ f` of its time function (time_fn.rs), so the motion needs no stored state.
 
+use crate::geometry::shape::Shape;
 use crate::geometry::shells::Shells;
 use crate::spec::StructureSpec;
 use parry3d_f64::math::Vector;
@@ -103,117 +104,69 @@ pub struct Structure {
     reach: f64,
 }
 
-/// The primitive or mesh surface of a structure, in world coordinates of its reference placement.
-#[derive(Clone, Debug, serde::Deserialize)]
-#[serde(try_from = "crate::spec::records::ShapeRecord")]
-pub enum Geometry {
-    Plane {
-        point: V3,
-        normal: V3,
-    },
-    Box {
-        min: V3,
-        max: V3,
-    },
-    Cylinder {
-        base: V3,
-        axis: V3,
-        radius: f64,
-        length: f64,
-    },
-    Sphere {
-        center: V3,
-        radius: f64,
-    },
-    /// A closed, outward-oriented triangle mesh.
-    Mesh {
-        vertices: Vec<V3>,
-        triangles: Vec<[u32; 3]>,
-    },
-}
-
 pub(crate) fn vec(a: V3) -> Vector {
     Vector::new(a[0], a[1], a[2])
 }
 
-impl Geometry {
-    /// The shells (a primitive, or a mesh's connected parts), their placement (rotation, origin) and
-    /// their reach (or a message why not).
-    fn build(&self) -> Result<(Shells, Rot, V3, f64), String> {
-        Ok(match self {
-            Geometry::Plane { point, normal } => {
-                let n = norm(*normal);
-                if !(n > 0.0) {
-                    return Err("plane normal is zero".into());
-                }
-                (
-                    Shells::one(SharedShape::halfspace(vec(scale(*normal, 1.0 / n)))),
-                    Rot::IDENTITY,
-                    *point,
-                    f64::INFINITY,
-                )
+/// A structure's surface as shells (a primitive, or a mesh's connected parts), their placement
+/// (rotation, origin) and their reach (or a message why not).
+fn shells(shape: &Shape) -> Result<(Shells, Rot, V3, f64), String> {
+    Ok(match shape {
+        Shape::Plane { point, normal } => {
+            let n = norm(*normal);
+            if !(n > 0.0) {
+                return Err("plane normal is zero".into());
             }
-            Geometry::Box { min, max } => {
-                let h = scale(sub(*max, *min), 0.5);
-                if h.iter().any(|&x| !(x > 0.0)) {
-                    return Err("box max must exceed min in every component".into());
-                }
-                (
-                    Shells::one(SharedShape::cuboid(h[0], h[1], h[2])),
-                    Rot::IDENTITY,
-                    scale(add(*min, *max), 0.5),
-                    norm(h),
-                )
+            (Shells::one(SharedShape::halfspace(vec(scale(*normal, 1.0 / n)))), Rot::IDENTITY, *point, f64::INFINITY)
+        }
+        Shape::Box { min, max } => {
+            let h = scale(sub(*max, *min), 0.5);
+            if h.iter().any(|&x| !(x > 0.0)) {
+                return Err("box max must exceed min in every component".into());
             }
-            Geometry::Cylinder { base, axis, radius, length } => {
-                let a = norm(*axis);
-                if !(a > 0.0) || !(*radius > 0.0) || !(*length > 0.0) {
-                    return Err("cylinder needs a non-zero axis and positive radius and length".into());
-                }
-                let u = scale(*axis, 1.0 / a);
-                let centre = add(*base, scale(u, 0.5 * length));
-                // parry's cylinder runs along its local y axis
-                let r0 = Rot::between([0.0, 1.0, 0.0], u);
-                (
-                    Shells::one(SharedShape::cylinder(0.5 * length, *radius)),
-                    r0,
-                    centre,
-                    (radius * radius + 0.25 * length * length).sqrt(),
-                )
+            (Shells::one(SharedShape::cuboid(h[0], h[1], h[2])), Rot::IDENTITY, scale(add(*min, *max), 0.5), norm(h))
+        }
+        Shape::Cylinder { base, axis, radius, length } => {
+            let a = norm(*axis);
+            if !(a > 0.0) || !(*radius > 0.0) || !(*length > 0.0) {
+                return Err("cylinder needs a non-zero axis and positive radius and length".into());
             }
-            Geometry::Sphere { center, radius } => {
-                if !(*radius > 0.0) {
-                    return Err("sphere radius must be positive".into());
-                }
-                (Shells::one(SharedShape::ball(*radius)), Rot::IDENTITY, *center, *radius)
+            let u = scale(*axis, 1.0 / a);
+            let centre = add(*base, scale(u, 0.5 * length));
+            // parry's cylinder runs along its local y axis
+            let r0 = Rot::between([0.0, 1.0, 0.0], u);
+            (
+                Shells::one(SharedShape::cylinder(0.5 * length, *radius)),
+                r0,
+                centre,
+                (radius * radius + 0.25 * length * length).sqrt(),
+            )
+        }
+        Shape::Sphere { center, radius } => {
+            if !(*radius > 0.0) {
+                return Err("sphere radius must be positive".into());
             }
-            Geometry::Mesh { vertices, triangles } => {
-                if triangles.is_empty() {
-                    return Err("mesh has no triangles".into());
-                }
-                if let Some(t) = triangles.iter().find(|t| t.iter().any(|&k| k as usize >= vertices.len())) {
-                    return Err(format!("triangle {t:?} refers to a vertex that does not exist"));
-                }
-                let mut lo = [f64::INFINITY; 3];
-                let mut hi = [f64::NEG_INFINITY; 3];
-                for v in vertices {
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(v[k]);
-                        hi[k] = hi[k].max(v[k]);
-                    }
-                }
-                let c = scale(add(lo, hi), 0.5);
-                let verts: Vec<V3> = vertices.iter().map(|v| sub(*v, c)).collect();
-                (Shells::mesh(&verts, triangles)?, Rot::IDENTITY, c, 0.5 * norm(sub(hi, lo)))
+            (Shells::one(SharedShape::ball(*radius)), Rot::IDENTITY, *center, *radius)
+        }
+        Shape::Mesh { vertices, triangles } => {
+            if triangles.is_empty() {
+                return Err("mesh has no triangles".into());
             }
-        })
-    }
+            if let Some(t) = triangles.iter().find(|t| t.iter().any(|&k| k as usize >= vertices.len())) {
+                return Err(format!("triangle {t:?} refers to a vertex that does not exist"));
+            }
+            let (lo, hi) = shape.bounds();
+            let c = scale(add(lo, hi), 0.5);
+            let verts: Vec<V3> = vertices.iter().map(|v| sub(*v, c)).collect();
+            (Shells::mesh(&verts, triangles)?, Rot::IDENTITY, c, 0.5 * norm(sub(hi, lo)))
+        }
+    })
 }
 
 impl Structure {
     /// Build from its spec, with a penalty stiffness per body (N/m); a message why not.
     pub fn new(spec: StructureSpec, stiffness: Vec<f64>) -> Result<Structure, String> {
-        let (shape, place_rot, place_origin, reach) = spec.shape.build()?;
+        let (shape, place_rot, place_origin, reach) = shells(&spec.shape)?;
         Ok(Structure { spec, shape, place_rot, place_origin, stiffness, reach })
     }
 
@@ -456,13 +409,13 @@ mod tests {
         }
     }
 
-    fn fixed(g: Geometry) -> Structure {
+    fn fixed(g: Shape) -> Structure {
         Structure::new(StructureSpec::fixed("s", g), vec![1.0]).unwrap()
     }
 
     #[test]
     fn primitive_distances() {
-        let p0 = fixed(Geometry::Plane { point: [0.0, 0.0, 1.0], normal: [0.0, 0.0, 2.0] });
+        let p0 = fixed(Shape::Plane { point: [0.0, 0.0, 1.0], normal: [0.0, 0.0, 2.0] });
         let pose = p0.pose(0.0);
         let q = p0.proximity(&pose, [3.0, 4.0, 1.25], 1.0).unwrap();
         assert!((q.distance - 0.25).abs() < 1e-15 && close(q.normal, [0.0, 0.0, 1.0], 1e-15));
@@ -471,12 +424,12 @@ mod tests {
         assert!(p0.proximity(&pose, [0.0, 0.0, 3.0], 1.0).is_none());
 
         // a cylinder along x: distance from its axis minus the radius
-        let c = fixed(Geometry::Cylinder { base: [0.0, 0.0, 0.0], axis: [1.0, 0.0, 0.0], radius: 0.5, length: 4.0 });
+        let c = fixed(Shape::Cylinder { base: [0.0, 0.0, 0.0], axis: [1.0, 0.0, 0.0], radius: 0.5, length: 4.0 });
         let q = c.proximity(&c.pose(0.0), [2.0, 0.0, 0.8], 1.0).unwrap();
         assert!((q.distance - 0.3).abs() < 1e-12 && close(q.normal, [0.0, 0.0, 1.0], 1e-12), "{q:?}");
         assert!(c.contains(&c.pose(0.0), [3.9, 0.1, 0.1]) && !c.contains(&c.pose(0.0), [4.1, 0.0, 0.0]));
 
-        let s = fixed(Geometry::Sphere { center: [1.0, 1.0, 1.0], radius: 1.0 });
+        let s = fixed(Shape::Sphere { center: [1.0, 1.0, 1.0], radius: 1.0 });
         let q = s.proximity(&s.pose(0.0), [1.0, 1.0, 1.5], 2.0).unwrap();
         assert!((q.distance + 0.5).abs() < 1e-14 && close(q.normal, [0.0, 0.0, 1.0], 1e-14));
     }
@@ -484,23 +437,8 @@ mod tests {
     /// A closed cube mesh behaves like the box primitive.
     #[test]
     fn mesh_matches_box() {
-        let v: Vec<V3> = (0..8).map(|k| [(k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64]).collect();
-        let t = vec![
-            [0, 2, 1],
-            [1, 2, 3],
-            [4, 5, 6],
-            [5, 7, 6],
-            [0, 1, 4],
-            [1, 5, 4],
-            [2, 6, 3],
-            [3, 6, 7],
-            [0, 4, 2],
-            [2, 4, 6],
-            [1, 3, 5],
-            [3, 7, 5],
-        ];
-        let m = fixed(Geometry::Mesh { vertices: v, triangles: t });
-        let b = fixed(Geometry::Box { min: [0.0; 3], max: [1.0; 3] });
+        let m = fixed(crate::geometry::shape::tests::unit_cube());
+        let b = fixed(Shape::Box { min: [0.0; 3], max: [1.0; 3] });
         for y in [[0.5, 0.5, 1.2], [0.5, 0.5, 0.9], [1.1, 0.3, 0.4], [0.2, 0.05, 0.5], [-0.1, 0.5, 0.5]] {
             let (a, c) = (m.proximity(&m.pose(0.0), y, 1.0).unwrap(), b.proximity(&b.pose(0.0), y, 1.0).unwrap());
             assert!((a.distance - c.distance).abs() < 1e-12, "{y:?}: {a:?} vs {c:?}");
@@ -515,7 +453,7 @@ mod tests {
             velocity: [2.0, 0.0, 0.0],
             angular_velocity: [0.0, 0.0, 1.0],
             time: TimeFn::Ramp { duration: 1.0 },
-            ..StructureSpec::fixed("s", Geometry::Sphere { center: [0.0; 3], radius: 1.0 })
+            ..StructureSpec::fixed("s", Shape::Sphere { center: [0.0; 3], radius: 1.0 })
         };
         let s = Structure::new(spec, vec![1.0]).unwrap();
         let pose = s.pose(2.0); // F = 1.5
@@ -529,10 +467,8 @@ mod tests {
     fn penalty_and_friction() {
         let prox = Proximity { distance: 0.3, normal: [0.0, 0.0, 1.0], point: [0.0; 3] };
         let none = [0.0; 3];
-        let mu = StructureSpec {
-            friction: 0.5,
-            ..StructureSpec::fixed("s", Geometry::Sphere { center: none, radius: 1.0 })
-        };
+        let mu =
+            StructureSpec { friction: 0.5, ..StructureSpec::fixed("s", Shape::Sphere { center: none, radius: 1.0 }) };
         // sliding: μ F_n against the sliding (F_n = 100 · 0.2 = 20)
         let f = contact_force(&prox, 0.5, 100.0, &mu, [1.0, 0.0, -1.0], 100.0, 1.0, none);
         assert!(close(f, [-10.0, 0.0, 20.0], 1e-12));

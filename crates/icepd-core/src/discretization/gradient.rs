@@ -7,7 +7,14 @@ use crate::discretization::record::Rec;
 /// The deformation gradient of particle i's family, `F = (Σ V_j (y_j − y_i) ⊗ ξ_ij) K⁻¹` with the
 /// shape tensor `K = Σ V_j ξ_ij ⊗ ξ_ij`, over its bonds intact in `alive` (the material it is still
 /// part of); none where they span no volume (a single layer, a chain, a loose fragment).
-pub fn deformation_gradient(i: usize, x0: &[[f64; 3]], cur: &[Rec], vol: &[f64], fam: &Families, alive: &[u8]) -> Option<[[f64; 3]; 3]> {
+pub fn deformation_gradient(
+    i: usize,
+    x0: &[[f64; 3]],
+    cur: &[Rec],
+    vol: &[f64],
+    fam: &Families,
+    alive: &[u8],
+) -> Option<[[f64; 3]; 3]> {
     let (mut f, mut k) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
     for g in fam.groups(i) {
         let m = alive[g];
@@ -34,7 +41,14 @@ pub fn deformation_gradient(i: usize, x0: &[[f64; 3]], cur: &[Rec], vol: &[f64],
 }
 
 /// The Green–Lagrange strain `½(FᵀF − I)` of particle i's family (`deformation_gradient`).
-pub fn green_lagrange(i: usize, x0: &[[f64; 3]], cur: &[Rec], vol: &[f64], fam: &Families, alive: &[u8]) -> Option<[[f64; 3]; 3]> {
+pub fn green_lagrange(
+    i: usize,
+    x0: &[[f64; 3]],
+    cur: &[Rec],
+    vol: &[f64],
+    fam: &Families,
+    alive: &[u8],
+) -> Option<[[f64; 3]; 3]> {
     let f = deformation_gradient(i, x0, cur, vol, fam, alive)?;
     let mut e = [[0.0; 3]; 3];
     for a in 0..3 {
@@ -82,5 +96,4 @@ mod tests {
         // a single layer's shape tensor (no z extent) has none
         assert!(inverse([[2.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, 0.0]]).is_none());
     }
-
 }

@@ -175,7 +175,8 @@ fn bodies_contain(bodies: &[BodyRange], first: usize, i: usize) -> bool {
 /// disjoint slices for passes that update the alive bits block by block in parallel.
 pub fn alive_blocks<'a>(alive: &'a mut [u8], group_start: &[u32]) -> Vec<&'a mut [u8]> {
     let n = group_start.len() - 1;
-    let lens = (0..n.div_ceil(BLOCK)).map(|b| (group_start[((b + 1) * BLOCK).min(n)] - group_start[b * BLOCK]) as usize);
+    let lens =
+        (0..n.div_ceil(BLOCK)).map(|b| (group_start[((b + 1) * BLOCK).min(n)] - group_start[b * BLOCK]) as usize);
     split_mut(alive, lens)
 }
 

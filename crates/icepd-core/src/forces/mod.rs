@@ -2,8 +2,8 @@
 //! buoyancy, time functions, and the bonds across interfaces.
 
 pub mod boundary;
-pub mod damping;
 pub mod buoyancy;
+pub mod damping;
 pub mod gravity;
 pub mod interface;
 pub mod load;

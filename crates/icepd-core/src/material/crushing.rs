@@ -129,7 +129,11 @@ pub fn hold(
             .with_min_len(BLOCK)
             .map(|i| {
                 let rated = params[body[i] as usize].failure.rate.is_some();
-                if rated && start[i].is_finite() { compression(i, x0, cur, vol, fam, before) } else { 0.0 }
+                if rated && start[i].is_finite() {
+                    compression(i, x0, cur, vol, fam, before)
+                } else {
+                    0.0
+                }
             })
             .collect()
     };
@@ -153,7 +157,8 @@ pub fn hold(
                     if r >= l {
                         continue; // broken in tension: final
                     }
-                    let time = [i, j].iter().map(|&k| if start[k].is_finite() { t - start[k] } else { 0.0 }).sum::<f64>();
+                    let time =
+                        [i, j].iter().map(|&k| if start[k].is_finite() { t - start[k] } else { 0.0 }).sum::<f64>();
                     let rate = if time > 0.0 { (c[i] + c[j]) / time } else { law.lowest };
                     if r - l >= -law.stretch_at(rate) * l {
                         alive[g - base] |= 1 << lane;
@@ -182,7 +187,8 @@ mod tests {
             a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
                 + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
         };
-        let shifted = [[m[0][0] - l, m[0][1], m[0][2]], [m[1][0], m[1][1] - l, m[1][2]], [m[2][0], m[2][1], m[2][2] - l]];
+        let shifted =
+            [[m[0][0] - l, m[0][1], m[0][2]], [m[1][0], m[1][1] - l, m[1][2]], [m[2][0], m[2][1], m[2][2] - l]];
         assert!(det(shifted).abs() < 1e-12 && l < 2.0, "{l}");
     }
 

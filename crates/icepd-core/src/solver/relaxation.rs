@@ -291,7 +291,11 @@ impl Simulation {
         let [sum, count] = self.load_sum;
         let load = self.external_load().max(if count > 0.0 { sum / count } else { 0.0 });
         let least = self.least_load();
-        let load = if load >= least { load } else { least.max(NOISE_FACTOR * self.noise.unwrap_or(0.0) / self.solver.tolerance) };
+        let load = if load >= least {
+            load
+        } else {
+            least.max(NOISE_FACTOR * self.noise.unwrap_or(0.0) / self.solver.tolerance)
+        };
         if r1 == 0.0 {
             0.0
         } else {

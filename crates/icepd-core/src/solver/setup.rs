@@ -1,13 +1,13 @@
 //! What a case adds to a built model: initial velocities, boundaries, loads and buoyancy, each
 //! from its spec (spec/motion.rs), checked, and refused naming the spec's key.
 
+use crate::contact::short_range::Granular;
 use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
 use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::solver::simulation::Simulation;
-use crate::contact::short_range::Granular;
 use crate::spec::{BoundarySpec, ContactSpec, LoadSpec, SolverKind, SolverSpec, WaterSpec};
 
 impl Simulation {
@@ -139,7 +139,9 @@ impl Simulation {
     pub fn set_solver(&mut self, s: SolverSpec) -> Result<(), Error> {
         s.check().map_err(|(k, why)| Error::invalid(k, why))?;
         if s.kind == SolverKind::DynamicRelaxation {
-            let why = |what: &str| Err(Error::invalid("solver.kind", format!("dynamic relaxation finds static equilibria: {what}")));
+            let why = |what: &str| {
+                Err(Error::invalid("solver.kind", format!("dynamic relaxation finds static equilibria: {what}")))
+            };
             if crate::material::crushing::any(self.params()) {
                 return why("a compressive_strength_rate needs a strain rate, which it does not have");
             }
@@ -147,7 +149,9 @@ impl Simulation {
                 return why("[water] drags and adds mass to moving ice; float the body with `floating` instead");
             }
             if s.viscous_damping > 0.0 || s.local_damping > 0.0 {
-                return why("it sets its own damping; solver.viscous_damping and solver.local_damping are for explicit runs");
+                return why(
+                    "it sets its own damping; solver.viscous_damping and solver.local_damping are for explicit runs",
+                );
             }
             if self.vel.iter().any(|v| *v != [0.0; 3]) {
                 return why("it starts from rest; give the bodies no initial velocity");

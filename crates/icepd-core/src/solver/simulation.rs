@@ -17,9 +17,9 @@ use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::geometry::morton;
 use crate::material::{self, crushing, lps, BondParams, Model};
+use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use crate::solver::relaxation::Relaxed;
 use crate::spec::{SolverKind, SolverSpec};
-use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use rayon::prelude::*;
 
 /// One body's material and discretisation.
@@ -67,55 +67,55 @@ fn strength_for_layers(bodies: &[BodyParams], layers: &[usize]) -> Vec<BodyParam
 
 pub struct Simulation {
     /// Current position and kernel weight `V sqrt(λ)` per particle (surface.rs; `V` without correction).
-    pub cur: Vec<Rec>,
+    pub(crate) cur: Vec<Rec>,
     /// Particle volumes.
-    pub vol: Vec<f64>,
+    pub(crate) vol: Vec<f64>,
     /// `sqrt(λ_i)`, the particle's surface-correction factor (1 without correction).
-    pub root_lambda: Vec<f64>,
-    pub x0: Vec<[f64; 3]>,
-    pub vel: Vec<[f64; 3]>,
+    pub(crate) root_lambda: Vec<f64>,
+    pub(crate) x0: Vec<[f64; 3]>,
+    pub(crate) vel: Vec<[f64; 3]>,
     /// Total force density (internal + loads) at the current step.
-    pub force: Vec<[f64; 3]>,
-    pub body: Vec<u16>,
-    pub bodies: Vec<BodyParams>,
-    pub body_ranges: Vec<std::ops::Range<usize>>,
+    pub(crate) force: Vec<[f64; 3]>,
+    pub(crate) body: Vec<u16>,
+    pub(crate) bodies: Vec<BodyParams>,
+    pub(crate) body_ranges: Vec<std::ops::Range<usize>>,
     /// Directed bonds per body at the start.
-    pub body_bonds: Vec<u64>,
-    pub fam: Families,
+    pub(crate) body_bonds: Vec<u64>,
+    pub(crate) fam: Families,
     /// `order[k]` is the input index of sorted particle k.
-    pub order: Vec<u32>,
-    pub constraints: Vec<Constraint>,
-    pub loads: Vec<Load>,
+    pub(crate) order: Vec<u32>,
+    pub(crate) constraints: Vec<Constraint>,
+    pub(crate) loads: Vec<Load>,
     /// Floating bodies' weight and buoyancy (buoyancy.rs).
-    pub buoyancy: Vec<Buoyancy>,
+    pub(crate) buoyancy: Vec<Buoyancy>,
     /// `[gravity]` on every body, m/s² (zero: none).
-    pub gravity: [f64; 3],
+    pub(crate) gravity: [f64; 3],
     /// `[water]` (water.rs), if any.
-    pub water: Option<Water>,
+    pub(crate) water: Option<Water>,
     /// Per particle `1/ρ_eff` with the added mass of water (empty without added mass).
     pub(crate) inv_rho_particle: Vec<f64>,
-    pub dt: f64,
-    pub step: u64,
+    pub(crate) dt: f64,
+    pub(crate) step: u64,
     /// Stable time step estimate (docs/physics.md §3), minimum over particles.
-    pub stable_dt: f64,
+    pub(crate) stable_dt: f64,
     /// A speed above this counts as a runaway (instability).
-    pub speed_limit: f64,
+    pub(crate) speed_limit: f64,
     params: Vec<BondParams>,
     /// The same bonds that never break: a dynamic-relaxation step relaxes with them (relaxation.rs).
     intact: Vec<BondParams>,
     pub(crate) inv_rho: Vec<f64>,
     /// Whether the forces of the current step have been computed.
-    pub initialised: bool,
+    pub(crate) initialised: bool,
     /// LPS weighted volumes (0 for PMB particles; empty without LPS bodies).
-    pub lps_m: Vec<f64>,
+    pub(crate) lps_m: Vec<f64>,
     /// LPS per-particle factors of the current step (lps.rs).
     lps_pb: Vec<[f64; 2]>,
     /// Rigid structures and their contact with the particles (contact/structures.rs).
-    pub contact: StructureContact,
+    pub(crate) contact: StructureContact,
     /// Repulsion between unbonded particles (short_range.rs), when switched on.
-    pub short_range: Option<ShortRange>,
+    pub(crate) short_range: Option<ShortRange>,
     /// Bonds across bodies' shared surfaces (interface.rs).
-    pub interfaces: Vec<Interface>,
+    pub(crate) interfaces: Vec<Interface>,
     /// Per body: the largest stiffness sum `Σ β V_j/|ξ|` (with surface factors) and smallest volume,
     /// for contact stiffness defaults and the stable step with contact.
     pub(crate) body_stiffness: Vec<f64>,
@@ -127,13 +127,13 @@ pub struct Simulation {
     alive_before: Vec<u8>,
     /// When each particle was first compressed (infinite: not yet), where a rate law needs it
     /// (material/crushing.rs).
-    pub loading: Vec<f64>,
+    pub(crate) loading: Vec<f64>,
     /// Wall-clock seconds spent in structure contact and short-range forces (for `icepd bench`).
-    pub contact_seconds: f64,
+    pub(crate) contact_seconds: f64,
     /// `[solver]`: explicit (with any damping) or dynamic relaxation (spec/solver.rs).
-    pub solver: SolverSpec,
+    pub(crate) solver: SolverSpec,
     /// How the last dynamic-relaxation load step went.
-    pub relaxed: Relaxed,
+    pub(crate) relaxed: Relaxed,
     /// Whether forces are computed with the bonds held (dynamic relaxation between failure tests).
     pub(crate) hold_bonds: bool,
     /// Per particle, the bits (x, y, z) of the components no boundary prescribes (empty: not yet

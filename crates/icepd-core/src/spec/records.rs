@@ -1,9 +1,9 @@
 //! How shapes and time functions arrive from a case: `{kind, params}` and `{kind, a, b}` records
 //! (docs/case-format.md "Shapes", "Time functions"), checked into the engine's enums.
 
-use crate::contact::structure::{Geometry, V3};
 use crate::forces::time_fn::TimeFn;
-use crate::geometry::shape::Shape;
+use crate::geometry::shape::{unit, Shape};
+use crate::geometry::vec3::V3;
 use serde::Deserialize;
 
 /// A shape as the case parser gives it: its kind, its numbers, and a mesh's vertices and triangles.
@@ -17,6 +17,11 @@ pub(crate) struct ShapeRecord {
 }
 
 impl ShapeRecord {
+    /// A primitive's record (no mesh).
+    pub(crate) fn primitive(kind: String, params: Vec<f64>) -> ShapeRecord {
+        ShapeRecord { kind, params, points: None }
+    }
+
     fn numbers(&self, n: usize) -> Result<&[f64], String> {
         if self.params.len() == n {
             Ok(&self.params)
@@ -33,36 +38,22 @@ fn v3(p: &[f64], k: usize) -> V3 {
 impl TryFrom<ShapeRecord> for Shape {
     type Error = String;
     fn try_from(r: ShapeRecord) -> Result<Shape, String> {
-        match r.kind.as_str() {
-            "box" => r.numbers(6).map(|p| Shape::Box { min: v3(p, 0), max: v3(p, 3) }),
-            "sphere" => r.numbers(4).map(|p| Shape::Sphere { center: v3(p, 0), radius: p[3] }),
+        Ok(match r.kind.as_str() {
+            "plane" => r.numbers(6).map(|p| Shape::Plane { point: v3(p, 0), normal: v3(p, 3) })?,
+            "box" => r.numbers(6).map(|p| Shape::Box { min: v3(p, 0), max: v3(p, 3) })?,
             "cylinder" => {
                 let p = r.numbers(8)?;
-                Shape::cylinder(v3(p, 0), v3(p, 3), p[6], p[7]).ok_or_else(|| "cylinder axis is zero".into())
+                if unit(v3(p, 3)).is_none() {
+                    return Err("cylinder axis is zero".into());
+                }
+                Shape::Cylinder { base: v3(p, 0), axis: v3(p, 3), radius: p[6], length: p[7] }
             }
-            k => Err(format!("unknown shape {k}")),
-        }
-    }
-}
-
-impl TryFrom<ShapeRecord> for Geometry {
-    type Error = String;
-    fn try_from(r: ShapeRecord) -> Result<Geometry, String> {
-        Ok(match r.kind.as_str() {
-            "plane" => r.numbers(6).map(|p| Geometry::Plane { point: v3(p, 0), normal: v3(p, 3) })?,
-            "box" => r.numbers(6).map(|p| Geometry::Box { min: v3(p, 0), max: v3(p, 3) })?,
-            "cylinder" => r.numbers(8).map(|p| Geometry::Cylinder {
-                base: v3(p, 0),
-                axis: v3(p, 3),
-                radius: p[6],
-                length: p[7],
-            })?,
-            "sphere" => r.numbers(4).map(|p| Geometry::Sphere { center: v3(p, 0), radius: p[3] })?,
+            "sphere" => r.numbers(4).map(|p| Shape::Sphere { center: v3(p, 0), radius: p[3] })?,
             "mesh" => {
-                let (vertices, triangles) = r.points.ok_or("a mesh structure needs vertices and triangles")?;
-                Geometry::Mesh { vertices, triangles }
+                let (vertices, triangles) = r.points.ok_or("a mesh needs vertices and triangles")?;
+                Shape::Mesh { vertices, triangles }
             }
-            k => return Err(format!("unknown structure shape {k}")),
+            k => return Err(format!("unknown shape {k}")),
         })
     }
 }

@@ -38,6 +38,9 @@ pub struct SolverSpec {
     /// `time.safety`); 0.7 by default.
     #[serde(default = "safety")]
     pub safety: f64,
+    /// Dynamic relaxation: equal load steps over the case's time; 100 by default.
+    #[serde(default = "load_steps")]
+    pub load_steps: u64,
 }
 
 impl Default for SolverSpec {
@@ -50,6 +53,7 @@ impl Default for SolverSpec {
             max_iterations: max_iterations(),
             max_rounds: max_rounds(),
             safety: safety(),
+            load_steps: load_steps(),
         }
     }
 }
@@ -85,6 +89,9 @@ fn max_iterations() -> u64 {
 }
 fn max_rounds() -> u64 {
     10_000
+}
+fn load_steps() -> u64 {
+    100
 }
 fn safety() -> f64 {
     0.7

@@ -1,8 +1,9 @@
 //! `[structures.NAME]`: a rigid structure, its prescribed motion and its contact surface
 //! (docs/case-format.md `[structures]`; the motion and the contact force are contact/structure.rs).
 
-use crate::contact::structure::{Geometry, V3};
 use crate::forces::time_fn::TimeFn;
+use crate::geometry::shape::Shape;
+use crate::geometry::vec3::V3;
 use serde::Deserialize;
 
 #[derive(Clone, Debug, Deserialize)]
@@ -11,7 +12,7 @@ pub struct StructureSpec {
     /// The case key, `structures.NAME`.
     pub key: String,
     /// Its surface at the reference placement: plane, box, cylinder, sphere or a closed mesh; required.
-    pub shape: Geometry,
+    pub shape: Shape,
     /// Translation velocity, m/s, scaled by `time`; none by default.
     #[serde(default)]
     pub velocity: V3,
@@ -46,7 +47,7 @@ fn constant() -> TimeFn {
 
 impl StructureSpec {
     /// A fixed structure of this surface with every other field at its default (tests, tools).
-    pub fn fixed(name: &str, shape: Geometry) -> StructureSpec {
+    pub fn fixed(name: &str, shape: Shape) -> StructureSpec {
         StructureSpec {
             name: name.into(),
             key: format!("structures.{name}"),

@@ -1,4 +1,4 @@
-"""Case records as the engine's specs: each parsed section (case.py's dataclasses) becomes a dict of
+"""Case records as the engine's specs: each parsed section (records.py's dataclasses) becomes a dict of
 its fields, read by name on the Rust side (crates/icepd-core/src/spec, conversion in
 crates/icepd-py/src/conversion.rs). A field added to a record and to its spec needs nothing here."""
 from __future__ import annotations
@@ -31,3 +31,22 @@ def body_model(material, body):
     """A body (case.Body) with its material (case.Material), as the engine builds it (spec/body.rs
     `BodyModel`); the lattice (shape, holes) is made before the engine sees the points."""
     return {"material": spec(material), "body": spec(body, omit=("shape", "holes"))}
+
+
+def case_spec(case):
+    """The whole case as the engine builds it (crates/icepd-core/src/model/case.rs `CaseSpec`): each
+    section's record, bodies with their material, and the time."""
+    return {
+        "bodies": [{"name": name, "model": body_model(case.materials[b.material], b), "shape": spec(b.shape),
+                    "holes": spec(b.holes), "velocity": spec(b.velocity), "floating": spec(b.floating)}
+                   for name, b in case.bodies.items()],
+        "boundaries": spec(case.boundaries),
+        "loads": spec(case.loads),
+        "structures": spec(list(case.structures.values())),
+        "interfaces": spec(case.interfaces),
+        "contact": spec(case.contact),
+        "gravity": spec(case.gravity),
+        "water": spec(case.water),
+        "solver": spec(case.solver),
+        "time": {"end": case.end, "dt": case.dt, "safety": case.safety},
+    }

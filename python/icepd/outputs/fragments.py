@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import write_text
+from ..run.atomic import write_text
 
 COLUMNS = "body,fragment,particles,volume,mass,equivalent_diameter,x,y,z"
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .atomic import Appender
-from .case import COMPONENTS, LineLoad
+from ..run.atomic import Appender
+from ..case import COMPONENTS, LineLoad
 
 HEADER = "time,position,force_per_length"
 
@@ -36,7 +36,7 @@ class LineLoadWriter:
     def restore(self, path, rows, case_file):
         """Keep the profiles of the first `rows` history rows (a resumed run redoes the rest). A file
         written with other bins (or none) cannot be continued: CaseError, as for history.csv."""
-        from .errors import CaseError
+        from ..errors import CaseError
 
         self.fh.close()
         with open(path) as fh:

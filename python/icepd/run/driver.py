@@ -20,18 +20,20 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from . import __version__, _core, checkpoint, fragments
+from .. import __version__, _core
+from . import checkpoint
+from ..outputs import fragments
 from .atomic import write_json, write_text
-from .case import Case
-from .errors import CaseError, OutputError, SimulationFailed
-from .frames import FrameWriter
-from .history import HistoryWriter, columns, row, whole_rows
-from .line_load import LineLoadWriter
+from ..case import Case
+from ..errors import CaseError, OutputError, SimulationFailed
+from ..outputs.frames import FrameWriter
+from ..outputs.history import HistoryWriter, columns, row, whole_rows
+from ..outputs.line_load import LineLoadWriter
 from .lock import NAME as LOCK_NAME, FolderLock
-from .model import Model, body_masses, build
-from .plots import line_load_plot, snapshot, write_all
+from ..model import Model, body_masses, build
+from ..outputs.plots import line_load_plot, snapshot, write_all
 from .progress import Progress
-from .strength import strengths
+from ..strength import strengths
 
 
 @dataclass
@@ -328,7 +330,6 @@ def run(case: Case, out=None, threads: int = 0, progress: bool = True, overwrite
     if out is not None:
         check_out(out, case.path.name)
     model = build(case, threads)
-    model.threads = threads
     if out is None:
         return _drive(model, None, None, t_start, progress)
     lock = _lock_folder(out, case, resume)

@@ -9,6 +9,7 @@ rows and frames were written at that point. The newest two are kept.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -17,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from .. import __version__
 from .atomic import atomic_path, write_json
-from .errors import CaseError
+from ..errors import CaseError
 
 KEEP = 2
 
@@ -57,17 +58,16 @@ def accepted(case) -> tuple:
     return (fingerprint(case), fingerprint(case, files=False), fingerprint(case, with_title=True, files=False))
 
 
+@functools.cache
 def build() -> str:
     """What identifies this icepd's code, beyond its version: a hash of the engine library and of the
     package's Python files. `ensure_run` reuses or resumes only runs made by the same build."""
-    if not hasattr(build, "id"):
-        from . import _core
-        h = hashlib.sha256(Path(_core.__file__).read_bytes())
-        root = Path(__file__).parent
-        for f in sorted(root.rglob("*.py")):  # the validation/ subpackage too
-            h.update(f.relative_to(root).as_posix().encode() + f.read_bytes())
-        build.id = h.hexdigest()[:16]
-    return build.id
+    from .. import _core
+    h = hashlib.sha256(Path(_core.__file__).read_bytes())
+    root = Path(__file__).parent.parent  # the package, every subpackage too
+    for f in sorted(root.rglob("*.py")):
+        h.update(f.relative_to(root).as_posix().encode() + f.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def _sha256(path):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .atomic import Appender, write_text
+from ..run.atomic import Appender, write_text
 
 BASE = ["time", "step", "kinetic_energy", "strain_energy", "broken_bond_fraction", "damage_mean"]
 RESULTANT = ("fx", "fy", "fz", "mx", "my", "mz")

@@ -12,7 +12,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from .atomic import atomic_path, write_text
+from ..run.atomic import atomic_path, write_text
 
 def _full(t):
     """(n, 6) symmetric tensors [xx, yy, zz, xy, yz, xz] as (n, 3, 3)."""

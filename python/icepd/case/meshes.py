@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import MAX_MAGNITUDE, OUT_OF_RANGE
+from . import MAX_MAGNITUDE, OUT_OF_RANGE
 
 
 class MeshError(ValueError):

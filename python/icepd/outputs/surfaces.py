@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import geometry
+from ..case import geometry
 
 
 def reference(shape, centre, extent):

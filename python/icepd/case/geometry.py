@@ -301,7 +301,7 @@ def picture(vertices, triangles, path, title=""):
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .plots import _save
+    from ..outputs.plots import _save
 
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     c, r = (lo + hi) / 2, (hi - lo).max() / 2

@@ -8,7 +8,7 @@ import fcntl
 import os
 from pathlib import Path
 
-from .errors import CaseError
+from ..errors import CaseError
 
 NAME = ".icepd.lock"
 
