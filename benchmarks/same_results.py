@@ -7,8 +7,9 @@ unchanged by a redesign). Run it once with each build's Python, then compare the
 
 For each bundled example it writes `NAME.check.json` (`icepd check --json`: particles, bonds, the
 stable and chosen time step, the step count) and `NAME.history.csv`, the history of its first 200
-steps on one thread (10 load steps under dynamic relaxation); with `--validation` also the quick validation's checks as printed, its store
-(validation.json, full precision) and the history.csv of each validation run that writes a folder.
+steps on one thread (10 load steps under dynamic relaxation); with `--validation` also the quick
+validation's checks as printed, its store (validation.json, full precision) and the history.csv of
+each validation run that writes a folder.
 """
 from __future__ import annotations
 
@@ -50,6 +51,7 @@ def main():
     p.add_argument("out")
     p.add_argument("--validation", action="store_true", help="also the quick validation runs")
     p.add_argument("--only", nargs="*", help="example names (default: all; none with no name)")
+    p.add_argument("--cases", nargs="*", default=[], help="with --validation: these cases only (default: all)")
     a = p.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -65,7 +67,7 @@ def main():
         # the printed checks and the store (validation.json) hold the measured values; runs that
         # write a run folder leave their history.csv
         log = subprocess.run([sys.executable, "-m", "icepd", "validate", "--quick", "--threads", "1",
-                              "--output", str(out / "validation.md"), "--runs", str(runs)],
+                              "--output", str(out / "validation.md"), "--runs", str(runs), *a.cases],
                              capture_output=True, text=True, check=False, cwd=ROOT).stdout
         (out / "validation_checks.txt").write_text("".join(x + "\n" for x in log.splitlines() if x[:4] in ("PASS", "FAIL")))
         (out / "validation_histories").mkdir(exist_ok=True)

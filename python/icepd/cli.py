@@ -234,7 +234,7 @@ def _compressive_note(m):
 
 
 def _afloat_note(w):
-    """Where a body in the water floats at rest (afloat.py), against where it is placed."""
+    """Where a body in the water floats at rest (the engine's model/afloat.rs), against where it is placed."""
     m = f"mass {w['mass']:.4g} kg, submerged {w['submerged_volume']:.4g} m^3 as placed"
     s = w["rest_shift"]
     if s is None:

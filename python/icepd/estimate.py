@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 
-from . import afloat, checks
+from . import checks
 from .model import SHORT_RANGE_BYTES_PER_PARTICLE, STRUCTURE_BYTES_PER_PARTICLE, body_masses, survey
 from .strength import strengths
 
@@ -151,7 +151,7 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
     bonds = sum(i.bonds for i in infos)
     rate = calibrate_rate(threads)
     pts, vols, ids = sv.points, sv.volumes, sv.body_ids
-    water = afloat.rest(case, infos, pts, vols, ids) if case.water else {}
+    water = sv.water
     if case.structures:
         nbytes += STRUCTURE_BYTES_PER_PARTICLE * particles
     if case.contact.short_range:

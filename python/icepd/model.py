@@ -145,6 +145,7 @@ class Survey:
     steps: int
     bytes: int  # the model's arrays
     interfaces: dict  # name -> calibration, where interfaces made the survey build the model
+    water: dict  # body -> where it floats at rest (model/afloat.rs): mass, submerged volumes, rest_shift
     points: np.ndarray  # (n, 3) reference positions in case order (before the engine orders them)
     volumes: np.ndarray
     body_ids: np.ndarray
@@ -156,7 +157,8 @@ def survey(case: Case, threads: int = 0) -> Survey:
         r = _core.survey_case(case_spec(case), threads)
     except ValueError as e:
         raise refused(case, e, "bodies") from None
-    s = Survey(_infos(r), r["stable_dt"], r["dt"], r["steps"], r["bytes"], dict(r["interfaces"]),
+    water = {w.pop("name"): w for w in r["water"]}
+    s = Survey(_infos(r), r["stable_dt"], r["dt"], r["steps"], r["bytes"], dict(r["interfaces"]), water,
                r["points"], r["volumes"], r["body_ids"])
     _start_watches(case, s.bodies, s.points, s.body_ids)
     limits.history_memory(case, s.dt, s.steps)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..case import from_dict
 from ..filters import butterworth
-from ..validate import Check, register
+from ..validate import Check, figure, register
 from .structures import EXAMPLES
 from .thin import _table
 
@@ -134,3 +134,67 @@ def impact_crushing(quick=False, threads=0):
                "icepd.filters), against the experiment's 3.4 kN at 0.095 ms:\n\n"
              + _table(["model", "low-pass", "peak (kN)", "at (ms)"], chain))
     return setup, checks, "", {}
+
+
+@register("impact_crushing_speeds", "Ice cylinder with crushing at 30, 90 and 150 m/s and three Poisson's ratios: "
+                                    "the Poisson's-ratio study's trends, impulse and fragments")
+def impact_crushing_speeds(quick=False, threads=0):
+    from .structures import _plot_impact, impact
+
+    dx = 1.44e-3 if quick else 7.2e-4
+    speeds = (30.0, 150.0) if quick else (30.0, 90.0, 150.0)
+    nus = (0.25, 0.33, 0.42)
+    runs = [impact(v, nu, dx, stiffness="constraint", material=CRUSHING, contact=GRANULAR, threads=threads)
+            for v in speeds for nu in nus]
+    by = {(r["v"], r["nu"]): r for r in runs}
+    checks = [Check(f"impulse / (m v0 − m v_end) at {r['v']:g} m/s, ν = {r['nu']}", r["impulse"] / r["dp"], 1.0, 0.05,
+                    "momentum balance (issue 26: within 5%)") for r in runs]
+    fast = [by[(150.0, nu)] for nu in nus]
+    falls = all(a["peak_smooth"] >= b["peak_smooth"] for a, b in zip(fast, fast[1:]))
+    checks.append(Check("20 µs-mean peak falls with ν at 150 m/s (1 = yes)", float(falls), 1.0, 0.0,
+                        "the Poisson's-ratio study Fig. 10: higher ν, lower peak", absolute=True))
+    finer = all(a["fragments"]["largest_mass_share"] >= b["fragments"]["largest_mass_share"]
+                for a, b in zip(fast, fast[1:]))
+    checks.append(Check("largest fragment's mass share falls with ν at 150 m/s (1 = yes)", float(finer), 1.0, 0.0,
+                        "the study Fig. 11: higher ν, more distributed fragmentation", absolute=True))
+    slow = [by[(30.0, nu)]["peak_smooth"] for nu in nus]
+    checks.append(Check("spread of the 20 µs-mean peaks over ν at 30 m/s, (max − min)/mean", (max(slow) - min(slow))
+                        / (sum(slow) / len(slow)), 0.0, 0.10, "the study: ν has minimal influence at 30 m/s",
+                        absolute=True))
+    rows = []
+    for r in runs:
+        fr = r["fragments"]
+        rows.append([f"{r['v']:g}", f"{r['nu']}", "PMB" if r["nu"] == 0.25 else "LPS", f"{r['peak'] / 1e3:.2f}",
+                     f"{r['peak_smooth'] / 1e3:.2f}", f"{r['t_peak_smooth'] * 1e3:.3f}", f"{r['impulse'] / r['mv']:.3f}",
+                     f"{r['impulse'] / r['dp']:.4f}", f"{r['damage']:.3f}", f"{fr['pieces_2_or_more_particles']:,}",
+                     f"{fr['single_particles']:,}", f"{fr['largest_mass_share']:.3f}",
+                     "-" if fr["median_diameter_broken_off"] is None else f"{fr['median_diameter_broken_off'] * 1e3:.2f}"])
+    fig = figure("figures/impact_crushing_speeds.png")
+    _plot_impact(runs, fig, f"Ice cylinder with crushing (constraint contact), Δx = {dx * 1e3:g} mm")
+    setup = (f"The ice cylinder of examples/ice_cylinder_impact.toml (D 18 mm, H 42 mm, E = 1.8 GPa, G0 = 11.14 J/m²) "
+             f"at Δx = {dx * 1e3:g} mm ({runs[0]['particles']:,} particles), 0.3 ms, with crushing as in "
+             "impact_crushing (compressive_strength 8.9 MPa at 1/s rising as ε̇^0.15, fragments with restitution 0.5 "
+             "and friction 0.3, constraint contact with the plate); ν = 0.25 is PMB, 0.33 and 0.42 LPS. The peak is "
+             "the plate's impulse per 1 µs through a trailing 20 µs mean; fragments are the connected pieces of "
+             "intact bonds at the end (docs/theory.md §13): pieces of 2 particles or more, loose single particles, "
+             "the largest piece's share of the mass and the mass-weighted median diameter of the pieces broken off.\n\n"
+             + _table(["v (m/s)", "ν", "model", "raw peak (kN)", "20 µs peak (kN)", "at (ms)", "impulse / m v0",
+                       "impulse / Δp", "mean damage", "pieces ≥ 2", "single", "largest share", "median d (mm)"], rows)
+             + "\n\n![plate force](figures/impact_crushing_speeds.png)")
+    loose = {v: sum(by[(v, nu)]["fragments"]["single_particles"] for nu in nus) / (len(nus) * runs[0]["particles"])
+             for v in speeds}
+    # P-wave modulus over E: the stiffness of laterally confined (uniaxial-strain) compression
+    confined = [(1 - nu) / ((1 + nu) * (1 - 2 * nu)) for nu in nus]
+    peaks = ", ".join(f"{r['peak_smooth'] / 1e3:.1f}" for r in fast)
+    note = (f"At 150 m/s the 20 µs-mean peaks are {peaks} kN for "
+            f"ν = {', '.join(str(nu) for nu in nus)}: they {'fall' if falls else 'rise or stay'} with ν, where the "
+            "study's elastic-brittle state-based runs fall (its Fig. 10). A likely reason: the compressive "
+            "strength is a bond's critical shortening σ_c/E, so ice compressed without room to spread sideways "
+            "(uniaxial strain, as at an impact face) crushes at up to σ_c M/E, with the P-wave modulus "
+            f"M/E = {', '.join(f'{c:.2f}' for c in confined)} at these ν: the strength the model gives rises with ν. "
+            "With crushing every run ends pulverised: loose single particles are "
+            + ", ".join(f"{100 * loose[v]:.0f}%" for v in speeds) + f" of the particles at {', '.join(f'{v:g}' for v in speeds)} "
+            "m/s, and the pieces broken off have the diameter of one particle, so fragment sizes here are the "
+            "lattice's, and the finer fragments with higher ν of the study's Fig. 11 cannot show: crushed ice "
+            "keeps no cohesion in this model (its fragments interact by granular contact only).")
+    return setup, checks, note, {}

@@ -75,27 +75,33 @@ def impact(v, nu=0.25, spacing=7.2e-4, end=3.0e-4, stiffness=None, threads=0, ma
     p1 = sim.momentum()[2]
     g = trailing_mean(mean, max(1, round(SMOOTH / (t[1] - t[0]))))
     i, j = int(np.argmax(f)), int(np.argmax(g))
+    from ..outputs.fragments import pieces, statistics
+
     return {"v": v, "nu": nu, "peak": float(f[i]), "t_peak": float(t[i]), "peak_smooth": float(g[j]),
             "t_peak_smooth": float(t[j]), "impulse": float(np.sum(mean[1:] * np.diff(t))), "dp": float(p1 - p0),
             "mv": mass * v, "t": t, "f": f, "mean": mean, "dt": m.dt, "particles": sim.particles,
-            "stiffness": m.contact_stiffness["plate"][0]}
+            "stiffness": m.contact_stiffness["plate"][0], "damage": float(sim.damage().mean()),
+            "fragments": statistics(pieces(m))["ice"]}
 
 
 def _plot_impact(runs, path, title):
     from ..outputs.plots import _save, plt
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=False)
-    for ax, v in zip(axes, sorted({r["v"] for r in runs})):
+    speeds = sorted({r["v"] for r in runs})
+    fig, axes = plt.subplots(1, len(speeds), figsize=(4 * len(speeds), 3.6), sharey=False, squeeze=False)
+    axes = axes[0]
+    colour = {nu: f"C{k}" for k, nu in enumerate(sorted({r["nu"] for r in runs}))}
+    for ax, v in zip(axes, speeds):
         for r in (r for r in runs if r["v"] == v):
             w = max(1, round(SMOOTH / (r["t"][1] - r["t"][0])))
-            ax.plot(r["t"] * 1e3, r["f"] / 1e3, lw=0.5, alpha=0.5)
-            ax.plot(r["t"] * 1e3, trailing_mean(r["mean"], w) / 1e3,
+            ax.plot(r["t"] * 1e3, r["f"] / 1e3, lw=0.5, alpha=0.4, color=colour[r["nu"]])
+            ax.plot(r["t"] * 1e3, trailing_mean(r["mean"], w) / 1e3, color=colour[r["nu"]],
                     label=f"ν = {r['nu']} ({'PMB' if r['nu'] == 0.25 else 'LPS'})")
         ax.set_title(f"{v:g} m/s")
         ax.set_xlabel("time (ms)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("plate force (kN); thin: raw, thick: trailing 20 µs mean")
+    axes[0].set_ylabel("plate force (kN)")
     axes[0].legend(fontsize=8)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(f"{title}; thin: raw, thick: trailing 20 µs mean", fontsize=10)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     _save(fig, path)

@@ -2,6 +2,7 @@
 //! constant, start check and limit; and the survey `icepd check` makes, the same path without the
 //! families (docs/case-format.md; the order below is the order of the refusals).
 
+use super::afloat::{rest, Rest};
 use super::case::CaseSpec;
 use super::checks::{boundary_selections, overlap, select, structures_start};
 use super::limits::{check_damping, check_speeds, runaway_speed, time_step};
@@ -30,6 +31,8 @@ pub struct Report {
     pub steps: u64,
     /// The model's arrays, bytes.
     pub bytes: usize,
+    /// Where the bodies in the water float at rest (survey only, afloat.rs).
+    pub water: Vec<Rest>,
 }
 
 /// An engine refusal without a key gets `key`.
@@ -141,6 +144,7 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
         dt,
         steps,
         bytes: sim.bytes(),
+        water: Vec::new(),
     };
     Ok((sim, report))
 }
@@ -220,6 +224,7 @@ pub fn survey(case: &CaseSpec) -> Result<(Report, Points), Error> {
         dt,
         steps,
         bytes,
+        water: rest(case, &pts),
     };
     Ok((report, pts))
 }

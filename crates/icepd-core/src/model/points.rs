@@ -121,11 +121,7 @@ pub fn body_points(case: &CaseSpec) -> Result<Points, Error> {
             }
         };
         for h in &b.holes {
-            let keep: Vec<bool> = x.iter().map(|&p| !h.contains(p)).collect();
-            let mut k = keep.iter();
-            x.retain(|_| *k.next().unwrap());
-            let mut k = keep.iter();
-            v.retain(|_| *k.next().unwrap());
+            (x, v) = x.into_iter().zip(v).filter(|(p, _)| !h.contains(*p)).unzip();
         }
         if x.is_empty() {
             return Err(Error::invalid(
@@ -177,4 +173,25 @@ pub fn pairwise_sum(x: &[f64]) -> f64 {
     let half = n / 2;
     let half = half - half % 8;
     pairwise_sum(&x[..half]) + pairwise_sum(&x[half..])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pairwise_sum;
+
+    #[test]
+    fn pairwise_sum_takes_numpys_order() {
+        // numpy 2.4: np.full(n, 0.1).sum() and (np.arange(n) * 1e-3 + 0.37).sum(); a running sum of
+        // 1000 tenths gives 99.9999999999986
+        for (n, tenths, ramp) in [
+            (7, 0.7, 2.6109999999999998),
+            (100, 9.999999999999998, 41.95000000000001),
+            (1000, 100.00000000000001, 869.4999999999999),
+            (12345, 1234.5, 80760.98999999999),
+        ] {
+            assert_eq!(pairwise_sum(&vec![0.1; n]), tenths, "{n} tenths");
+            let r: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3 + 0.37).collect();
+            assert_eq!(pairwise_sum(&r), ramp, "{n} ramp");
+        }
+    }
 }
