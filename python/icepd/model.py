@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, limits
+from . import _core
 from .case import Case, Shape
 from .errors import CaseError
 from .case.spec import body_model, case_spec, spec
@@ -133,7 +133,7 @@ def step_count(end: float, dt: float):
 
 
 def _infos(report):
-    return [BodyInfo(**b) for b in report["bodies"]]
+    return [BodyInfo(**dict(b, failure_strain=list(b["failure_strain"]))) for b in report["bodies"]]
 
 
 @dataclass
@@ -154,23 +154,22 @@ class Survey:
 def survey(case: Case, threads: int = 0) -> Survey:
     """The build's checks, bonds, stable step and memory, without the families."""
     try:
-        r = _core.survey_case(case_spec(case), threads)
+        r = _core.survey_case(_engine_case(case), threads)
     except ValueError as e:
         raise refused(case, e, "bodies") from None
     water = {w.pop("name"): w for w in r["water"]}
     s = Survey(_infos(r), r["stable_dt"], r["dt"], r["steps"], r["bytes"], dict(r["interfaces"]), water,
                r["points"], r["volumes"], r["body_ids"])
-    _start_watches(case, s.bodies, s.points, s.body_ids)
-    limits.history_memory(case, s.dt, s.steps)
     return s
 
 
-def _start_watches(case, infos, pts, ids):
-    """Every `output.max_displacement` region selects particles of its body."""
-    index = {i.name: i.index for i in infos}
-    for w in case.max_displacement:
-        if w.region is not None and not (inside(w.region, pts) & (ids == index[w.body])).any():
-            raise CaseError(case.path.name, f"{w.key}.region", f"selects no particle of body {w.body!r}")
+def _engine_case(case: Case) -> dict:
+    """The case as the engine builds it (case/spec.py `case_spec`), with what its start limits need
+    of [output]: the history rows held in memory and the watched regions."""
+    from .outputs.history import columns
+
+    return dict(case_spec(case), output={"history_every": case.history_every, "history_columns": len(columns(case)),
+                                         "watches": spec(case.max_displacement)})
 
 
 def build(case: Case, threads: int = 0) -> Model:
@@ -178,10 +177,9 @@ def build(case: Case, threads: int = 0) -> Model:
     if not (isinstance(threads, int) and threads >= 0):
         raise ValueError(f"threads must be a whole number, 0 for all cores, not {threads!r}")
     try:
-        sim, r = _core.build(case_spec(case), threads)
+        sim, r = _core.build(_engine_case(case), threads)
     except ValueError as e:
         raise refused(case, e, "bodies") from None
-    limits.history_memory(case, r["dt"], r["steps"])
     model = Model(case, sim, _infos(r), [tuple(x) for x in r["boundary_names"]], r["dt"], r["steps"],
                   structure_names=list(case.structures), contact_stiffness=dict(r["contact_stiffness"]),
                   interfaces=dict(r["interfaces"]), threads=threads)

@@ -78,6 +78,7 @@ fn case() -> CaseSpec {
         water: None,
         solver: SolverSpec::default(),
         time: TimeSpec { end: 1e-5, dt: None, safety: 0.7 },
+        output: Default::default(),
     }
 }
 

@@ -2,7 +2,7 @@
 closed, outward-oriented triangle meshes (docs/geometry.md has the parametrisation with pictures),
 and the surfaces of revolution the frames draw primitives with.
 
-Both return ``(vertices, triangles)`` that pass :func:`icepd.meshes.check`; ``icepd geometry``
+Both return ``(vertices, triangles)`` that pass :func:`icepd.case.meshes.check`; ``icepd geometry``
 writes them as STL, and a case can name them directly as a structure shape (case-format.md).
 """
 from __future__ import annotations

@@ -5,7 +5,7 @@
 use super::afloat::{rest, Rest};
 use super::case::CaseSpec;
 use super::checks::{boundary_selections, overlap, select, structures_start};
-use super::limits::{check_damping, check_speeds, runaway_speed, time_step};
+use super::limits::{check_damping, check_history, check_speeds, runaway_speed, time_step};
 use super::points::{body_points, pairwise_sum, Points};
 use super::report::BodyReport;
 use crate::contact::structure::Structure;
@@ -100,6 +100,7 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
     sim.enable_contact(&case.contact);
     let (dt, steps) = time_step(case, sim.stable_dt)?;
     let wave = wave_speeds(&bodies);
+    check_history(case, dt, steps)?;
     check_speeds(case, &wave, dt)?;
     sim.dt = dt;
 
@@ -180,6 +181,11 @@ pub fn survey(case: &CaseSpec) -> Result<(Report, Points), Error> {
     for ld in &case.loads {
         select(case, &ld.region, &ld.body, &ld.spec.key, &pts.x, &pts.body)?;
     }
+    for w in &case.output.watches {
+        if let Some(region) = &w.region {
+            select(case, region, &w.body, &w.key, &pts.x, &pts.body)?;
+        }
+    }
     structures_start(case, &pts)?;
     count_particles(&mut bodies, &pts.body);
     let sv = survey_model(&pts.x, &pts.volume, &pts.body, &params).map_err(keyed("bodies"))?;
@@ -214,6 +220,7 @@ pub fn survey(case: &CaseSpec) -> Result<(Report, Points), Error> {
         }
     }
     let (dt, steps) = time_step(case, stable)?;
+    check_history(case, dt, steps)?;
     check_speeds(case, &wave_speeds(&bodies), dt)?;
     let report = Report {
         bodies,

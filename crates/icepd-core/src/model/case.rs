@@ -27,6 +27,34 @@ pub struct CaseSpec {
     pub water: Option<WaterCase>,
     pub solver: SolverSpec,
     pub time: TimeSpec,
+    /// What the start limits need of `[output]`; nothing written by default.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[output]` as far as the start checks go: the history rows a run holds in memory until it ends
+/// (for the plots and the summary), and the regions whose largest displacement is watched.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct OutputSpec {
+    /// Seconds between history rows; `None` for the package's default stride.
+    #[serde(default)]
+    pub history_every: Option<f64>,
+    /// Columns of history.csv (the package's column list, outputs/history.py).
+    #[serde(default)]
+    pub history_columns: usize,
+    /// `output.max_displacement` entries.
+    #[serde(default)]
+    pub watches: Vec<WatchCase>,
+}
+
+/// An `output.max_displacement` entry: the body and, if given, the region watched.
+#[derive(Clone, Debug, Deserialize)]
+pub struct WatchCase {
+    /// Its case key.
+    pub key: String,
+    pub body: String,
+    #[serde(default)]
+    pub region: Option<Shape>,
 }
 
 /// `[time]`.
@@ -85,6 +113,9 @@ impl TryFrom<BodyShapeRecord> for BodyShape {
         let shape = Shape::try_from(crate::spec::records::ShapeRecord::primitive(r.kind, r.params))?;
         if !shape.is_primitive_solid() {
             return Err(format!("a body's shape is a box, cylinder, sphere or points, not a {kind}"));
+        }
+        if let Shape::Cylinder { axis, .. } = shape {
+            crate::geometry::shape::unit(axis).ok_or("cylinder axis is zero")?;
         }
         Ok(BodyShape::Lattice(shape))
     }

@@ -17,6 +17,10 @@ pub const SPEED_SHARE: f64 = 0.5;
 /// A structure may move at most this share of the finest body's contact radius (half its spacing)
 /// in one step; further, it could pass through a particle between two contact evaluations.
 pub const STEP_SHARE: f64 = 1.0;
+/// A history row is held in memory as Python floats until the run ends (for the plots and the
+/// summary): 40 B per value measured (tracemalloc, rows of 12 floats), plus the 8 B array copy the
+/// plots make.
+pub const ROW_VALUE_BYTES: f64 = 48.0;
 /// A run of more steps could not finish (a trillion steps at a microsecond each is eleven days).
 pub const MAX_STEPS: f64 = 1e12;
 
@@ -146,6 +150,31 @@ pub fn check_speeds(case: &CaseSpec, wave_speed: &[f64], dt: f64) -> Result<(), 
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// Refuse an `output.history_every` that keeps more history rows than half the memory available.
+pub fn check_history(case: &CaseSpec, dt: f64, steps: u64) -> Result<(), Error> {
+    let o = &case.output;
+    let Some(every) = o.history_every else { return Ok(()) };
+    let stride = ((every / dt).round_ties_even() as u64).max(1);
+    let rows = steps / stride + 2;
+    let need = rows as f64 * o.history_columns as f64 * ROW_VALUE_BYTES;
+    let Some(avail) = crate::model::points::available_memory() else { return Ok(()) };
+    if need > avail / 2.0 {
+        let gib = (1u64 << 30) as f64;
+        return Err(Error::invalid(
+            "output.history_every",
+            format!(
+                "{} s gives {} history rows of {} columns, ~{:.1} GiB held until the run ends, more than half the {:.1} GiB available; write rows less often",
+                g(every, 6),
+                g(rows as f64, 3),
+                o.history_columns,
+                need / gib,
+                avail / gib
+            ),
+        ));
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! (docs/case-format.md "Shapes", "Time functions"), checked into the engine's enums.
 
 use crate::forces::time_fn::TimeFn;
-use crate::geometry::shape::{unit, Shape};
+use crate::geometry::shape::Shape;
 use crate::geometry::vec3::V3;
 use serde::Deserialize;
 
@@ -41,16 +41,14 @@ impl TryFrom<ShapeRecord> for Shape {
         Ok(match r.kind.as_str() {
             "plane" => r.numbers(6).map(|p| Shape::Plane { point: v3(p, 0), normal: v3(p, 3) })?,
             "box" => r.numbers(6).map(|p| Shape::Box { min: v3(p, 0), max: v3(p, 3) })?,
+            // a zero axis is refused where it is used: a body's lattice (model/case.rs) or a
+            // structure's surface (contact/structure.rs)
             "cylinder" => {
-                let p = r.numbers(8)?;
-                if unit(v3(p, 3)).is_none() {
-                    return Err("cylinder axis is zero".into());
-                }
-                Shape::Cylinder { base: v3(p, 0), axis: v3(p, 3), radius: p[6], length: p[7] }
+                r.numbers(8).map(|p| Shape::Cylinder { base: v3(p, 0), axis: v3(p, 3), radius: p[6], length: p[7] })?
             }
             "sphere" => r.numbers(4).map(|p| Shape::Sphere { center: v3(p, 0), radius: p[3] })?,
             "mesh" => {
-                let (vertices, triangles) = r.points.ok_or("a mesh needs vertices and triangles")?;
+                let (vertices, triangles) = r.points.ok_or("a mesh structure needs vertices and triangles")?;
                 Shape::Mesh { vertices, triangles }
             }
             k => return Err(format!("unknown shape {k}")),
