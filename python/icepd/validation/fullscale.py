@@ -237,24 +237,41 @@ NU = [("pmb", 0.25), ("lps", 0.33), ("lps", 0.4)]
 PROP_Q = ("fx", "fy", "fz", "mx", "my", "mz")
 
 
-def _propeller_case(quick):
+def _propeller_case(quick, crushing=False):
     case = load(EXAMPLES / "propeller_milling.toml")
-    if not quick:
+    if not quick and not crushing:
         return case
     raw = copy.deepcopy(case.raw)
-    raw["bodies"]["block"]["spacing"] = 0.1
-    raw["boundaries"][0]["region"]["box"]["min"][0] = 2.3
-    raw["time"]["end"] = 0.3
+    if quick:
+        raw["bodies"]["block"]["spacing"] = 0.1
+        raw["boundaries"][0]["region"]["box"]["min"][0] = 2.3
+        raw["time"]["end"] = 0.3
+    if crushing:  # the crushing of impact_crushing (docs/theory.md §14, §15)
+        from .crushing import CRUSHING, GRANULAR
+
+        raw["materials"]["ice"].update(CRUSHING)
+        raw["title"] = raw.get("title", "") + ", with crushing ice"
+        raw.setdefault("contact", {}).update(GRANULAR)
     return from_dict(raw, case.path)
 
 
 @register("propeller_milling", "Ice-class propeller milling an ice block: loads and fragments against "
                                "Poisson's ratio (the Poisson's-ratio study)")
 def propeller_milling(quick=False, threads=0):
-    case = _propeller_case(quick)
+    return _propeller_milling(quick, threads, crushing=False)
+
+
+@register("propeller_milling_crushing", "Ice-class propeller milling an ice block with crushing ice: loads and "
+                                        "fragments against Poisson's ratio, beside propeller_milling (issue 26)")
+def propeller_milling_crushing(quick=False, threads=0):
+    return _propeller_milling(quick, threads, crushing=True)
+
+
+def _propeller_milling(quick, threads, crushing):
+    case = _propeller_case(quick, crushing)
     params = [Parameter("materials.ice.model", [m for m, _ in NU]),
               Parameter("materials.ice.poissons_ratio", [nu for _, nu in NU])]
-    out = runs_dir() / ("propeller_nu_quick" if quick else "propeller_nu")
+    out = runs_dir() / ("propeller_nu" + ("_crushing" if crushing else "") + ("_quick" if quick else ""))
     qs = [Quantity(f"propeller.{c}", "peak") for c in ("fx", "mx")] + [
         Quantity(f"propeller.mean_{c}", "mean") for c in ("fx", "mx")]
     rows = sweep(case, params, out, qs, None, zipped=True, threads=threads, progress=True)
@@ -316,7 +333,11 @@ def propeller_milling(quick=False, threads=0):
              f"fracture parameters are lost from its text; these are icepd's choices (the example says why "
              f"s0 = 5e-4 rather than the impact case's G0). With s0 given directly the three materials have the "
              f"same strength but not the same fracture energy (PMB's and LPS's G0(s0) differ).")
-    fig = "figures/propeller_milling" + ("_quick" if quick else "") + ".png"
+    if crushing:
+        setup += (" With crushing (as impact_crushing): compressive_strength 8.9 MPa at 1/s rising as ε̇^0.15 "
+                  "(Jones 1997), fragments with restitution 0.5 and friction 0.3 (docs/theory.md §14, §15); "
+                  "compare with propeller_milling, the same runs without it.")
+    fig = "figures/propeller_milling" + ("_crushing" if crushing else "") + ("_quick" if quick else "") + ".png"
     _propeller_figure(res, hists, figure(fig), case)
     return setup, checks, " ".join(lines), {"figure": fig, "results": {str(k): v for k, v in res.items()}}
 
