@@ -391,3 +391,54 @@ def _plot_sheet(t, f, pos, d, x0, path, quick):
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     _save(fig, path)
+
+
+@register("ice_sheet_contact_stiffness", "Ice sheet against the cylinder: loads against the contact penalty "
+                                         "stiffness (x0.5, x1, x2; issue 26)")
+def ice_sheet_contact_stiffness(quick=False, threads=0):
+    """examples/ice_sheet_cylinder.toml (to 0.3 s quick, 1 s full) with the cylinder's penalty at 0.5, 1
+    and 2 times its automatic value: the largest and the mean force of 1 ms rows (each row the exact
+    time mean, `cylinder.mean_fy`) and the impulse from first contact on."""
+    from ..case import load
+    from ..outputs.history import read
+    from ..run.driver import ensure_run
+    from .thin import _table
+
+    base = load(EXAMPLES / "ice_sheet_cylinder.toml")
+    k = build(base, threads).contact_stiffness["cylinder"][0]
+    res = {}
+    for scale in (0.5, 1.0, 2.0, "constraint"):
+        raw = copy.deepcopy(base.raw)
+        raw["time"]["end"] = 0.3 if quick else 1.0
+        raw["structures"]["cylinder"]["contact_stiffness"] = scale if scale == "constraint" else scale * k
+        case = from_dict(raw, EXAMPLES / "ice_sheet_cylinder.toml")
+        name = scale if scale == "constraint" else f"{scale:g}"
+        out = runs_dir() / f"ice_sheet_stiffness_{name}{'_quick' if quick else ''}"
+        s = ensure_run(case, out, threads)
+        h = read(out / "history.csv")
+        t, f = h["time"], -h["cylinder.mean_fy"]  # the ice pushes the cylinder back (−y)
+        dt = np.diff(t, prepend=t[0])
+        on = np.flatnonzero(f > 0)
+        w = t >= (t[on[0]] if len(on) else 0.0)
+        res[scale] = {"peak": float(f.max()), "mean": float(f[w].mean()), "impulse": float((f * dt).sum()),
+                      "dt": s["dt"], "particles": s["particles"]}
+    checks = []
+    for scale in (0.5, 2.0):
+        for key, label in (("peak", "largest 1 ms-mean force"), ("mean", "mean force from first contact"),
+                           ("impulse", "impulse")):
+            checks.append(Check(f"{label}, k x{scale:g} / k", res[scale][key] / res[1.0][key], 1.0, 0.05,
+                                "issue 26: less than 5% change"))
+    for key, label in (("peak", "largest 1 ms-mean force"), ("mean", "mean force from first contact"),
+                       ("impulse", "impulse")):
+        checks.append(Check(f"{label}, constraint contact / k", res["constraint"][key] / res[1.0][key], 1.0, 0.05,
+                            "issue 26: the penalty's answer against the contact without one"))
+    rows = [["constraint" if s == "constraint" else f"{s:g} k", "-" if s == "constraint" else f"{s * k:.3g}",
+             f"{r['dt']:.3e}", f"{r['peak']:.2f}", f"{r['mean']:.3f}", f"{r['impulse']:.4f}"] for s, r in res.items()]
+    setup = (f"examples/ice_sheet_cylinder.toml to {0.3 if quick else 1.0:g} s (the sheet 0.5 x 0.5 x 0.005 m, one "
+             f"layer, {res[1.0]['particles']:,} particles, the cylinder at 50 mm/s after a 10 ms ramp) with the "
+             f"cylinder's penalty stiffness k (automatic: {k:.3g} N/m per particle) halved and doubled, and with "
+             "the constraint contact (no penalty, docs/theory.md §10); forces from the history's exact 1 ms row "
+             "means.\n\n"
+             + _table(["penalty", "N/m", "dt (s)", "largest 1 ms mean (N)", "mean from first contact (N)",
+                       "impulse (N s)"], rows))
+    return setup, checks, "", {}
