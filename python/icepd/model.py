@@ -113,7 +113,7 @@ def derived(case: Case):
             d = _core.body_constants(body_model(case.materials[b.material], b))
         except ValueError as e:
             raise refused(case, e, f"bodies.{name}") from None
-        out.append(BodyInfo(**dict(d, name=name, index=idx)))
+        out.append(_info(dict(d, name=name, index=idx)))
     return out
 
 
@@ -132,8 +132,13 @@ def step_count(end: float, dt: float):
     return max(1, math.ceil(end / dt - 1e-9)) if dt > 0 else None
 
 
+def _info(b: dict) -> BodyInfo:
+    """A body as the engine reports it (model/report.rs `BodyReport`)."""
+    return BodyInfo(**dict(b, failure_strain=list(b["failure_strain"])))
+
+
 def _infos(report):
-    return [BodyInfo(**dict(b, failure_strain=list(b["failure_strain"]))) for b in report["bodies"]]
+    return [_info(b) for b in report["bodies"]]
 
 
 @dataclass
@@ -158,9 +163,8 @@ def survey(case: Case, threads: int = 0) -> Survey:
     except ValueError as e:
         raise refused(case, e, "bodies") from None
     water = {w.pop("name"): w for w in r["water"]}
-    s = Survey(_infos(r), r["stable_dt"], r["dt"], r["steps"], r["bytes"], dict(r["interfaces"]), water,
-               r["points"], r["volumes"], r["body_ids"])
-    return s
+    return Survey(_infos(r), r["stable_dt"], r["dt"], r["steps"], r["bytes"], dict(r["interfaces"]), water,
+                  r["points"], r["volumes"], r["body_ids"])
 
 
 def _engine_case(case: Case) -> dict:
