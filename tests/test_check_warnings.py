@@ -48,8 +48,8 @@ shape = { cone = { base = [5.5, 0.0, -1.0], axis = [0, 0, 1], radius = 2.0, angl
      "range of ice"),
     # a floe three layers thick against a cone (0.1 m through 0.3 m) bends 0.4x too soft
     (FLOE.replace("SPACING", "0.1"), "bodies.floe.thin", "thin = true corrects"),
-    # two layers cannot bend at all
-    (FLOE.replace("SPACING", "0.15"), "bodies.floe.spacing", "cannot carry bending"),
+    # two layers bend at a third of the continuum's stiffness
+    (FLOE.replace("SPACING", "0.15"), "bodies.floe.thin", "breaks into particles instead of bending"),
 ])
 def test_set_up_mistakes_warn_and_strict_refuses(tmp_path, text, key, words):
     rc, out, err = _check(tmp_path, text)

@@ -143,3 +143,52 @@ shear_fracture_energy = 0.5
     assert rep["interfaces"]["bond"]["tensile_bonds"] > 0
     rc, out, err = run_cli("run", p, "--out", tmp_path / "run", "--quiet")
     assert rc == 0, err
+
+
+def test_one_and_two_layer_thin_plates_report_bending_pairs(tmp_path):
+    # docs/theory.md §6c: one weight per layer sets the membrane modulus, the bending pairs add the
+    # bending the bonds lack (reported in the uniaxial measure: 8/9 of sqrt(1.2) at one layer)
+    for thickness, layers, bending in ((0.004, 1, 8 / 9 * 1.2 ** 0.5), (0.008, 2, None)):
+        rc, out, _ = _check(_plate(tmp_path, thickness, "thin = true"))
+        body = json.loads(out)["bodies"]["plate"]
+        assert rc == 0 and body["layers"] == layers
+        assert body["plate_moduli"][0] == pytest.approx(1.0, abs=1e-9)
+        if bending is not None:
+            assert body["plate_moduli"][1] == pytest.approx(bending, abs=1e-9)
+        else:
+            assert 0.97 < body["plate_moduli"][1] < 1.0
+        # without thin the same plate has none (one layer) or a third (two) of the bending
+        rc, out, _ = _check(_plate(tmp_path, thickness))
+        assert json.loads(out)["bodies"]["plate"]["plate_moduli"][1] < 0.4
+    rc, out, _ = run_cli("check", _plate(tmp_path, 0.004, "thin = true"))
+    assert "bending pairs" in out and "membrane tension" in out
+
+
+def test_flexural_strength_refused_on_one_layer(tmp_path):
+    p = _plate(tmp_path, 0.004, "thin = true")
+    p.write_text(p.read_text().replace("critical_stretch = 0.01", "flexural_strength = 0.5e6"))
+    rc, out, err = _check(p)
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "bodies.plate:" in err and "at least 2 layers" in err, err
+
+
+def _sheet_case(thin):
+    # a one-layer 12 mm steel plate 480 mm square (a/h = 40), simply supported, under 10 kPa
+    from icepd.validation.thin import ss_plate_case
+
+    return ss_plate_case(1, "thin" if thin else "off", 0.48)
+
+
+def test_one_layer_thin_plate_bends_like_kirchhoff_and_runs_thread_independent():
+    # Navier's centre deflection at a/h = 40 is 1.059x (the plate's edges soften it within a
+    # horizon, docs/theory.md §6c); without thin the single layer has no bending stiffness at all
+    from icepd.validation.thin import E, NU, navier_square, plate_time
+
+    aw, _ = navier_square(NU)
+    d = E * THICK ** 3 / (12 * (1 - NU ** 2))
+    w_ref = aw * 1.0e4 * 0.48 ** 4 / d
+    h1 = run(_sheet_case(True), None, threads=1, progress=False).history
+    h2 = run(_sheet_case(True), None, threads=2, progress=False).history
+    assert h1.keys() == h2.keys() and all(np.array_equal(h1[k], h2[k]) for k in h1)
+    w = float(np.mean(h1["c.max_displacement"][h1["time"] >= 6.5e-3 * plate_time(0.48)]))
+    assert 1.0 < w / w_ref < 1.1, w / w_ref

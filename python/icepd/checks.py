@@ -21,7 +21,7 @@ MATERIAL_RANGES = (
 POISSON_RANGE = (0.1, 0.45)  # ice 0.29-0.33, metals ~0.3, concrete ~0.2 (LPS; PMB has 1/4)
 # A body is plate- or beam-like when its thinnest extent is at most this share of its largest.
 SLENDER = 1 / 3
-# Bending off by more than this share at 3-16 layers gets a warning.
+# Bending off by more than this share at 1-16 layers without thin = true gets a warning.
 BENDING_TOLERANCE = 0.15
 # Times sampled along a moving structure's travel.
 SAMPLES = 129
@@ -72,16 +72,14 @@ def layers(case, infos, pts, ids):
         n = info.layers
         if n == 0:
             continue  # not on a lattice (a points file): no layer count
-        if n < 3:
-            out.append((f"bodies.{name}.spacing",
-                        f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: a body this "
-                        "thin cannot carry bending (a floe or beam breaks into particles instead of bending); docs/"
-                        "theory.md §6b asks for at least 3 layers with thin = true, so a spacing of at most "
-                        f"{ext[0] / 3:.3g} m"))
-        elif info.plate is not None and not b.thin and abs(info.plate[1] - 1) > BENDING_TOLERANCE:
+        if b.thin:
+            continue  # weighted at 3-16 layers, bending pairs at 1-2 (docs/theory.md §6b, §6c)
+        if info.plate is not None and abs(info.plate[1] - 1) > BENDING_TOLERANCE:
             out.append((f"bodies.{name}.thin",
-                        f"{n} particle layers through its {ext[0]:.3g} m thickness: it bends with {info.plate[1]:.2f}x "
-                        "the continuum's stiffness; thin = true corrects that at 3-16 layers (docs/theory.md §6b)"))
+                        f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: it bends "
+                        f"with {info.plate[1]:.2f}x the continuum's stiffness (a floe or beam this thin breaks into "
+                        "particles instead of bending); thin = true corrects that at 1-16 layers (docs/theory.md "
+                        "§6b, §6c)"))
     return out
 
 

@@ -250,11 +250,12 @@ def _bending_note(layers, moduli, thin):
     m, b = moduli
     s = (f"{layers} layer{'s' if layers > 1 else ''} through its thinnest dimension: as a plate it has "
          f"{b:.2f}x the continuum's bending and {m:.2f}x its membrane stiffness")
-    if thin and layers >= 3:
-        return s + " (thin = true)"
-    if layers < 3:
-        return s + "; at least 3 layers are needed to bend right (docs/theory.md §6b)"
-    return s + "; thin = true corrects it (docs/theory.md §6b)" if abs(b - 1) > 0.05 else s
+    if thin and layers == 1:
+        return s + (" (thin = true: bending pairs; one layer's bonds do not stretch in bending, so it cracks "
+                    "through its thickness only in membrane tension, docs/theory.md §6c)")
+    if thin:
+        return s + (" (thin = true" + (", with bending pairs)" if layers <= 2 else ")"))
+    return s + "; thin = true corrects it (docs/theory.md §6b, §6c)" if abs(b - 1) > 0.05 else s
 
 
 def cmd_bench(a):

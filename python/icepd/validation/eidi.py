@@ -77,9 +77,9 @@ def eidi(quick=False, threads=0):
              f"over the 60 mm circle at the centre. Δx = {1e3 * sp:g} mm: {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.3e} s, {s['steps']:,} steps in {s['wall_seconds']:.0f} s. "
              f"Stripping rate at the end of the pulse (1 ms): {100 * at_pulse_end:.1f}%."
-             + (" The coarse spacing leaves one particle layer in the skin (bond-based PD gives a single layer "
-                "no bending stiffness of its own: the skin bends only through the ice bonded to it) and two in "
-                "the ice, which the 3 mm box rounds to 4 mm." if quick else ""))
+             + (" The coarse spacing leaves one particle layer in the skin and two in the ice, which the 3 mm box "
+               "rounds to 4 mm; with `thin = true` both bend as plates, through bending pairs (docs/theory.md "
+               "§6c)." if quick else ""))
     notes = ("The EIDI study's material table and pulse amplitude were lost in the text extraction, so the values are "
              "chosen, not the study's: ice E = 9 GPa (the polycrystalline value of Petrenko & Whitworth, "
              "*Physics of Ice*, 1999), ρ = 900 kg/m³, G0 = K_IC²/E = 1.1 J/m² with K_IC = 0.1 MPa·m^½ "
@@ -92,48 +92,40 @@ def eidi(quick=False, threads=0):
              "(2019) 055304) are not used, the model being energy-based. Pulse peak 2 kN (the `eidi_amplitude` "
              "sweep shows the sensitivity). The comparison is therefore of the shape of the history: onset "
              "during the pulse, a sharp rise while it acts, a slower rise after.")
-    if quick:
-        notes += (" Seen in the coarse run (pictures above, 2 kN): a ring crack around the loaded circle and a "
-                  "second, near-circular one at r ≈ 0.15 m by 0.5 ms, radial and spiral cracks between them by "
-                  "1 ms, then the central ice shatters and is thrown off; what stays by 6 ms is ice along the two "
-                  "clamped edges, densest at their corner, and a few pieces at the free corner. The EIDI study instead "
-                  "sees five main radial cracks from the centre to the four edges and the free corner. The "
-                  f"stripping rate rises more slowly after the pulse than the study's ({100 * strip[-1]:.0f}% at "
-                  f"{1e3 * t[-1]:.3g} ms against 86%).")
-    else:
-        notes += " " + _resolution_note(out, t, strip)
+    if not quick:
+        conv, text = _convergence(t, strip)
+        checks += conv
+        notes += " " + text
     return setup, checks, notes, {"figure": fig}
 
 
-def _resolution_note(out, t, strip):
-    """What the resolved run (Δx = 1 mm) changes against the coarse one, from both histories."""
-    h = read(Path(out) / "history.csv")
+def _convergence(t, strip):
+    """The resolved run (Δx = 1 mm) against the coarse one (Δx = 2 mm, the quick variant's run folder):
+    onset and stripping history over their common times, as checks and a sentence."""
     coarse = runs_dir() / "eidi_coarse" / "history.csv"
     if not coarse.exists():
-        return ""
+        return [], "(The coarse run, `icepd validate --quick eidi`, was not found beside this one: no convergence check.)"
     c = read(coarse)
     tc, sc = c["time"], c["adhesion.stripping_rate"]
+    onset = 1e3 * float(t[np.argmax(strip > 0)]) if np.any(strip > 0) else float("nan")
+    onset_c = 1e3 * float(tc[np.argmax(sc > 0)]) if np.any(sc > 0) else float("nan")
+    common = t[t <= tc[-1]]
+    gap = np.abs(np.interp(common, t, strip) - np.interp(common, tc, sc))
+    worst = float(gap.max())
+    checks = [
+        Check("peeling onset, Δx = 1 mm against 2 mm", onset - onset_c, 0.0, 0.05, "convergence (issue 24)",
+              absolute=True, unit="ms"),
+        Check("largest stripping-rate difference, Δx = 1 mm against 2 mm", worst, 0.0, 0.05,
+              "convergence (issue 24)", absolute=True),
+    ]
 
-    def row(tt, ss, hh):
-        onset = 1e3 * float(tt[np.argmax(ss > 0)])
-        return (f"onset {onset:.2f} ms, {100 * _at(tt, ss, 1e-3):.1f}% at 1 ms, {100 * _at(tt, ss, 2e-3):.1f}% at "
-                f"2 ms, {100 * float(ss[-1]):.1f}% at 6 ms; broken-bond fraction at 1 ms "
-                f"{float(np.interp(1e-3, tt, hh['broken_bond_fraction'])):.3f}, largest kinetic energy "
-                f"{float(hh['kinetic_energy'].max()):.2f} J")
+    def row(tt, ss):
+        return ", ".join(f"{100 * _at(tt, ss, w):.1f}% at {1e3 * w:g} ms" for w in (0.5e-3, 1e-3, 2e-3, tt[-1]))
 
-    return ("What the resolved run changes (Δx = 1 mm against 2 mm, same 2 kN pulse): " + row(t, strip, h)
-            + " against " + row(tc, sc, c) + ". With two particle layers the skin bends on its own and "
-            "carries the flexural wave out from the coil; the interface unzips behind it as a growing disc "
-            "(detachment picture at 1 ms: a disc of radius ≈ 0.19 m detached while the ice on it is still "
-            "mostly whole), so the ice comes off in larger pieces with fewer broken bonds, and by 3 ms all of it "
-            "has come off but a few particles at the clamped corner, over the clamped edges too. The one-layer skin of the coarse run has no bending stiffness of its own, moves "
-            "with the ice locally, shatters it over the coil and keeps the ice along the clamped edges. Both "
-            "differ from the EIDI study (86% at 6 ms, the ice staying along the clamped edges): the resolved "
-            "model at 2 kN strips too much, the coarse one too little; with the study's amplitude unknown "
-            "(lost in its text) the 2 kN pulse is ours, and the coarse sweep (`eidi_amplitude`) shows 80% "
-            "needs ~1.4 N·s there; `eidi_resolved` runs the resolved model at a lower amplitude. (This run was "
-            "cut by a session's end at 3.0 ms and resumed from its checkpoint: its wall time above is the "
-            "second segment's; the first, 19,944 steps at ~6.7 steps/s on 2 threads, took ≈ 3000 s.)")
+    text = (f"Two resolutions, same 2 kN pulse, both `thin = true`: Δx = 1 mm onset {onset:.3f} ms, {row(t, strip)}; "
+            f"Δx = 2 mm onset {onset_c:.3f} ms, {row(tc, sc)}; the stripping rates differ by at most "
+            f"{worst:.3f} (at {1e3 * float(common[np.argmax(gap)]):.2f} ms) over {1e3 * float(common[-1]):g} ms.")
+    return checks, text
 
 
 def _figure(out, t, strip, path, case, quick):
@@ -195,6 +187,56 @@ def eidi_resolved(quick=False, threads=0):
     setup = ("examples/eidi_plate.toml at its own Δx = 1 mm with the pulse peak lowered, run to 6 ms, beside the "
              "coarse (Δx = 2 mm) run of the same amplitude from `eidi_amplitude`.\n\n" + "\n".join(table))
     return setup, checks, "", {}
+
+
+FINE_END = 2.0e-3  # s: the resolved run of `eidi_convergence` (6 ms there takes ~2.5 h on 2 threads here)
+
+
+@register("eidi_convergence", "Electro-impulse de-icing with thin = true: the stripping history at Δx = 1 and 2 mm",
+          quick=False)
+def eidi_convergence(quick=False, threads=0):
+    from ..run.driver import ensure_run
+
+    if quick:
+        raise ValueError("eidi_convergence has no quick variant (its resolved run is ~1 h here)")
+    coarse = runs_dir() / "eidi_coarse"  # the quick `eidi` run, reused when this build made it
+    sc_ = ensure_run(_case(COARSE), coarse, threads)
+    fine = runs_dir() / "eidi_fine_2ms"
+    case = _case(None, end=FINE_END)
+    s = ensure_run(case, fine, threads)
+    t, strip = _history(fine)
+    checks, text = _convergence(t, strip)
+    setup = (f"examples/eidi_plate.toml (both bodies `thin = true`) at its own Δx = 1 mm (2 skin layers, 3 ice "
+             f"layers; {s['particles']:,} particles, dt = {s['dt']:.3e} s, {s['steps']:,} steps to "
+             f"{1e3 * FINE_END:g} ms in {s['wall_seconds']:.0f} s) and at Δx = 2 mm (1 skin layer, 2 ice layers, "
+             f"the ice box rounded from 3 to 4 mm; {sc_['particles']:,} particles, dt = {sc_['dt']:.3e} s, "
+             f"{sc_['steps']:,} steps to 6 ms in {sc_['wall_seconds']:.0f} s), the same 2 kN pulse. The skin and the "
+             "ice bend as plates at both: layer weights at 3 layers, bending pairs at 1-2 (docs/theory.md §6b, "
+             f"§6c). The resolved run stops at {1e3 * FINE_END:g} ms (the pulse and the first millisecond after "
+             "it), as 6 ms would take about 2.5 h on 2 threads here. " + text)
+    fig = "figures/eidi_convergence.png"
+    _convergence_plot(t, strip, coarse, figure(fig))
+    return setup, checks, "", {"figure": fig}
+
+
+def _convergence_plot(t, strip, coarse, path):
+    from ..outputs.plots import _save, plt
+
+    tc, sc = _history(coarse)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(1e3 * t, 100 * strip, label="Δx = 1 mm (skin 2 layers, ice 3)")
+    ax.plot(1e3 * tc, 100 * sc, "--", label="Δx = 2 mm (skin 1 layer, ice 2)")
+    ax.plot([SEED["onset_ms"], 5.75, 6.0], [0.0, 100 * SEED["at_5_75ms"], 100 * SEED["final"]], "ko",
+            label="the EIDI study (onset, 5.75 ms, end)")
+    ax.axvspan(0, 1.0, color="0.9", label="pulse")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("stripping rate (%)")
+    ax.set_title("De-icing with thin = true at two resolutions")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    _save(fig, path)
 
 
 @register("eidi_amplitude", "Electro-impulse de-icing: stripping rate at 6 ms against pulse amplitude (coarse)")

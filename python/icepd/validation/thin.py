@@ -58,10 +58,10 @@ def _hold(case, names, hold, threads):
 
 
 def _variants(quick):
-    """(layers, correction): 3 and 4 layers corrected and 3 uncorrected in the quick variant; 2 to 6
+    """(layers, correction): 3 and 4 layers corrected, 3 uncorrected and 2 thin (bending pairs) in the quick variant; 2 to 6
     layers in every form in the full one."""
     if quick:
-        return [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin")]
+        return [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin"), (2, "thin")]
     return [(n, c) for n in (2, 3, 4, 6) for c in ("off", "surface", "thin")]
 
 
@@ -93,7 +93,7 @@ def thin_cantilever(quick=False, threads=0):
         w_line = timoshenko_cantilever(load, length, width)  # arm from the first fixed column's centre
         rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * w:.4f}", f"{1e3 * w_ref:.4f}", f"{w / w_ref:.3f}",
                      f"{w / w_line:.3f}", f"{1e3 * osc:.4f}"])
-        if corr == "thin" and layers >= 3:
+        if corr == "thin":
             checks.append(Check(f"tip deflection / Timoshenko, {layers} layers, thin = true", w / w_ref, 1.0, 0.05,
                                 "Timoshenko cantilever P L³/(3EI) + P L/(κGA), κ = 5/6, E = 210 GPa, ν = 1/4"))
     setup = (f"A steel cantilever (E = 210 GPa, ν = 1/4) {1e3 * length:g} mm from its clamp (two fixed columns), "
@@ -123,8 +123,10 @@ def navier_square(nu, terms=199):
 def ss_plate_case(layers, correction, side=0.24, pressure=1.0e4):
     """A square steel plate `side` between its simply supported edges (the edge columns held along
     z through the thickness), 12 mm thick (along z), under `pressure` ramped over 6 ms and held to
-    9 ms, with deflection probes at the centre column and two spacings from it along x and y."""
+    9 ms (times `plate_time(side)`), with deflection probes at the centre column and two spacings
+    from it along x and y."""
     sp = THICK / layers
+    f = plate_time(side)
     h, e = 0.5 * side, 0.25 * sp
     inner = round(side / sp) - 1  # columns between the supports, per side
     edges = [_box([-1, -1, -1], [-h + e, 1, 1]), _box([h - e, -1, -1], [1, 1, 1]),
@@ -133,10 +135,16 @@ def ss_plate_case(layers, correction, side=0.24, pressure=1.0e4):
               for n, x, y in (("c", 0, 0), ("xp", 2 * sp, 0), ("xm", -2 * sp, 0),
                               ("yp", 0, 2 * sp), ("ym", 0, -2 * sp))]
     return _case("simply supported square steel plate under a uniform pressure",
-                 _box([-h - sp / 2, -h - sp / 2, 0], [h + sp / 2, h + sp / 2, THICK]), correction, sp, 9.0e-3,
+                 _box([-h - sp / 2, -h - sp / 2, 0], [h + sp / 2, h + sp / 2, THICK]), correction, sp, 9.0e-3 * f,
                  [{"region": _box([-h + e, -h + e, -1], [h - e, h - e, 1]),
-                   "force": [0.0, 0.0, -pressure * (inner * sp) ** 2], "time": {"ramp": {"duration": 6.0e-3}}}],
+                   "force": [0.0, 0.0, -pressure * (inner * sp) ** 2], "time": {"ramp": {"duration": 6.0e-3 * f}}}],
                  [{"region": r, "fixed": ["z"]} for r in edges], probes)
+
+
+def plate_time(side):
+    """How much longer than the 240 mm plate's a plate `side` wide is loaded and held: the ratio of
+    their first periods, (side/0.24)²."""
+    return (side / 0.24) ** 2
 
 
 @register("thin_plate", "A simply supported square steel plate 3-4 layers thick under pressure: "
@@ -145,29 +153,38 @@ def thin_plate(quick=False, threads=0):
     side, q = 0.24, 1.0e4
     aw, am = navier_square(NU)
     d = E * THICK ** 3 / (12 * (1 - NU ** 2))
-    w_ref, m_ref = aw * q * side ** 4 / d, am * q * side ** 2
-    variants = [(3, "off"), (3, "thin")] + ([] if quick else [(3, "surface"), (4, "off"), (4, "thin")])
+    # (layers, correction, side): one layer bends through pairs, whose edges soften a plate within a
+    # horizon of them (docs/theory.md §6c), so it is measured at a/h = 20, 40 and 80
+    variants = [(3, "off", side), (3, "thin", side), (2, "thin", side)]
+    if not quick:
+        variants += [(3, "surface", side), (4, "off", side), (4, "thin", side), (1, "thin", side),
+                     (1, "thin", 2 * side), (1, "thin", 4 * side)]
     rows, checks = [], []
-    for layers, corr in variants:
+    for layers, corr, a in variants:
         sp = THICK / layers
-        (wc, xp, xm, yp, ym), osc = _hold(ss_plate_case(layers, corr, side, q), ["c", "xp", "xm", "yp", "ym"],
-                                          6.5e-3, threads)
+        w_ref, m_ref = aw * q * a ** 4 / d, am * q * a ** 2
+        (wc, xp, xm, yp, ym), osc = _hold(ss_plate_case(layers, corr, a, q), ["c", "xp", "xm", "yp", "ym"],
+                                          6.5e-3 * plate_time(a), threads)
         kx, ky = (2 * wc - xp - xm) / (2 * sp) ** 2, (2 * wc - yp - ym) / (2 * sp) ** 2
         mx = d * (kx + NU * ky)  # the measured curvature with the continuum's D and ν
-        rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * wc:.4f}", f"{1e3 * w_ref:.4f}", f"{wc / w_ref:.3f}",
-                     f"{mx:.2f}", f"{m_ref:.2f}", f"{mx / m_ref:.3f}", f"{1e3 * osc:.4f}"])
-        if corr == "thin":
-            checks.append(Check(f"centre deflection / Kirchhoff, {layers} layers, thin = true", wc / w_ref, 1.0, 0.05,
-                                f"Navier series: w = {aw:.5f} q a⁴/D, D = E h³/(12(1-ν²)), ν = 1/4"))
-            checks.append(Check(f"centre moment / Kirchhoff, {layers} layers, thin = true", mx / m_ref, 1.0, 0.05,
-                                f"Navier series: M_x = {am:.5f} q a² (ν = 1/4)"))
+        rows.append([str(layers), f"{1e3 * sp:g}", f"{a / THICK:g}", corr, f"{1e3 * wc:.4f}", f"{1e3 * w_ref:.4f}",
+                     f"{wc / w_ref:.3f}", f"{mx:.2f}", f"{m_ref:.2f}", f"{mx / m_ref:.3f}", f"{1e3 * osc:.4f}"])
+        if corr == "thin" and (layers > 1 or a == 4 * side):
+            at = f", a/h = {a / THICK:g}" if a != side else ""
+            checks.append(Check(f"centre deflection / Kirchhoff, {layers} layers, thin = true{at}", wc / w_ref, 1.0,
+                                0.05, f"Navier series: w = {aw:.5f} q a⁴/D, D = E h³/(12(1-ν²)), ν = 1/4"))
+            checks.append(Check(f"centre moment / Kirchhoff, {layers} layers, thin = true{at}", mx / m_ref, 1.0,
+                                0.05, f"Navier series: M_x = {am:.5f} q a² (ν = 1/4)"))
     setup = (f"A steel plate (E = 210 GPa, ν = 1/4) {1e3 * side:g} mm square between simply supported edges (the "
              f"edge columns held along z through the thickness, free in-plane), 12 mm thick (a/h = "
-             f"{side / THICK:g}), under {q / 1e3:g} kPa applied as a force over its inner columns, ramped over 6 ms "
-             "(about six periods of its first mode) and held to 9 ms; deflections are each probe column's largest "
+             f"{side / THICK:g}; one-layer plates, which bend through bending pairs, also at 40 and 80, as the "
+             "table says), under "
+             f"{q / 1e3:g} kPa applied as a force over its inner columns, ramped over 6 ms "
+             "(about six periods of its first mode; (a/0.24 m)² times that for a wider plate) and held to 9 ms "
+             "(likewise); deflections are each probe column's largest "
              "|u|, averaged over 6.5-9 ms. The centre moment is D (κ_x + ν κ_y) with the continuum's D and ν and "
              "the curvatures from the centre deflection and the probes two spacings away.\n\n"
-             + _table(["layers", "Δx (mm)", "correction", "centre w (mm)", "Kirchhoff (mm)", "ratio",
+             + _table(["layers", "Δx (mm)", "a/h", "correction", "centre w (mm)", "Kirchhoff (mm)", "ratio",
                        "M_x (N m/m)", "Kirchhoff (N m/m)", "ratio", "oscillation (mm)"], rows))
     return setup, checks, "", {}
 

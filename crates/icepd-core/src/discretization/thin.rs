@@ -4,7 +4,9 @@
 //! midpoints, which lie closer to the mid-surface than the continuum's outer fibres, and its outer
 //! layers miss the bonds that would cross the free faces. The correction keeps the kernels: every
 //! particle gets a scalar weight and a bond is scaled by the product of its ends' weights, as in the
-//! surface correction (surface.rs). A particle in an n-layer run (3 ≤ n ≤ `MAX_LAYERS`) gets the
+//! surface correction (surface.rs). A particle in a run of 1 or 2 layers gets one weight that sets
+//! the membrane modulus; the bending its bonds lack comes from bending pairs
+//! (material/bending_pairs.rs, docs/theory.md §6c). A particle in an n-layer run (3 ≤ n ≤ `MAX_LAYERS`) gets the
 //! layer weight `g_k = a (1 + b ζ_k²)` (ζ from −1 to 1 through the thickness) times an in-plane
 //! edge factor `(S_plate(n, k)/S_i)^(1/4)`. `a` and `b` are solved so that the n-layer lattice plate,
 //! homogenised (per-layer shifts relaxed, `plate_moduli`), has the continuum's membrane and bending
@@ -15,11 +17,15 @@
 
 use crate::discretization::neighbors::partial_volume;
 use crate::discretization::surface;
+use crate::material::bending_pairs;
 use crate::material::pmb::lattice_modulus_ratio;
 use std::collections::HashMap;
 
 /// The thickest run (in layers) that the correction solves factors for; thicker runs count as bulk.
 pub const MAX_LAYERS: usize = 16;
+
+/// Runs of at most this many layers bend through bending pairs (material/bending_pairs.rs).
+pub const PAIR_LAYERS: usize = 2;
 
 /// A family's offsets on the unit lattice with a horizon of `m` spacings: offset, |ξ| and β.
 fn offsets(m: f64) -> Vec<([i64; 3], f64, f64)> {
@@ -156,10 +162,15 @@ fn profile(n: usize, a: f64, b: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Layer weights of an n-layer run (3 ≤ n ≤ `MAX_LAYERS`) that give the plate the continuum's
-/// membrane and bending moduli (Newton on the logarithms of both, `plate_moduli`).
+/// Layer weights of an n-layer run (1 ≤ n ≤ `MAX_LAYERS`): from 3 layers on they give the plate the
+/// continuum's membrane and bending moduli (Newton on the logarithms of both, `plate_moduli`); at 1
+/// and 2 layers one weight can set the membrane modulus only, and the bending the bonds lack is made
+/// up by the bending pairs (material/bending_pairs.rs, docs/theory.md §6c).
 pub fn layer_weights(m: f64, n: usize) -> Vec<f64> {
-    assert!((3..=MAX_LAYERS).contains(&n), "layer weights are solved for 3..={MAX_LAYERS} layers");
+    assert!((1..=MAX_LAYERS).contains(&n), "layer weights are solved for 1..={MAX_LAYERS} layers");
+    if n <= PAIR_LAYERS {
+        return vec![1.0 / plate_moduli(m, &vec![1.0; n])[0].sqrt(); n];
+    }
     let res = |p: [f64; 2]| {
         let r = plate_moduli(m, &profile(n, p[0], p[1]));
         [r[0].ln(), r[1].ln()]
@@ -202,11 +213,20 @@ pub fn plate_moment(m: f64, n: usize, k: usize) -> f64 {
 /// on the body's lattice; `None` if one is off it by more than 1% of the spacing, or if they fill
 /// less than 1/64 of their lattice box.
 pub fn runs(points: &[[f64; 3]], spacing: f64) -> Option<Vec<(u8, u8)>> {
-    runs_every(points, spacing, 1)
+    Some(runs_every(points, spacing, 1)?.0.into_iter().map(|(n, k, _)| (n, k)).collect())
 }
 
-/// `runs` of every `stride`-th particle (all particles still make up the lattice).
-fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<Vec<(u8, u8)>> {
+/// The body's lattice keys (integer coordinates from its lowest corner) and, per particle, its run
+/// as in `runs` with the axis the run lies along.
+pub fn runs_with_axis(points: &[[f64; 3]], spacing: f64) -> Option<(Vec<[i64; 3]>, Vec<(u8, u8, u8)>)> {
+    let (runs, keys) = runs_every(points, spacing, 1)?;
+    Some((keys, runs))
+}
+
+/// `runs` of every `stride`-th particle (all particles still make up the lattice), with each run's
+/// axis, and the lattice keys of all particles.
+#[allow(clippy::type_complexity)]
+fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<(Vec<(u8, u8, u8)>, Vec<[i64; 3]>)> {
     let mut lo = [f64::INFINITY; 3];
     for p in points {
         for a in 0..3 {
@@ -239,22 +259,22 @@ fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<Vec<(u
         }
         s
     };
-    Some(
-        keys.iter()
-            .step_by(stride)
-            .map(|&k| {
-                let mut best = (cap, 0);
-                for axis in 0..3 {
-                    let back = walk(k, axis, -1);
-                    let run = (back + 1 + walk(k, axis, 1)).min(cap);
-                    if run < best.0 {
-                        best = (run, back);
-                    }
+    let runs = keys
+        .iter()
+        .step_by(stride)
+        .map(|&k| {
+            let mut best = (cap, 0, 0);
+            for axis in 0..3 {
+                let back = walk(k, axis, -1);
+                let run = (back + 1 + walk(k, axis, 1)).min(cap);
+                if run < best.0 {
+                    best = (run, back, axis);
                 }
-                (best.0 as u8, best.1.min(best.0 - 1) as u8)
-            })
-            .collect(),
-    )
+            }
+            (best.0 as u8, best.1.min(best.0 - 1) as u8, best.2 as u8)
+        })
+        .collect();
+    Some((runs, keys))
 }
 
 /// Which cells of a body's lattice box hold a particle: one bit per cell (a box of a few million
@@ -304,8 +324,8 @@ impl Occupancy {
 pub fn layers(points: &[[f64; 3]], spacing: f64) -> usize {
     let stride = points.len().div_ceil(200_000).max(1);
     match runs_every(points, spacing, stride) {
-        Some(r) if !r.is_empty() => {
-            let mut n: Vec<u8> = r.iter().map(|&(n, _)| n).collect();
+        Some((r, _)) if !r.is_empty() => {
+            let mut n: Vec<u8> = r.iter().map(|&(n, _, _)| n).collect();
             n.sort_unstable();
             n[n.len() / 2] as usize
         }
@@ -333,11 +353,23 @@ pub fn corrected_moduli(m: f64, n: usize, surface_correction: bool, thin: bool) 
         })
         .collect();
     let e = plate_moduli(m, &g);
-    Some([e[0], if n == 1 { 0.0 } else { e[1] }])
+    let bonds = if n == 1 { 0.0 } else { e[1] };
+    // the bending pairs add what the bonds lack, in this uniaxial measure (bending_pairs.rs)
+    let pairs = if thin && n <= PAIR_LAYERS { bending_pairs::UNIAXIAL * (1.0 - bonds) } else { 0.0 };
+    Some([e[0], bonds + pairs])
+}
+
+/// The share of the continuum's bending stiffness that the bonds of an n-layer run with the thin
+/// weights lack (`plate_moduli`, uniaxial stress): what the bending pairs make up (1 at one layer).
+pub fn missing_bending(m: f64, n: usize) -> f64 {
+    if n == 1 {
+        return 1.0;
+    }
+    (1.0 - plate_moduli(m, &layer_weights(m, n))[1]).max(0.0)
 }
 
 /// A corrected body's weights: the thin correction's layer weights and plate moments for
-/// 3..=`MAX_LAYERS` layers, and the surface correction's bulk moment for the rest.
+/// 1..=`MAX_LAYERS` layers, and the surface correction's bulk moment for the rest.
 pub struct Tables {
     m: f64,
     /// Spacing⁴ and the bulk moment `S_bulk` on the body's spacing (surface.rs).
@@ -356,7 +388,7 @@ impl Tables {
 
     /// The weight `sqrt(λ_i)` of a particle with moment `moment` (`S_i`, surface.rs) and, for a thin
     /// body, `run` (its layer count and place, `runs`): the thin correction's where the run has
-    /// 3..=`MAX_LAYERS` layers, the surface correction's otherwise.
+    /// 1..=`MAX_LAYERS` layers, the surface correction's otherwise.
     pub fn particle_weight(&mut self, run: Option<(u8, u8)>, moment: f64) -> f64 {
         let h4 = self.h4;
         run.and_then(|(n, k)| self.weight(n as usize, k as usize, moment / h4))
@@ -364,9 +396,9 @@ impl Tables {
     }
 
     /// The weight `g_k (S_plate/S_i)^(1/4)` of a particle in an n-layer run at place k with moment
-    /// `moment` (spacing⁴ units divided out), or `None` where the run is outside 3..=`MAX_LAYERS`.
+    /// `moment` (spacing⁴ units divided out), or `None` where the run is outside 1..=`MAX_LAYERS`.
     pub fn weight(&mut self, n: usize, k: usize, moment: f64) -> Option<f64> {
-        if !(3..=MAX_LAYERS).contains(&n) || moment <= 0.0 {
+        if !(1..=MAX_LAYERS).contains(&n) || moment <= 0.0 {
             return None;
         }
         let m = self.m;

@@ -6,6 +6,7 @@
 pub mod avx2;
 #[cfg(target_arch = "x86_64")]
 pub mod avx512;
+pub mod bending_pairs;
 pub mod calibrate;
 pub mod crushing;
 pub mod failure;

@@ -43,6 +43,20 @@ fn keyed(key: &str) -> impl Fn(Error) -> Error + '_ {
     }
 }
 
+/// The engine's "body K: reason" refusals keyed by the body's name, `bodies.NAME`.
+fn body_named(case: &CaseSpec) -> impl Fn(Error) -> Error + '_ {
+    move |e| match e {
+        Error::Invalid { key, reason } if key == "bodies" => {
+            let named = reason.strip_prefix("body ").and_then(|r| r.split_once(": ")).and_then(|(k, why)| {
+                let b = case.bodies.get(k.parse::<usize>().ok()?)?;
+                Some(Error::Invalid { key: format!("bodies.{}", b.name), reason: why.to_string() })
+            });
+            named.unwrap_or(Error::Invalid { key, reason })
+        }
+        e => e,
+    }
+}
+
 /// Every body's constants (report, parameters), in case order.
 fn constants(case: &CaseSpec) -> Result<(Vec<BodyReport>, Vec<BodyParams>), Error> {
     let mut out = (Vec::new(), Vec::new());
@@ -70,7 +84,8 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
     let pts = body_points(case)?;
     overlap(case, &pts)?;
     count_particles(&mut bodies, &pts.body);
-    let mut sim = Simulation::new(&pts.x, &pts.volume, &pts.body, &params).map_err(keyed("bodies"))?;
+    let mut sim =
+        Simulation::new(&pts.x, &pts.volume, &pts.body, &params).map_err(keyed("bodies")).map_err(body_named(case))?;
     drop(pts);
     let built_s0: Vec<f64> = sim.params().iter().map(|p| p.failure.s0).collect();
     for (k, r) in bodies.iter_mut().enumerate() {
@@ -188,7 +203,8 @@ pub fn survey(case: &CaseSpec) -> Result<(Report, Points), Error> {
     }
     structures_start(case, &pts)?;
     count_particles(&mut bodies, &pts.body);
-    let sv = survey_model(&pts.x, &pts.volume, &pts.body, &params).map_err(keyed("bodies"))?;
+    let sv =
+        survey_model(&pts.x, &pts.volume, &pts.body, &params).map_err(keyed("bodies")).map_err(body_named(case))?;
     for (k, r) in bodies.iter_mut().enumerate() {
         r.bonds = sv.body_bonds[k];
         r.layers = sv.layers[k];

@@ -32,6 +32,9 @@ pub fn energy_density(sim: &Simulation) -> Vec<f64> {
     for itf in &sim.interfaces {
         itf.add_energy_density(&sim.cur, &mut w);
     }
+    if let Some(b) = &sim.bending {
+        b.add_energy_density(&sim.cur, &sim.x0, &sim.vol, &sim.fam.alive, &mut w);
+    }
     w
 }
 

@@ -16,6 +16,7 @@ use crate::forces::interface::{Calibration, Interface, InterfaceSpec, Side};
 use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::geometry::morton;
+use crate::material::bending_pairs::BendingPairs;
 use crate::material::{self, crushing, lps, BondParams, Model};
 use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use crate::solver::relaxation::Relaxed;
@@ -48,19 +49,25 @@ fn body_layers(p: &Prepared, bodies: &[BodyParams], wanted: impl Fn(&BodyParams)
 /// Bodies with their flexural critical stretch scaled to their layer count (`body_layers`): the
 /// outermost bonds sit at `z = ±(h − Δx)/2` and see `1 − 1/n` of the outer-fibre strain
 /// (docs/theory.md §6b).
-fn strength_for_layers(bodies: &[BodyParams], layers: &[usize]) -> Vec<BodyParams> {
+fn strength_for_layers(bodies: &[BodyParams], layers: &[usize]) -> Result<Vec<BodyParams>, Error> {
     bodies
         .iter()
         .zip(layers)
-        .map(|(b, &n)| {
+        .enumerate()
+        .map(|(k, (b, &n))| {
             let mut b = *b;
             if b.flexural {
+                if n == 1 {
+                    let why = "a flexural strength needs at least 2 layers: the bonds of one layer lie on its \
+                               mid-surface and do not stretch in bending (docs/theory.md §6c)";
+                    return Err(Error::invalid("bodies", format!("body {k}: {why}")));
+                }
                 if (2..=thin::MAX_LAYERS).contains(&n) {
                     b.bond.failure.s0 *= 1.0 - 1.0 / n as f64;
                 }
                 b.flexural = false;
             }
-            b
+            Ok(b)
         })
         .collect()
 }
@@ -82,6 +89,8 @@ pub struct Simulation {
     /// Directed bonds per body at the start.
     pub(crate) body_bonds: Vec<u64>,
     pub(crate) fam: Families,
+    /// The bending pairs of one- and two-layer thin bodies (bending_pairs.rs), if any.
+    pub(crate) bending: Option<BendingPairs>,
     /// `order[k]` is the input index of sorted particle k.
     pub(crate) order: Vec<u32>,
     pub(crate) constraints: Vec<Constraint>,
@@ -223,6 +232,23 @@ fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [
     Ok(())
 }
 
+/// The bending pairs of the prepared particles (bending_pairs.rs), if any body has some.
+fn bending_pairs(p: &Prepared, bodies: &[BodyParams]) -> Result<Option<BendingPairs>, Error> {
+    BendingPairs::build(&p.x0, &p.body_ranges, bodies).map_err(|r| Error::invalid("bodies", r))
+}
+
+/// The least stable step of the particles in bending pairs: their Gershgorin row sum added to the
+/// bond stiffness as a spring (docs/theory.md §6c), with `stiffness` each particle's bond sum.
+fn pairs_stable_dt(pairs: &BendingPairs, bodies: &[BodyParams], body: &[u16], stiffness: &[f64], vol: &[f64]) -> f64 {
+    pairs
+        .row_stiffness()
+        .map(|(i, r)| {
+            let b = &bodies[body[i] as usize];
+            stable_dt_with_contact(b.density, &b.bond, stiffness[i], vol[i], 0.5 * r)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
 /// step and the bytes a full model would hold.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -253,7 +279,7 @@ pub fn survey_model(
 ) -> Result<ModelSurvey, Error> {
     let p = prepare(points, volumes, body, bodies);
     let layers = body_layers(&p, bodies, |_| true);
-    let bodies = &strength_for_layers(bodies, &layers);
+    let bodies = &strength_for_layers(bodies, &layers)?;
     let sv = families0(&p, bodies)?;
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
@@ -270,7 +296,12 @@ pub fn survey_model(
     }
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
-    let bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
+    let mut bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
+    if let Some(pairs) = bending_pairs(&p, bodies)? {
+        stable = stable.min(pairs_stable_dt(&pairs, bodies, &p.body, &sv.stiffness, &p.vols));
+        // with their bond slots (not recorded by a survey) and the force gathered per member each step
+        bytes += pairs.bytes() + pairs.len() * 8 + pairs.members() * 24;
+    }
     let contact_stiffness: Vec<f64> =
         (0..bodies.len()).map(|b| auto_contact_stiffness(&bodies[b].bond, body_stiffness[b], body_volume[b])).collect();
     let contact_stable_dt = (0..bodies.len())
@@ -322,17 +353,20 @@ impl Simulation {
             return Err(Error::invalid("bodies", format!("body id {b} has no parameters")));
         }
         let prep = prepare(points, volumes, body, bodies);
-        let bodies = &strength_for_layers(bodies, &body_layers(&prep, bodies, |b| b.flexural));
+        let bodies = &strength_for_layers(bodies, &body_layers(&prep, bodies, |b| b.flexural))?;
         let sv = families0(&prep, bodies)?;
+        let bending = bending_pairs(&prep, bodies)?;
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
+        let bending = bending.map(|b| b.with_slots(&fam)).transpose().map_err(|r| Error::invalid("bodies", r))?;
         let body_bonds = body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();
         let stable = (0..n)
             .map(|i| {
                 let b = &bodies[body[i] as usize];
                 stable_dt(b.density, &b.bond, sv.stiffness[i])
             })
-            .fold(f64::INFINITY, f64::min);
+            .fold(f64::INFINITY, f64::min)
+            .min(bending.as_ref().map_or(f64::INFINITY, |b| pairs_stable_dt(b, bodies, &body, &sv.stiffness, &vols)));
         let cur: Vec<Rec> =
             x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
         let mut body_stiffness = vec![0.0f64; bodies.len()];
@@ -366,6 +400,7 @@ impl Simulation {
             body_ranges,
             body_bonds,
             fam,
+            bending,
             order,
             constraints: Vec::new(),
             loads: Vec::new(),
@@ -419,6 +454,14 @@ impl Simulation {
             Some(self.lps_pb.as_slice())
         };
         material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.intact, &mut self.force);
+        self.add_bending();
+    }
+
+    /// The bending pairs' forces (bending_pairs.rs), added after the bonds' (which write `force`).
+    fn add_bending(&mut self) {
+        if let Some(b) = &self.bending {
+            b.add_forces(&self.cur, &self.x0, &self.vol, &self.fam.alive, &mut self.force);
+        }
     }
 
     pub(crate) fn compute_forces(&mut self, t: f64) {
@@ -439,6 +482,7 @@ impl Simulation {
         }
         let params = if self.hold_bonds { &self.intact } else { &self.params };
         material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, params, &mut self.force);
+        self.add_bending();
         if rated {
             let (x0, cur, vol, start) = (&self.x0, &self.cur, &self.vol, &self.loading);
             crushing::hold(x0, cur, vol, t, start, &mut self.fam, &self.body, &self.params, &self.alive_before);
@@ -726,5 +770,6 @@ impl Simulation {
             + self.contact.bytes()
             + self.short_range.as_ref().map_or(0, |s| s.bytes())
             + self.interfaces.iter().map(|i| i.bytes()).sum::<usize>()
+            + self.bending.as_ref().map_or(0, |b| b.bytes())
     }
 }

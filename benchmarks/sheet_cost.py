@@ -1,0 +1,61 @@
+"""Speed and memory of a one-layer sheet with bending pairs (docs/performance.md "Thin bodies",
+docs/theory.md §6c) beside the three-layer thin plate of the same accuracy: the simply supported
+steel plate of `icepd validate thin_plate` at a/h = 80 (960 mm square, 12 mm thick), at one layer
+(Δx = 12 mm, bending pairs) and at three (Δx = 4 mm, layer weights), each run for `--ms` of
+simulated time, alternating for `--rounds` rounds; medians of wall seconds per simulated
+millisecond, with the particles, bonds, pairs, step and model bytes `icepd check` reports.
+
+    python3 benchmarks/sheet_cost.py --rounds 3 --ms 0.2 [--threads 1] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+from icepd.bench import machine
+from icepd.case import from_dict
+from icepd.estimate import check_report
+from icepd.run import run
+from icepd.validation.thin import ss_plate_case
+
+SIDE = 0.96  # m: a/h = 80, where the one-layer plate is within 1.3% of Kirchhoff (docs/validation.md thin_plate)
+VARIANTS = {"1 layer, thin (bending pairs)": 1, "3 layers, thin (layer weights)": 3}
+
+
+def _case(layers, ms):
+    case = ss_plate_case(layers, "thin", SIDE)
+    return from_dict(dict(case.raw, time=dict(case.raw["time"], end=ms * 1e-3)), case.path)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--ms", type=float, default=0.2)
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    walls = {k: [] for k in VARIANTS}
+    steps = {}
+    for _ in range(a.rounds):
+        for name, layers in VARIANTS.items():
+            t0 = time.perf_counter()
+            r = run(_case(layers, a.ms), None, threads=a.threads, progress=False)
+            walls[name].append((time.perf_counter() - t0) / a.ms)
+            steps[name] = r.summary["steps"]
+    out = {"machine": machine(), "threads": a.threads, "ms": a.ms, "rounds": a.rounds, "variants": {}}
+    for name, layers in VARIANTS.items():
+        rep = check_report(_case(layers, a.ms), threads=a.threads)
+        out["variants"][name] = {
+            "particles": rep["particles"], "bonds": rep["bonds"], "dt": rep["dt"], "model_bytes": rep["model_bytes"],
+            "plate_moduli": rep["bodies"]["b"]["plate_moduli"], "steps": steps[name],
+            "median_wall_per_ms": statistics.median(walls[name]), "walls_per_ms": walls[name]}
+    print(json.dumps(out, indent=2))
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(out, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()
