@@ -187,6 +187,8 @@ def test_one_layer_thin_plate_bends_like_kirchhoff_and_runs_thread_independent()
     aw, _ = navier_square(NU)
     d = E * THICK ** 3 / (12 * (1 - NU ** 2))
     w_ref = aw * 1.0e4 * 0.48 ** 4 / d
+    off = run(_sheet_case(False), None, threads=2, progress=False).history
+    assert float(np.mean(off["c.max_displacement"][off["time"] >= 6.5e-3 * plate_time(0.48)])) > 10 * w_ref
     h1 = run(_sheet_case(True), None, threads=1, progress=False).history
     h2 = run(_sheet_case(True), None, threads=2, progress=False).history
     assert h1.keys() == h2.keys() and all(np.array_equal(h1[k], h2[k]) for k in h1)

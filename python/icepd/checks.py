@@ -77,9 +77,9 @@ def layers(case, infos, pts, ids):
         if info.plate is not None and abs(info.plate[1] - 1) > BENDING_TOLERANCE:
             out.append((f"bodies.{name}.thin",
                         f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: it bends "
-                        f"with {info.plate[1]:.2f}x the continuum's stiffness (a floe or beam this thin breaks into "
-                        "particles instead of bending); thin = true corrects that at 1-16 layers (docs/theory.md "
-                        "§6b, §6c)"))
+                        f"with {info.plate[1]:.2f}x the continuum's stiffness"
+                        + (" (a floe or beam this thin breaks into particles instead of bending)" if n <= 2 else "")
+                        + "; thin = true corrects that at 1-16 layers (docs/theory.md §6b, §6c)"))
     return out
 
 

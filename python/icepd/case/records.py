@@ -62,7 +62,7 @@ class Body:
     holes: list = field(default_factory=list)  # shapes whose particles are removed (notches, voids)
     bond_constant: str = "calibrated"  # or "analytical" (c = 18k/(πδ⁴) exactly, as LAMMPS examples)
     surface_correction: bool = False  # scale bonds near free surfaces (docs/theory.md §6)
-    thin: bool = False  # correct bending where 3-16 layers thick (docs/theory.md §6b)
+    thin: bool = False  # correct bending where 1-16 layers thick (docs/theory.md §6b, §6c)
     floating: tuple | None = None  # (water density, gravity): weight and buoyancy on still water (§13)
 
 

@@ -147,7 +147,7 @@ def plate_time(side):
     return (side / 0.24) ** 2
 
 
-@register("thin_plate", "A simply supported square steel plate 3-4 layers thick under pressure: "
+@register("thin_plate", "A simply supported square steel plate 1-4 layers thick under pressure: "
                         "Kirchhoff's deflection and moment")
 def thin_plate(quick=False, threads=0):
     side, q = 0.24, 1.0e4

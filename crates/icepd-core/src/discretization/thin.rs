@@ -318,6 +318,13 @@ impl Occupancy {
     }
 }
 
+/// Whether a thin body's particles in runs of 1-2 layers bend through bending pairs
+/// (material/bending_pairs.rs): where the body itself is that thin (`layers`). In a thicker body
+/// such runs are the stair steps of a curved or cut edge, and keep the surface correction.
+pub fn paired(points: &[[f64; 3]], spacing: f64) -> bool {
+    (1..=PAIR_LAYERS).contains(&layers(points, spacing))
+}
+
 /// The layers through a body's thinnest dimension: the median over its particles (at most 200,000
 /// of them, evenly strided) of the shortest run through each; `MAX_LAYERS + 1` means thicker, 0
 /// that the body is not on a lattice.

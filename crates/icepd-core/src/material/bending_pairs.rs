@@ -20,6 +20,7 @@ use crate::discretization::neighbors::{Families, BLOCK, GROUP};
 use crate::discretization::record::Rec;
 use crate::discretization::thin;
 use crate::material::pmb::lattice_modulus_ratio;
+use crate::material::Model;
 use crate::solver::simulation::BodyParams;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -33,6 +34,10 @@ pub const STIFFNESS: f64 = 1.0954451150103321;
 /// asks: the anticlastic curvature `−κ/3` relaxes `1/9` of it.
 pub const UNIAXIAL: f64 = STIFFNESS * 8.0 / 9.0;
 
+/// The smallest horizon (in spacings) whose stencil can be made isotropic: it needs the diagonal
+/// offsets (1, ±1).
+pub const MIN_HORIZON: f64 = 1.5;
+
 /// The offsets of the pair stencil in a lattice plane with a horizon of `m` spacings, one of each
 /// `±o`, with their weights `g`.
 pub fn stencil(m: f64) -> Vec<([i64; 2], f64)> {
@@ -41,7 +46,9 @@ pub fn stencil(m: f64) -> Vec<([i64; 2], f64)> {
     for a in -r..=r {
         for b in -r..=r {
             let l2 = (a * a + b * b) as f64;
-            if l2 > 0.0 && l2.sqrt() <= m && (a > 0 || (a == 0 && b > 0)) {
+            // strictly inside the horizon by a rounding margin, so that both bonds are in the family
+            // (which compares float distances) even for a whole-number horizon
+            if l2 > 0.0 && l2.sqrt() <= m * (1.0 - 1e-9) && (a > 0 || (a == 0 && b > 0)) {
                 half.push([a, b]);
             }
         }
@@ -57,8 +64,9 @@ pub fn stencil(m: f64) -> Vec<([i64; 2], f64)> {
             off22 += a * a * b * b;
         }
     }
-    // over the half stencil Σ a⁴ on the axes is half of Σ (a⁴ + b⁴)
-    let w = if axis4 > 0.0 { ((3.0 * off22 - off4) / (0.5 * axis4)).max(0.0) } else { 1.0 };
+    // over the half stencil Σ a⁴ on the axes is half of Σ (a⁴ + b⁴); positive from m > √2 on
+    // (`MIN_HORIZON`), where the stencil has diagonal offsets
+    let w = if axis4 > 0.0 { (3.0 * off22 - off4) / (0.5 * axis4) } else { 1.0 };
     half.into_iter().map(|o| (o, if o[0] == 0 || o[1] == 0 { w } else { 1.0 })).collect()
 }
 
@@ -96,9 +104,10 @@ impl BendingPairs {
         let mut centre = Vec::new();
         let mut ends = Vec::new();
         let mut spring = Vec::new();
-        for (r, bp) in ranges.iter().zip(bodies) {
+        for (b, (r, bp)) in ranges.iter().zip(bodies).enumerate() {
             if bp.thin && !r.is_empty() {
-                body_pairs(&x0[r.clone()], r.start as u32, bp, &mut centre, &mut ends, &mut spring)?;
+                body_pairs(&x0[r.clone()], r.start as u32, bp, &mut centre, &mut ends, &mut spring)
+                    .map_err(|why| format!("body {b}: {why}"))?;
             }
         }
         if centre.is_empty() {
@@ -228,10 +237,12 @@ impl BendingPairs {
     /// Add each pair's energy `½ s |d|²`, as a density of its centre, to `w`.
     pub fn add_energy_density(&self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], alive: &[u8], w: &mut [f64]) {
         for p in 0..self.len() {
-            let t = self.tension(p, cur, x0, alive);
+            let t = self.tension(p, cur, x0, alive); // s d
             let i = self.centre[p] as usize;
             let s = self.spring[p];
-            w[i] += 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) / s / vol[i];
+            if s > 0.0 {
+                w[i] += 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) / s / vol[i];
+            }
         }
     }
 
@@ -258,11 +269,17 @@ fn body_pairs(
     let h = bp.bond.spacing;
     let (keys, runs) =
         thin::runs_with_axis(x0, h).ok_or("thin needs particles on the body's lattice (a body built from a shape)")?;
-    if !runs.iter().any(|&(n, _, _)| n as usize <= thin::PAIR_LAYERS) {
+    if !thin::paired(x0, h) {
         return Ok(());
     }
-    let at: HashMap<[i64; 3], u32> = keys.iter().enumerate().map(|(i, &k)| (k, i as u32)).collect();
+    if bp.bond.model != Model::Pmb {
+        return Err("thin is for PMB bodies".into());
+    }
     let m = bp.bond.horizon / h;
+    if m < MIN_HORIZON {
+        return Err(format!("thin at 1-2 layers needs a horizon of at least {MIN_HORIZON} spacings (bending pairs)"));
+    }
+    let at: HashMap<[i64; 3], u32> = keys.iter().enumerate().map(|(i, &k)| (k, i as u32)).collect();
     let st = stencil(m);
     // the lattice's Young's modulus (uniaxial stress) from its micromodulus (calibrate.rs, ν = 1/4)
     let k_bulk = bp.bond.c * std::f64::consts::PI * bp.bond.horizon.powi(4) * lattice_modulus_ratio(m) / 18.0;
@@ -315,7 +332,7 @@ fn body_pairs(
 mod tests {
     use super::*;
     use crate::material::failure::Criterion;
-    use crate::material::{pmb, BondParams, Model};
+    use crate::material::{pmb, BondParams};
     use crate::solver::simulation::Simulation;
 
     const H: f64 = 0.002;
@@ -363,6 +380,35 @@ mod tests {
         let mut w = vec![0.0; sim.len()];
         sim.bending.as_ref().unwrap().add_energy_density(&sim.cur, &sim.x0, &sim.vol, &sim.fam.alive, &mut w);
         w
+    }
+
+    #[test]
+    fn a_whole_number_horizon_builds_and_a_thick_body_keeps_its_steps_unpaired() {
+        // δ = 3 Δx exactly: the offset (3, 0) is kept out of the stencil, its bond being at the
+        // family's edge; and a 3-layer plate with a one-layer lip along one side (its stair step)
+        // has no pairs: the lip keeps the surface correction
+        let mut pts = Vec::new();
+        for i in 0..10 {
+            for j in 0..10 {
+                pts.push([i as f64 * H, j as f64 * H, 0.0]);
+            }
+        }
+        let mut bp = sheet_params(true);
+        bp.bond.horizon = 3.0 * H;
+        let vols = vec![H.powi(3); pts.len()];
+        let s = Simulation::new(&pts, &vols, &vec![0u16; pts.len()], &[bp]).unwrap();
+        assert!(s.bending.is_some() && stencil(3.0).len() == 12);
+        let mut thick = Vec::new();
+        for i in 0..12 {
+            for j in 0..12 {
+                for k in 0..(if i < 10 { 3 } else { 1 }) {
+                    thick.push([i as f64 * H, j as f64 * H, k as f64 * H]);
+                }
+            }
+        }
+        let vols = vec![H.powi(3); thick.len()];
+        let s = Simulation::new(&thick, &vols, &vec![0u16; thick.len()], &[sheet_params(true)]).unwrap();
+        assert!(s.bending.is_none());
     }
 
     #[test]

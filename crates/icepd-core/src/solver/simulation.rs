@@ -216,8 +216,9 @@ fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
     Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root })
 }
 
-/// One body's particle weights `sqrt(λ_i)`: the thin correction where its runs are 3 to 16 layers
-/// (thin.rs), the surface correction elsewhere (surface.rs).
+/// One body's particle weights `sqrt(λ_i)`: the thin correction where its runs are 1 to 16 layers
+/// (thin.rs; 1-2 only where the body bends through bending pairs), the surface correction
+/// elsewhere (surface.rs).
 fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [f64]) -> Result<(), String> {
     let (m, h) = (bp.bond.horizon / bp.bond.spacing, bp.bond.spacing);
     let runs = if bp.thin {
@@ -225,9 +226,12 @@ fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [
     } else {
         None
     };
+    // runs of 1-2 layers get their weights only where the body bends through pairs (thin::paired)
+    let paired = bp.thin && thin::paired(x0, h);
     let mut tables = thin::Tables::new(m, h);
     for (i, w) in out.iter_mut().enumerate() {
-        *w = tables.particle_weight(runs.as_ref().map(|r| r[i]), moment[i]);
+        let run = runs.as_ref().map(|r| r[i]).filter(|&(n, _)| paired || n as usize > thin::PAIR_LAYERS);
+        *w = tables.particle_weight(run, moment[i]);
     }
     Ok(())
 }
@@ -237,16 +241,13 @@ fn bending_pairs(p: &Prepared, bodies: &[BodyParams]) -> Result<Option<BendingPa
     BendingPairs::build(&p.x0, &p.body_ranges, bodies).map_err(|r| Error::invalid("bodies", r))
 }
 
-/// The least stable step of the particles in bending pairs: their Gershgorin row sum added to the
-/// bond stiffness as a spring (docs/theory.md §6c), with `stiffness` each particle's bond sum.
-fn pairs_stable_dt(pairs: &BendingPairs, bodies: &[BodyParams], body: &[u16], stiffness: &[f64], vol: &[f64]) -> f64 {
-    pairs
-        .row_stiffness()
-        .map(|(i, r)| {
-            let b = &bodies[body[i] as usize];
-            stable_dt_with_contact(b.density, &b.bond, stiffness[i], vol[i], 0.5 * r)
-        })
-        .fold(f64::INFINITY, f64::min)
+/// Add the bending pairs' stiffness to each member's stiffness sum `Σ β V_j/|ξ|`, as the bond sum
+/// that has half their Gershgorin row sum (docs/theory.md §6c), so that the stable step and every
+/// bound built on the sums (contact, interfaces, springs) take them in.
+fn add_pair_stiffness(pairs: &BendingPairs, bodies: &[BodyParams], body: &[u16], vol: &[f64], stiffness: &mut [f64]) {
+    for (i, r) in pairs.row_stiffness() {
+        stiffness[i] += 0.5 * r / (vol[i] * bodies[body[i] as usize].bond.c);
+    }
 }
 
 /// What `icepd check` needs without storing bonds: per-body directed bond counts, the stable time
@@ -280,7 +281,11 @@ pub fn survey_model(
     let p = prepare(points, volumes, body, bodies);
     let layers = body_layers(&p, bodies, |_| true);
     let bodies = &strength_for_layers(bodies, &layers)?;
-    let sv = families0(&p, bodies)?;
+    let mut sv = families0(&p, bodies)?;
+    let pairs = bending_pairs(&p, bodies)?;
+    if let Some(pairs) = &pairs {
+        add_pair_stiffness(pairs, bodies, &p.body, &p.vols, &mut sv.stiffness);
+    }
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
     let mut body_volume = vec![f64::INFINITY; bodies.len()];
@@ -297,8 +302,7 @@ pub fn survey_model(
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
     let mut bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
-    if let Some(pairs) = bending_pairs(&p, bodies)? {
-        stable = stable.min(pairs_stable_dt(&pairs, bodies, &p.body, &sv.stiffness, &p.vols));
+    if let Some(pairs) = &pairs {
         // with their bond slots (not recorded by a survey) and the force gathered per member each step
         bytes += pairs.bytes() + pairs.len() * 8 + pairs.members() * 24;
     }
@@ -354,8 +358,11 @@ impl Simulation {
         }
         let prep = prepare(points, volumes, body, bodies);
         let bodies = &strength_for_layers(bodies, &body_layers(&prep, bodies, |b| b.flexural))?;
-        let sv = families0(&prep, bodies)?;
+        let mut sv = families0(&prep, bodies)?;
         let bending = bending_pairs(&prep, bodies)?;
+        if let Some(pairs) = &bending {
+            add_pair_stiffness(pairs, bodies, &prep.body, &prep.vols, &mut sv.stiffness);
+        }
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
         let bending = bending.map(|b| b.with_slots(&fam)).transpose().map_err(|r| Error::invalid("bodies", r))?;
@@ -365,8 +372,7 @@ impl Simulation {
                 let b = &bodies[body[i] as usize];
                 stable_dt(b.density, &b.bond, sv.stiffness[i])
             })
-            .fold(f64::INFINITY, f64::min)
-            .min(bending.as_ref().map_or(f64::INFINITY, |b| pairs_stable_dt(b, bodies, &body, &sv.stiffness, &vols)));
+            .fold(f64::INFINITY, f64::min);
         let cur: Vec<Rec> =
             x0.iter().zip(&vols).zip(&sv.root_lambda).map(|((p, &v), &r)| Rec([p[0], p[1], p[2], v * r])).collect();
         let mut body_stiffness = vec![0.0f64; bodies.len()];
@@ -482,12 +488,12 @@ impl Simulation {
         }
         let params = if self.hold_bonds { &self.intact } else { &self.params };
         material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, params, &mut self.force);
-        self.add_bending();
         if rated {
             let (x0, cur, vol, start) = (&self.x0, &self.cur, &self.vol, &self.loading);
             crushing::hold(x0, cur, vol, t, start, &mut self.fam, &self.body, &self.params, &self.alive_before);
         }
-        // a relaxation's velocities are fictitious and its step a load step: no look-ahead there
+        self.add_bending(); // with the alive bits a rate law has kept
+                            // a relaxation's velocities are fictitious and its step a load step: no look-ahead there
         let relaxing = self.solver.kind == SolverKind::DynamicRelaxation;
         let dt_ahead = if relaxing { 0.0 } else { self.dt };
         for itf in &mut self.interfaces {

@@ -88,6 +88,11 @@ impl Simulation {
         if !s.relaxed_load.is_empty() && s.relaxed_load.len() != 2 {
             return bad("relaxation record");
         }
+        // the kernel weights V sqrt(λ) are the build's (thin and surface corrections): a checkpoint
+        // of another version's weights would mix the two
+        if s.cur.iter().zip(&self.cur).any(|(a, b)| a[3].to_bits() != b[3].to_bits()) {
+            return bad("set of particle weights (surface or thin correction of another version)");
+        }
         self.cur = s.cur;
         self.vel = s.vel;
         self.force = s.force;

@@ -133,8 +133,8 @@ pub struct BodySpec {
     /// Scale bonds near free surfaces (surface.rs, docs/theory.md §6); off by default.
     #[serde(default)]
     pub surface_correction: bool,
-    /// Correct bending where the body is 3 to 16 layers thick (thin.rs, docs/theory.md §6b); off by
-    /// default. Elsewhere in the body it acts as the surface correction.
+    /// Correct bending where the body is 1 to 16 layers thick (thin.rs, docs/theory.md §6b; bending
+    /// pairs at 1-2, §6c); off by default. Elsewhere in the body it acts as the surface correction.
     #[serde(default)]
     pub thin: bool,
 }
