@@ -91,6 +91,9 @@ pub struct BendingPairs {
     end_of: Vec<u32>,
     /// Per pair: its centre.
     centre: Vec<u32>,
+    /// Work space of `add_forces`: per pair `s d`, per member its force density.
+    tensions: Vec<[f64; 3]>,
+    gathered: Vec<[f64; 3]>,
 }
 
 impl BendingPairs {
@@ -141,7 +144,7 @@ impl BendingPairs {
                 fill[m] += 1;
             }
         }
-        Ok(Some(BendingPairs { ends, spring, slots: Vec::new(), members, centred, ended, end_of, centre }))
+        Ok(Some(BendingPairs { ends, spring, members, centred, ended, end_of, centre, ..Default::default() }))
     }
 
     /// Record the bond slots of every pair in `fam`; an error if a pair's bond is not in it.
@@ -204,34 +207,40 @@ impl BendingPairs {
         t
     }
 
-    /// Add the pairs' force densities to `force`.
-    pub fn add_forces(&self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], alive: &[u8], force: &mut [[f64; 3]]) {
-        let f: Vec<[f64; 3]> = (0..self.members.len())
-            .into_par_iter()
-            .with_min_len(BLOCK)
-            .map(|m| {
-                let mut f = [0.0; 3];
-                for p in self.centred[m]..self.centred[m + 1] {
-                    let t = self.tension(p as usize, cur, x0, alive);
-                    for q in 0..3 {
-                        f[q] += 2.0 * t[q];
-                    }
+    /// Add the pairs' force densities to `force`: each pair's `s d` once (in parallel), then each
+    /// member's sum over its pairs in a fixed order.
+    pub fn add_forces(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], alive: &[u8], force: &mut [[f64; 3]]) {
+        let mut t = std::mem::take(&mut self.tensions);
+        t.resize(self.len(), [0.0; 3]);
+        t.par_chunks_mut(BLOCK).enumerate().for_each(|(c, chunk)| {
+            for (k, tp) in chunk.iter_mut().enumerate() {
+                *tp = self.tension(c * BLOCK + k, cur, x0, alive);
+            }
+        });
+        let mut f = std::mem::take(&mut self.gathered);
+        f.resize(self.members.len(), [0.0; 3]);
+        f.par_iter_mut().with_min_len(BLOCK).enumerate().for_each(|(m, fm)| {
+            let mut sum = [0.0; 3];
+            for p in self.centred[m]..self.centred[m + 1] {
+                for q in 0..3 {
+                    sum[q] += 2.0 * t[p as usize][q];
                 }
-                for &p in &self.end_of[self.ended[m] as usize..self.ended[m + 1] as usize] {
-                    let t = self.tension(p as usize, cur, x0, alive);
-                    for q in 0..3 {
-                        f[q] -= t[q];
-                    }
+            }
+            for &p in &self.end_of[self.ended[m] as usize..self.ended[m + 1] as usize] {
+                for q in 0..3 {
+                    sum[q] -= t[p as usize][q];
                 }
-                let v = vol[self.members[m] as usize];
-                [f[0] / v, f[1] / v, f[2] / v]
-            })
-            .collect();
+            }
+            let v = vol[self.members[m] as usize];
+            *fm = [sum[0] / v, sum[1] / v, sum[2] / v];
+        });
         for (&i, f) in self.members.iter().zip(&f) {
             for q in 0..3 {
                 force[i as usize][q] += f[q];
             }
         }
+        self.tensions = t;
+        self.gathered = f;
     }
 
     /// Add each pair's energy `½ s |d|²`, as a density of its centre, to `w`.
@@ -253,6 +262,7 @@ impl BendingPairs {
             + self.slots.capacity() * 8
             + (self.members.capacity() + self.centred.capacity() + self.ended.capacity()) * 4
             + (self.end_of.capacity() + self.centre.capacity()) * 4
+            + (self.tensions.capacity() + self.gathered.capacity()) * 24
     }
 }
 
@@ -463,7 +473,7 @@ mod tests {
             s.cur[i][0] += 1e-5 * r;
             s.cur[i][2] += 1e-5 * (r * r - 0.1);
         }
-        let b = s.bending.take().unwrap();
+        let mut b = s.bending.take().unwrap();
         let mut f = vec![[0.0; 3]; s.len()];
         b.add_forces(&s.cur, &s.x0, &s.vol, &s.fam.alive, &mut f);
         let (mut sum, mut moment, mut scale) = ([0.0f64; 3], [0.0f64; 3], 0.0f64);

@@ -303,8 +303,9 @@ pub fn survey_model(
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
     let mut bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
     if let Some(pairs) = &pairs {
-        // with their bond slots (not recorded by a survey) and the force gathered per member each step
-        bytes += pairs.bytes() + pairs.len() * 8 + pairs.members() * 24;
+        // with their bond slots (not recorded by a survey) and the work space of a step (s d per pair,
+        // the force per member)
+        bytes += pairs.bytes() + pairs.len() * (8 + 24) + pairs.members() * 24;
     }
     let contact_stiffness: Vec<f64> =
         (0..bodies.len()).map(|b| auto_contact_stiffness(&bodies[b].bond, body_stiffness[b], body_volume[b])).collect();
@@ -465,7 +466,7 @@ impl Simulation {
 
     /// The bending pairs' forces (bending_pairs.rs), added after the bonds' (which write `force`).
     fn add_bending(&mut self) {
-        if let Some(b) = &self.bending {
+        if let Some(b) = &mut self.bending {
             b.add_forces(&self.cur, &self.x0, &self.vol, &self.fam.alive, &mut self.force);
         }
     }
