@@ -216,17 +216,19 @@ pub fn runs(points: &[[f64; 3]], spacing: f64) -> Option<Vec<(u8, u8)>> {
     Some(runs_every(points, spacing, 1)?.0.into_iter().map(|(n, k, _)| (n, k)).collect())
 }
 
+/// A particle's run: its layer count, its place in the run and the lattice axis the run lies along.
+pub type Run = (u8, u8, u8);
+
 /// The body's lattice keys (integer coordinates from its lowest corner) and, per particle, its run
 /// as in `runs` with the axis the run lies along.
-pub fn runs_with_axis(points: &[[f64; 3]], spacing: f64) -> Option<(Vec<[i64; 3]>, Vec<(u8, u8, u8)>)> {
+pub fn runs_with_axis(points: &[[f64; 3]], spacing: f64) -> Option<(Vec<[i64; 3]>, Vec<Run>)> {
     let (runs, keys) = runs_every(points, spacing, 1)?;
     Some((keys, runs))
 }
 
 /// `runs` of every `stride`-th particle (all particles still make up the lattice), with each run's
 /// axis, and the lattice keys of all particles.
-#[allow(clippy::type_complexity)]
-fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<(Vec<(u8, u8, u8)>, Vec<[i64; 3]>)> {
+fn runs_every(points: &[[f64; 3]], spacing: f64, stride: usize) -> Option<(Vec<Run>, Vec<[i64; 3]>)> {
     let mut lo = [f64::INFINITY; 3];
     for p in points {
         for a in 0..3 {
