@@ -126,9 +126,10 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             fz = _mm512_fmadd_pd(w, dz, fz);
             let mut broke = stretch_broken(m, e, l, s0, s0c, compressive);
             if energy {
-                // ½ (t_ij + t_ji) e > w_c, for stretched bonds
+                // ½ ω (t_ij + t_ji) e > w_c, for stretched bonds (t here is without ω, which `bo` holds)
+                let omega = if kc.inverse_length { _mm512_div_pd(kc.horizon, l) } else { _mm512_set1_pd(1.0) };
                 let pos = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(m, e, zero);
-                broke |= _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(pos, _mm512_mul_pd(t, e), wc2);
+                broke |= _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(pos, _mm512_mul_pd(_mm512_mul_pd(omega, t), e), wc2);
             }
             alive[g - base] = m & !broke;
         }
