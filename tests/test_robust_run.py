@@ -358,12 +358,18 @@ def test_a_folder_deleted_during_the_final_plots_fails_the_run(tmp_path, monkeyp
 
 # --- start-up -----------------------------------------------------------------------------------
 
+def _sigint_as_at_a_terminal():
+    """In the child: SIGINT to its default, as a shell gives a program it starts in the foreground
+    (a test suite started in the background inherits it ignored, and so would every child)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_an_interrupt_while_starting_is_quiet(small_case):
     """SIGINT while the command loads its libraries: exit 130, "interrupted", no traceback."""
     seen = []
     for delay in (0.1, 0.2, 0.3, 0.45, 0.6):
         p = subprocess.Popen([*ICEPD, "check", str(small_case)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True)
+                             text=True, preexec_fn=_sigint_as_at_a_terminal)
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
@@ -469,7 +475,8 @@ def test_another_program_importing_icepd_keeps_its_interrupt_handling(tmp_path):
     (tmp_path / "mtool" / "__init__.py").write_text("")
     (tmp_path / "mtool" / "__main__.py").write_text(
         "import signal\nimport icepd\nprint(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n")
-    r = subprocess.run([sys.executable, "-m", "mtool"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    r = subprocess.run([sys.executable, "-m", "mtool"], capture_output=True, text=True, cwd=tmp_path, timeout=120,
+                       preexec_fn=_sigint_as_at_a_terminal)
     assert r.stdout.strip() == "True", (r.stdout, r.stderr)
 
 
