@@ -120,7 +120,8 @@ def _convergence(t, strip):
     ]
 
     def row(tt, ss):
-        return ", ".join(f"{100 * _at(tt, ss, w):.1f}% at {1e3 * w:g} ms" for w in (0.5e-3, 1e-3, 2e-3, tt[-1]))
+        when = [w for w in (0.5e-3, 1e-3, 2e-3) if w < tt[-1] * (1 - 1e-3)] + [float(tt[-1])]
+        return ", ".join(f"{100 * _at(tt, ss, w):.1f}% at {1e3 * w:.3g} ms" for w in when)
 
     text = (f"Two resolutions, same 2 kN pulse, both `thin = true`: Δx = 1 mm onset {onset:.3f} ms, {row(t, strip)}; "
             f"Δx = 2 mm onset {onset_c:.3f} ms, {row(tc, sc)}; the stripping rates differ by at most "
@@ -216,7 +217,13 @@ def eidi_convergence(quick=False, threads=0):
              "it), as 6 ms would take about 2.5 h on 2 threads here. " + text)
     fig = "figures/eidi_convergence.png"
     _convergence_plot(t, strip, coarse, figure(fig))
-    return setup, checks, "", {"figure": fig}
+    notes = ("Before `thin = true` (the example as validated until 2026-12-17: the skin's one layer without "
+             "bending stiffness at Δx = 2 mm, its two layers at 0.35x the plate's at 1 mm) the two resolutions gave "
+             "onset 0.20 and 0.14 ms, 28.2% and 66.7% at 1 ms, 45.0% and 99.7% at 2 ms: a difference of 0.55 at "
+             "2 ms, where it is now about 0.01. What is left is the rise during the pulse, which the resolved "
+             "model runs ahead of (its ice, three layers of 1 mm, is the 3 mm layer; the coarse one's is 4 mm "
+             "thick, as the box rounds to two cells).")
+    return setup, checks, notes, {"figure": fig}
 
 
 def _convergence_plot(t, strip, coarse, path):
