@@ -9,15 +9,13 @@ millisecond, with the particles, bonds, pairs, step and model bytes `icepd check
 """
 from __future__ import annotations
 
-import argparse
-import json
 import statistics
-import time
+
+from alternating import alternate, arguments, emit
 
 from icepd.bench import machine
 from icepd.case import from_dict
 from icepd.estimate import check_report
-from icepd.run import run
 from icepd.validation.thin import ss_plate_case
 
 SIDE = 0.96  # m: a/h = 80, where the one-layer plate is within 1.3% of Kirchhoff (docs/validation.md thin_plate)
@@ -30,32 +28,17 @@ def _case(layers, ms):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--ms", type=float, default=0.2)
-    ap.add_argument("--threads", type=int, default=0)
-    ap.add_argument("--json")
-    a = ap.parse_args()
-    walls = {k: [] for k in VARIANTS}
-    steps = {}
-    for _ in range(a.rounds):
-        for name, layers in VARIANTS.items():
-            t0 = time.perf_counter()
-            r = run(_case(layers, a.ms), None, threads=a.threads, progress=False)
-            walls[name].append((time.perf_counter() - t0) / a.ms)
-            steps[name] = r.summary["steps"]
+    a = arguments(__doc__, ms=(float, 0.2))
+    cases = {name: _case(layers, a.ms) for name, layers in VARIANTS.items()}
+    walls, summaries = alternate(cases, a.rounds, a.ms, a.threads)
     out = {"machine": machine(), "threads": a.threads, "ms": a.ms, "rounds": a.rounds, "variants": {}}
-    for name, layers in VARIANTS.items():
-        rep = check_report(_case(layers, a.ms), threads=a.threads)
+    for name, case in cases.items():
+        rep = check_report(case, threads=a.threads)
         out["variants"][name] = {
             "particles": rep["particles"], "bonds": rep["bonds"], "dt": rep["dt"], "model_bytes": rep["model_bytes"],
-            "plate_moduli": rep["bodies"]["b"]["plate_moduli"], "steps": steps[name],
+            "plate_moduli": rep["bodies"]["b"]["plate_moduli"], "steps": summaries[name][-1]["steps"],
             "median_wall_per_ms": statistics.median(walls[name]), "walls_per_ms": walls[name]}
-    print(json.dumps(out, indent=2))
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(out, fh, indent=2)
-
+    emit(out, a.json)
 
 if __name__ == "__main__":
     main()

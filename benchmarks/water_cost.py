@@ -6,10 +6,10 @@ alternating for `--rounds` rounds over `--steps` steps each; medians of the step
 """
 from __future__ import annotations
 
-import argparse
-import json
 import statistics
 import time
+
+from alternating import arguments, emit
 
 from icepd.bench import machine
 from icepd.case import from_dict
@@ -32,12 +32,7 @@ def sheet(variant, n=120, h=1.0):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--steps", type=int, default=400)
-    ap.add_argument("--threads", type=int, default=0)
-    ap.add_argument("--json")
-    a = ap.parse_args()
+    a = arguments(__doc__, rounds=5, steps=(int, 400))
     models = {v: build(sheet(v), a.threads) for v in VARIANTS}
     times = {v: [] for v in VARIANTS}
     for m in models.values():
@@ -51,10 +46,7 @@ def main():
            "particles": models["dry"].sim.particles, "bonds": models["dry"].sim.bonds,
            "median_step_seconds": {v: statistics.median(t) for v, t in times.items()}, "step_seconds": times}
     out["water_over_dry"] = out["median_step_seconds"]["water"] / out["median_step_seconds"]["dry"]
-    print(json.dumps(out, indent=2))
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(out, fh, indent=2)
+    emit(out, a.json)
 
 
 if __name__ == "__main__":
