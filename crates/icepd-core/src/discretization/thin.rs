@@ -321,24 +321,33 @@ impl Occupancy {
 }
 
 /// Whether a thin body's particles in runs of 1-2 layers bend through bending pairs
-/// (material/bending_pairs.rs): where the body itself is that thin (`layers`). In a thicker body
-/// such runs are the stair steps of a curved or cut edge, and keep the surface correction.
-pub fn paired(points: &[[f64; 3]], spacing: f64) -> bool {
-    (1..=PAIR_LAYERS).contains(&layers(points, spacing))
+/// (material/bending_pairs.rs): where the body itself is that thin (`layers`, from the layer count
+/// of each particle's run, as `runs` gives them). In a thicker body such runs are the stair steps of
+/// a curved or cut edge, and keep the surface correction.
+pub fn paired(counts: &[u8]) -> bool {
+    let stride = sample_stride(counts.len());
+    (1..=PAIR_LAYERS).contains(&median_layers(counts.iter().step_by(stride).copied()))
+}
+
+/// Every how many particles `layers` takes one: at most 200,000 of them.
+fn sample_stride(n: usize) -> usize {
+    n.div_ceil(200_000).max(1)
+}
+
+/// The median of layer counts (0 for none).
+fn median_layers(counts: impl Iterator<Item = u8>) -> usize {
+    let mut n: Vec<u8> = counts.collect();
+    n.sort_unstable();
+    n.get(n.len() / 2).map_or(0, |&k| k as usize)
 }
 
 /// The layers through a body's thinnest dimension: the median over its particles (at most 200,000
 /// of them, evenly strided) of the shortest run through each; `MAX_LAYERS + 1` means thicker, 0
 /// that the body is not on a lattice.
 pub fn layers(points: &[[f64; 3]], spacing: f64) -> usize {
-    let stride = points.len().div_ceil(200_000).max(1);
-    match runs_every(points, spacing, stride) {
-        Some((r, _)) if !r.is_empty() => {
-            let mut n: Vec<u8> = r.iter().map(|&(n, _, _)| n).collect();
-            n.sort_unstable();
-            n[n.len() / 2] as usize
-        }
-        _ => 0,
+    match runs_every(points, spacing, sample_stride(points.len())) {
+        Some((r, _)) => median_layers(r.iter().map(|&(n, _, _)| n)),
+        None => 0,
     }
 }
 

@@ -279,7 +279,7 @@ fn body_pairs(
     let h = bp.bond.spacing;
     let (keys, runs) =
         thin::runs_with_axis(x0, h).ok_or("thin needs particles on the body's lattice (a body built from a shape)")?;
-    if !thin::paired(x0, h) {
+    if !thin::paired(&runs.iter().map(|r| r.0).collect::<Vec<u8>>()) {
         return Ok(());
     }
     if bp.bond.model != Model::Pmb {

@@ -191,17 +191,20 @@ fn prepare(points: &[[f64; 3]], volumes: &[f64], body: &[u16], bodies: &[BodyPar
     Prepared { order, x0, vols, body, body_ranges, ranges }
 }
 
-/// Neighbour counts, stable-step stiffness sums and surface factors of prepared particles.
+/// Neighbour counts, stable-step stiffness sums (bending pairs included) and surface factors of
+/// prepared particles, and their bending pairs.
 struct Families0 {
     counts: Vec<u32>,
     stiffness: Vec<f64>,
     root_lambda: Vec<f64>,
+    pairs: Option<BendingPairs>,
 }
 
 fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
     let sv = survey(&p.x0, &p.vols, None, &p.ranges);
     if !bodies.iter().any(|b| b.surface_correction || b.thin) {
-        return Ok(Families0 { root_lambda: vec![1.0; p.x0.len()], counts: sv.counts, stiffness: sv.stiffness });
+        let root_lambda = vec![1.0; p.x0.len()];
+        return Ok(Families0 { root_lambda, counts: sv.counts, stiffness: sv.stiffness, pairs: None });
     }
     let mut root = vec![1.0; p.x0.len()];
     for (b, r) in p.body_ranges.iter().enumerate() {
@@ -212,8 +215,12 @@ fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
         }
     }
     let weighted = survey(&p.x0, &p.vols, Some(&root), &p.ranges);
-    let stiffness = weighted.stiffness.iter().zip(&root).map(|(k, r)| k * r).collect();
-    Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root })
+    let mut stiffness: Vec<f64> = weighted.stiffness.iter().zip(&root).map(|(k, r)| k * r).collect();
+    let pairs = BendingPairs::build(&p.x0, &p.body_ranges, bodies).map_err(|r| Error::invalid("bodies", r))?;
+    if let Some(pairs) = &pairs {
+        add_pair_stiffness(pairs, bodies, &p.body, &p.vols, &mut stiffness);
+    }
+    Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root, pairs })
 }
 
 /// One body's particle weights `sqrt(λ_i)`: the thin correction where its runs are 1 to 16 layers
@@ -227,18 +234,13 @@ fn surface_weights(x0: &[[f64; 3]], moment: &[f64], bp: &BodyParams, out: &mut [
         None
     };
     // runs of 1-2 layers get their weights only where the body bends through pairs (thin::paired)
-    let paired = bp.thin && thin::paired(x0, h);
+    let paired = runs.as_ref().is_some_and(|r| thin::paired(&r.iter().map(|r| r.0).collect::<Vec<u8>>()));
     let mut tables = thin::Tables::new(m, h);
     for (i, w) in out.iter_mut().enumerate() {
         let run = runs.as_ref().map(|r| r[i]).filter(|&(n, _)| paired || n as usize > thin::PAIR_LAYERS);
         *w = tables.particle_weight(run, moment[i]);
     }
     Ok(())
-}
-
-/// The bending pairs of the prepared particles (bending_pairs.rs), if any body has some.
-fn bending_pairs(p: &Prepared, bodies: &[BodyParams]) -> Result<Option<BendingPairs>, Error> {
-    BendingPairs::build(&p.x0, &p.body_ranges, bodies).map_err(|r| Error::invalid("bodies", r))
 }
 
 /// Add the bending pairs' stiffness to each member's stiffness sum `Σ β V_j/|ξ|`, as the bond sum
@@ -281,11 +283,7 @@ pub fn survey_model(
     let p = prepare(points, volumes, body, bodies);
     let layers = body_layers(&p, bodies, |_| true);
     let bodies = &strength_for_layers(bodies, &layers)?;
-    let mut sv = families0(&p, bodies)?;
-    let pairs = bending_pairs(&p, bodies)?;
-    if let Some(pairs) = &pairs {
-        add_pair_stiffness(pairs, bodies, &p.body, &p.vols, &mut sv.stiffness);
-    }
+    let sv = families0(&p, bodies)?;
     let mut body_bonds = vec![0u64; bodies.len()];
     let mut body_stiffness = vec![0.0f64; bodies.len()];
     let mut body_volume = vec![f64::INFINITY; bodies.len()];
@@ -302,7 +300,7 @@ pub fn survey_model(
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
     let mut bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
-    if let Some(pairs) = &pairs {
+    if let Some(pairs) = &sv.pairs {
         // with their bond slots (not recorded by a survey) and the work space of a step (s d per pair,
         // the force per member)
         bytes += pairs.bytes() + pairs.len() * (8 + 24) + pairs.members() * 24;
@@ -360,10 +358,7 @@ impl Simulation {
         let prep = prepare(points, volumes, body, bodies);
         let bodies = &strength_for_layers(bodies, &body_layers(&prep, bodies, |b| b.flexural))?;
         let mut sv = families0(&prep, bodies)?;
-        let bending = bending_pairs(&prep, bodies)?;
-        if let Some(pairs) = &bending {
-            add_pair_stiffness(pairs, bodies, &prep.body, &prep.vols, &mut sv.stiffness);
-        }
+        let bending = sv.pairs.take();
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
         let fam = Families::build(&x0, &sv.counts, &ranges);
         let bending = bending.map(|b| b.with_slots(&fam)).transpose().map_err(|r| Error::invalid("bodies", r))?;
