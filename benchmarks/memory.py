@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -35,16 +34,9 @@ velocity = [0.01, 0.0, 0.0]
 def measure(n, tmp):
     case = Path(tmp) / f"block{n}.toml"
     case.write_text(CASE.format(end=5e-7, L=n * 0.001))
-    est = json.loads(subprocess.run([sys.executable, "-m", "icepd", "check", str(case), "--json"],
-                                    capture_output=True, text=True, check=True).stdout)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    subprocess.run([sys.executable, "-m", "icepd", "run", str(case), "--out", str(Path(tmp) / f"run{n}"), "--quiet"],
-                   check=True, capture_output=True)
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-    if before * 1024 >= peak:
-        raise RuntimeError("run children in increasing size order so ru_maxrss reflects each run")
-    return {"particles": est["particles"], "bonds": est["bonds"], "estimate_bytes": est["memory_bytes"],
-            "peak_rss_bytes": peak, "ratio": est["memory_bytes"] / peak}
+    r = measure_case(case, tmp)
+    del r["case"]
+    return r
 
 
 def measure_case(case, tmp):
@@ -52,7 +44,7 @@ def measure_case(case, tmp):
     est = json.loads(subprocess.run([sys.executable, "-m", "icepd", "check", str(case), "--json"],
                                     capture_output=True, text=True, check=True).stdout)
     proc = subprocess.run(["/usr/bin/time", "-f", "%M", sys.executable, "-m", "icepd", "run", str(case), "--out",
-                           str(Path(tmp) / "case_run"), "--quiet"], capture_output=True, text=True, check=True)
+                           str(Path(tmp) / f"run_{Path(case).stem}"), "--quiet"], capture_output=True, text=True, check=True)
     peak = int(proc.stderr.strip().splitlines()[-1]) * 1024
     return {"case": str(case), "particles": est["particles"], "bonds": est["bonds"],
             "estimate_bytes": est["memory_bytes"], "peak_rss_bytes": peak, "ratio": est["memory_bytes"] / peak}

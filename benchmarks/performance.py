@@ -254,7 +254,7 @@ def main():
     if contact_rows:
         L += contact_section(contact_rows)
     L += ["", "icepd B/particle counts the model's arrays (positions and volume, reference positions, velocity,",
-          "force, body id, CSR offsets, u32 neighbours, f32 bond lengths, alive bits, rows padded to 8).", ""]
+          "force, body id, CSR offsets, u32 neighbours, one-byte length classes (f32 lengths for a body off its lattice), alive bits, rows padded to 8).", ""]
     L += design_notes_section()
     if a.memory and Path(a.memory).exists():
         mem = json.loads(Path(a.memory).read_text())

@@ -45,18 +45,36 @@ fn simd_and_portable_kernels_agree() {
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         assert!(Kernel::available().contains(&Kernel::Avx2));
     }
-    kernels_agree(14);
+    kernels_agree(block(14, 3e-4));
+    // off the lattice: per-bond f32 lengths instead of length classes (neighbors.rs)
+    let dx = 1e-3;
+    let mut pts = lattice(&Shape::Box { min: [0.0; 3], max: [14.0 * dx; 3] }, dx);
+    for (k, p) in pts.iter_mut().enumerate() {
+        p[1] += 0.02 * dx * ((k * 7919 % 17) as f64 / 17.0 - 0.5);
+    }
+    let mut sim = Simulation::new(
+        &pts,
+        &vec![dx * dx * dx; pts.len()],
+        &vec![0; pts.len()],
+        &[common::pmb_body(7e9, 900.0, dx, 3e-4)],
+    )
+    .unwrap();
+    sim.set_dt(0.5 * sim.stable_dt());
+    assert!(
+        !sim.fam().len.is_empty()
+            && sim.fam().class.iter().all(|&c| c == icepd_core::discretization::neighbors::UNCODED)
+    );
+    kernels_agree(sim);
     // 52³ particles: 4.5 MB of records, above avx512::lanes::PREFETCH_ABOVE, so the AVX-512 kernel's
     // prefetching path runs (the other kernels have none)
     #[cfg(target_arch = "x86_64")]
     if Kernel::available().contains(&Kernel::Avx512) {
         assert!(52usize.pow(3) * 32 > icepd_core::material::avx512::lanes::PREFETCH_ABOVE);
-        kernels_agree(52);
+        kernels_agree(block(52, 3e-4));
     }
 }
 
-fn kernels_agree(side: usize) {
-    let mut sim = block(side, 3e-4);
+fn kernels_agree(mut sim: Simulation) {
     shake(&mut sim, 2.0);
     sim.advance(20).unwrap(); // deform and break some bonds
     let n = sim.len();
@@ -213,9 +231,9 @@ fn energy_criterion_cuts_at_the_bond_length_it_implies() {
         for i in 0..sim.len() {
             let first = sim.fam().group_start[i] as usize * icepd_core::discretization::neighbors::GROUP;
             for slot in first..first + sim.fam().real_len(i) {
-                let short = (sim.fam().len[slot] as f64) < 1.9 * dx;
+                let short = sim.fam().length(slot) < 1.9 * dx;
                 let expect = sign < 0.0 || short;
-                assert_eq!(sim.fam().is_alive(slot), expect, "bond of length {} (sign {sign})", sim.fam().len[slot]);
+                assert_eq!(sim.fam().is_alive(slot), expect, "bond of length {} (sign {sign})", sim.fam().length(slot));
                 held += expect as u64;
                 real += 1;
             }
@@ -237,8 +255,8 @@ fn runaway_is_reported() {
 
 /// LPS with ν = 1/4 and ω = δ/|ξ| is PMB in the bulk, with the micromodulus `18k/Σ|ξ|βV` of the
 /// discrete family (docs/theory.md §8): interior force densities of a non-affine deformation agree
-/// to the f32 rounding of the stored bond lengths (the weighted volume sums them; the PMB constant
-/// here uses the exact lattice lengths), about 1e-8.
+/// to rounding, the bond lengths being exact (length classes, neighbors.rs; with the f32 lengths
+/// before them the two differed by about 1e-8 of the largest force).
 #[test]
 fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
     let (n, dx) = (16usize, 1e-3);
@@ -291,19 +309,26 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
     let scale = fp.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(scale > 1e6);
     for (a, b) in fp.iter().flatten().zip(fl.iter().flatten()) {
-        assert!((a - b).abs() <= 1e-7 * scale, "{a} vs {b}");
+        assert!((a - b).abs() <= 1e-11 * scale, "{a} vs {b}");
     }
 }
 
 #[test]
 fn lps_simd_and_portable_kernels_agree() {
     use icepd_core::material::lps;
-    for inverse_length in [false, true] {
+    // on the lattice (length classes) and off it (per-bond lengths, neighbors.rs)
+    for (inverse_length, jitter) in [(false, false), (true, false), (false, true)] {
         let (n, dx) = (12usize, 1e-3);
-        let pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
+        let mut pts = lattice(&Shape::Box { min: [0.0; 3], max: [n as f64 * dx; 3] }, dx);
+        if jitter {
+            for (k, p) in pts.iter_mut().enumerate() {
+                p[2] += 0.02 * dx * ((k * 7919 % 17) as f64 / 17.0 - 0.5);
+            }
+        }
         let bond = common::lps_bond(dx, 3e-4, inverse_length);
         let bp = BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
+        assert_eq!(sim.fam().len.is_empty(), !jitter);
         sim.set_dt(0.5 * sim.stable_dt());
         shake(&mut sim, 2.0);
         sim.advance(20).unwrap();

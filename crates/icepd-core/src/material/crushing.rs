@@ -13,7 +13,7 @@
 
 use super::BondParams;
 use crate::discretization::gradient::green_lagrange;
-use crate::discretization::neighbors::{alive_blocks, Families, BLOCK, GROUP};
+use crate::discretization::neighbors::{alive_blocks, BondLengths, Families, BLOCK, GROUP};
 use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
@@ -137,7 +137,9 @@ pub fn hold(
             })
             .collect()
     };
-    let (nbr, len, gs) = (&fam.nbr, &fam.len, &fam.group_start);
+    let (nbr, gs) = (&fam.nbr, &fam.group_start);
+    // field by field: the alive bits are borrowed apart
+    let lengths = BondLengths { class: &fam.class, table: &fam.lengths, len: &fam.len };
     alive_blocks(&mut fam.alive, gs).into_par_iter().enumerate().for_each(|(blk, alive)| {
         let base = gs[blk * BLOCK] as usize;
         for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
@@ -153,7 +155,7 @@ pub fn hold(
                     let j = nbr[slot] as usize;
                     let d = [cur[j][0] - yi[0], cur[j][1] - yi[1], cur[j][2] - yi[2]];
                     let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    let l = len[slot] as f64;
+                    let l = lengths.get(slot);
                     if r >= l {
                         continue; // broken in tension: final
                     }

@@ -64,7 +64,7 @@ pub fn weighted_volume(vol: &[f64], fam: &Families, body: &[u16], params: &[Bond
             }
             let mut m = 0.0;
             fam.each_bond(i, |slot, j| {
-                let l = fam.len[slot] as f64;
+                let l = fam.length(slot);
                 m += influence(p, l) * l * l * partial_volume(l, p.horizon, p.spacing) * vol[j];
             });
             m
@@ -151,7 +151,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 let q = inp.cur[j];
                 let d = [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]];
                 let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                let l = inp.len[slot] as f64;
+                let l = inp.length(slot);
                 let e = r - l;
                 let [pj, bj] = pb[j];
                 let t = influence(p, l) * (l * (pi + pj) + e * (bi + bj));

@@ -13,7 +13,7 @@ pub mod failure;
 pub mod lps;
 pub mod pmb;
 
-use crate::discretization::neighbors::{alive_blocks, Families, BLOCK};
+use crate::discretization::neighbors::{alive_blocks, BondLengths, Families, BLOCK};
 use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
@@ -54,7 +54,7 @@ pub struct Inputs<'a> {
     pub lps: Option<&'a [[f64; 2]]>,
     pub group_start: &'a [u32],
     pub nbr: &'a [u32],
-    pub len: &'a [f32],
+    pub lengths: BondLengths<'a>,
     pub body: &'a [u16],
     pub params: &'a [BondParams],
 }
@@ -144,7 +144,17 @@ pub fn forces_with(
     force: &mut [[f64; 3]],
     kernel: Kernel,
 ) {
-    let inp = Inputs { cur, scale, lps, group_start: &fam.group_start, nbr: &fam.nbr, len: &fam.len, body, params };
+    let inp = Inputs {
+        cur,
+        scale,
+        lps,
+        group_start: &fam.group_start,
+        nbr: &fam.nbr,
+        // field by field: the alive bits are borrowed apart
+        lengths: BondLengths { class: &fam.class, table: &fam.lengths, len: &fam.len },
+        body,
+        params,
+    };
     let alive_blocks = alive_blocks(&mut fam.alive, inp.group_start);
     alive_blocks.into_par_iter().zip(force.par_chunks_mut(BLOCK)).enumerate().for_each(|(blk, (alive, fblk))| {
         match kernel {
@@ -165,6 +175,14 @@ pub fn forces_with(
             Kernel::Avx512 => unsafe { avx512::pmb::block_avx512(&inp, blk * BLOCK, alive, fblk) },
         }
     });
+}
+
+impl Inputs<'_> {
+    /// The reference length of the bond in `slot`.
+    #[inline(always)]
+    pub fn length(&self, slot: usize) -> f64 {
+        self.lengths.get(slot)
+    }
 }
 
 /// Whether a block starts with an LPS particle (bodies are contiguous, so a block that straddles
@@ -198,7 +216,7 @@ pub fn each_living_neighbour(i: usize, cur: &[Rec], fam: &Families, mut f: impl 
             let j = fam.nbr[slot] as usize;
             let q = &cur[j];
             let r = ((q[0] - xi[0]).powi(2) + (q[1] - xi[1]).powi(2) + (q[2] - xi[2]).powi(2)).sqrt();
-            f(j, q, r, fam.len[slot] as f64);
+            f(j, q, r, fam.length(slot));
         }
     }
 }

@@ -70,7 +70,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 let q = inp.cur[inp.nbr[slot] as usize];
                 let d = [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]];
                 let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                let l = inp.len[slot] as f64;
+                let l = inp.length(slot);
                 let e = r - l;
                 let w = p.c * partial_volume(l, p.horizon, p.spacing) * q[3] * e / (l * r);
                 f[0] += w * d[0];

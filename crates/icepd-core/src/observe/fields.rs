@@ -41,7 +41,7 @@ pub fn dilatation(sim: &Simulation) -> Vec<f64> {
             } else {
                 let mut m = 0.0;
                 sim.fam.each_bond(i, |slot, _| {
-                    let l = sim.fam.len[slot] as f64;
+                    let l = sim.fam.length(slot);
                     m += l * l * partial_volume(l, p.horizon, p.spacing) * sim.cur[sim.fam.nbr[slot] as usize][3];
                 });
                 m

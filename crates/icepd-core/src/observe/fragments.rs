@@ -53,7 +53,7 @@ mod tests {
         let vols = vec![1.0; n];
         let ranges = [BodyRange { range: 0..n, horizon: 1.5, spacing: 1.0 }];
         let sv = survey(&pts, &vols, None, &ranges);
-        Families::build(&pts, &sv.counts, &ranges)
+        Families::build(&pts, &sv.counts, &sv.coded, &ranges)
     }
 
     fn cut(fam: &mut Families, i: usize, j: usize) {

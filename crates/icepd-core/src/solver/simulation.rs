@@ -198,13 +198,15 @@ struct Families0 {
     stiffness: Vec<f64>,
     root_lambda: Vec<f64>,
     pairs: Option<BendingPairs>,
+    /// Per body: whether its bond lengths are coded (neighbors.rs).
+    coded: Vec<bool>,
 }
 
 fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
     let sv = survey(&p.x0, &p.vols, None, &p.ranges);
     if !bodies.iter().any(|b| b.surface_correction || b.thin) {
         let root_lambda = vec![1.0; p.x0.len()];
-        return Ok(Families0 { root_lambda, counts: sv.counts, stiffness: sv.stiffness, pairs: None });
+        return Ok(Families0 { root_lambda, counts: sv.counts, stiffness: sv.stiffness, pairs: None, coded: sv.coded });
     }
     let mut root = vec![1.0; p.x0.len()];
     for (b, r) in p.body_ranges.iter().enumerate() {
@@ -220,7 +222,7 @@ fn families0(p: &Prepared, bodies: &[BodyParams]) -> Result<Families0, Error> {
     if let Some(pairs) = &pairs {
         add_pair_stiffness(pairs, bodies, &p.body, &p.vols, &mut stiffness);
     }
-    Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root, pairs })
+    Ok(Families0 { counts: sv.counts, stiffness, root_lambda: root, pairs, coded: sv.coded })
 }
 
 /// One body's particle weights `sqrt(λ_i)`: the thin correction where its runs are 1 to 16 layers
@@ -299,7 +301,11 @@ pub fn survey_model(
     }
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
-    let mut bytes = groups * (crate::discretization::neighbors::GROUP * 8 + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
+                                                                                          // per slot a neighbour (4 B) and a length class (1 B), and an f32 length if any body is off its
+                                                                                          // lattice (neighbors.rs); an alive byte per group
+    let slot = if sv.coded.iter().all(|&c| c) { 5 } else { 9 };
+    let mut bytes =
+        groups * (crate::discretization::neighbors::GROUP * slot + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
     if let Some(pairs) = &sv.pairs {
         // with their bond slots (not recorded by a survey) and the work space of a step (s d per pair,
         // the force per member)
@@ -360,7 +366,7 @@ impl Simulation {
         let mut sv = families0(&prep, bodies)?;
         let bending = sv.pairs.take();
         let Prepared { order, x0, vols, body, body_ranges, ranges } = prep;
-        let fam = Families::build(&x0, &sv.counts, &ranges);
+        let fam = Families::build(&x0, &sv.counts, &sv.coded, &ranges);
         let bending = bending.map(|b| b.with_slots(&fam)).transpose().map_err(|r| Error::invalid("bodies", r))?;
         let body_bonds = body_ranges.iter().map(|r| sv.counts[r.clone()].iter().map(|&c| c as u64).sum()).collect();
         let stable = (0..n)

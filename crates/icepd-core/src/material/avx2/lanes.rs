@@ -4,6 +4,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
+use crate::discretization::neighbors::BondLengths;
 use std::arch::x86_64::*;
 
 /// The records `[x, y, z, w]` of the four neighbours `idx[0..4]` of `cur` (f64 x 4 per particle),
@@ -76,25 +77,39 @@ pub unsafe fn gather4_pairs(pairs: *const f64, idx: *const u32) -> (__m256d, __m
     (_mm256_unpacklo_pd(even, odd), _mm256_unpackhi_pd(even, odd))
 }
 
-/// The differences `y_j − y_i`, the current and reference lengths and `V_j` of the four bonds whose
-/// neighbours and lengths start at `nbr` and `len`, from particle i at `(px, py, pz)`.
+/// The differences `y_j − y_i`, the current length and `V_j` of the four bonds whose neighbours
+/// start at `nbr`, from particle i at `(px, py, pz)`.
 ///
 /// # Safety
-/// AVX2; `nbr` points at 4 valid particle indices of `cur`, `len` at 4 lengths.
+/// AVX2; `nbr` points at 4 valid particle indices of `cur`.
 #[inline]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::type_complexity)]
 pub unsafe fn bonds4(
     cur: *const f64,
     nbr: *const u32,
-    len: *const f32,
     (px, py, pz): (__m256d, __m256d, __m256d),
-) -> ([__m256d; 3], __m256d, __m256d, __m256d) {
+) -> ([__m256d; 3], __m256d, __m256d) {
     let (qx, qy, qz, vj) = gather4(cur, nbr);
     let (dx, dy, dz) = (_mm256_sub_pd(qx, px), _mm256_sub_pd(qy, py), _mm256_sub_pd(qz, pz));
     // no fused multiply-add: the portable kernel's r, e and broken bonds exactly
     let r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-    ([dx, dy, dz], _mm256_sqrt_pd(r2), _mm256_cvtps_pd(_mm_loadu_ps(len)), vj)
+    ([dx, dy, dz], _mm256_sqrt_pd(r2), vj)
+}
+
+/// The reference lengths of the four bonds from `slot`: their classes' lengths gathered from the
+/// table where the row's body is `coded` (neighbors.rs), else the per-bond f32 lengths.
+///
+/// # Safety
+/// AVX2; `slot` is 4 slots into or at the start of a group of `lens`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub unsafe fn lengths4(lens: &BondLengths, slot: usize, coded: bool) -> __m256d {
+    if coded {
+        let c = _mm_cvtepu8_epi32(_mm_cvtsi32_si128((lens.class.as_ptr().add(slot) as *const i32).read_unaligned()));
+        _mm256_i32gather_pd::<8>(lens.table.as_ptr(), c)
+    } else {
+        _mm256_cvtps_pd(_mm_loadu_ps(lens.len.as_ptr().add(slot)))
+    }
 }
 
 /// The lanes whose bond extension `e` passes the tensile (`e > s0 l`) or, if `compressive`, the

@@ -5,7 +5,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::lanes::{bits, bonds4, gather4_pairs, lane_mask, reduce_add, stretch_broken};
+use super::lanes::{bits, bonds4, gather4_pairs, lane_mask, lengths4, reduce_add, stretch_broken};
 use crate::discretization::neighbors::{Families, GROUP};
 use crate::discretization::record::Rec;
 use crate::material::{BondParams, Inputs, Model};
@@ -53,6 +53,8 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
     let xi = cur[i];
     let pos = (_mm256_set1_pd(xi[0]), _mm256_set1_pd(xi[1]), _mm256_set1_pd(xi[2]));
     let mut acc = _mm256_setzero_pd();
+    let lens = fam.bond_lengths();
+    let coded = lens.window(fam.groups(i)).is_some();
     for g in fam.groups(i) {
         let m = fam.alive[g];
         for h in 0..GROUP / 4 {
@@ -61,7 +63,8 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
                 continue;
             }
             let slot = g * GROUP + 4 * h;
-            let (_, r, l, vj) = bonds4(c, fam.nbr.as_ptr().add(slot), fam.len.as_ptr().add(slot), pos);
+            let (_, r, vj) = bonds4(c, fam.nbr.as_ptr().add(slot), pos);
+            let l = lengths4(&lens, slot, coded);
             let (beta, omega) = beta_omega(&k, l);
             let term =
                 _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(omega, l), _mm256_sub_pd(r, l)), _mm256_mul_pd(beta, vj));
@@ -99,6 +102,7 @@ pub unsafe fn block_avx2(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mu
         let energy = p.failure.energy();
         let (half, wc, zero) = (_mm256_set1_pd(0.5), _mm256_set1_pd(p.failure.wc), _mm256_setzero_pd());
         let (mut fx, mut fy, mut fz) = (zero, zero, zero);
+        let coded = inp.lengths.window(gs[i] as usize..gs[i + 1] as usize).is_some();
         for g in gs[i] as usize..gs[i + 1] as usize {
             let m = alive[g - base];
             if m == 0 {
@@ -113,7 +117,8 @@ pub unsafe fn block_avx2(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mu
                 let slot = g * GROUP + 4 * h;
                 let live = lane_mask(mh);
                 let idx = inp.nbr.as_ptr().add(slot);
-                let ([dx, dy, dz], r, l, vj) = bonds4(cur, idx, inp.len.as_ptr().add(slot), pos);
+                let ([dx, dy, dz], r, vj) = bonds4(cur, idx, pos);
+                let l = lengths4(&inp.lengths, slot, coded);
                 let (pj, bj) = gather4_pairs(pbp, idx);
                 let e = _mm256_sub_pd(r, l);
                 let (beta, omega) = beta_omega(&kc, l);

@@ -5,7 +5,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::lanes::{bits, bonds4, lane_mask, reduce_add, stretch_broken};
+use super::lanes::{bits, bonds4, lane_mask, lengths4, reduce_add, stretch_broken};
 use crate::discretization::neighbors::GROUP;
 use crate::material::Inputs;
 use std::arch::x86_64::*;
@@ -30,6 +30,7 @@ pub unsafe fn block_avx2(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mu
         let (half_c, wc) = (_mm256_set1_pd(0.5 * p.c), _mm256_set1_pd(p.failure.wc));
         let (zero, one) = (_mm256_setzero_pd(), _mm256_set1_pd(1.0));
         let (mut fx, mut fy, mut fz) = (zero, zero, zero);
+        let coded = inp.lengths.window(gs[i] as usize..gs[i + 1] as usize).is_some();
         for g in gs[i] as usize..gs[i + 1] as usize {
             let m = alive[g - base];
             if m == 0 {
@@ -43,7 +44,8 @@ pub unsafe fn block_avx2(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mu
                 }
                 let slot = g * GROUP + 4 * h;
                 let live = lane_mask(mh);
-                let ([dx, dy, dz], r, l, vj) = bonds4(cur, inp.nbr.as_ptr().add(slot), inp.len.as_ptr().add(slot), pos);
+                let ([dx, dy, dz], r, vj) = bonds4(cur, inp.nbr.as_ptr().add(slot), pos);
+                let l = lengths4(&inp.lengths, slot, coded);
                 let e = _mm256_sub_pd(r, l);
                 let beta = _mm256_min_pd(_mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(outer, l), inv_dx), zero), one);
                 let num = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(c, beta), vj), e);

@@ -4,7 +4,65 @@
 
 #![cfg(target_arch = "x86_64")]
 
+use crate::discretization::neighbors::BondLengths;
 use std::arch::x86_64::*;
+
+/// The sixteen lengths of a row's class window (neighbors.rs) in two registers, or `None` where the
+/// row's body keeps per-bond lengths.
+///
+/// # Safety
+/// AVX-512F.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn window16(lens: &BondLengths, groups: std::ops::Range<usize>) -> Option<(__m512d, __m512d)> {
+    let t = lens.table.as_ptr();
+    lens.window(groups).map(|w| (_mm512_loadu_pd(t.add(w)), _mm512_loadu_pd(t.add(w + 8))))
+}
+
+/// A coded row's sixteen length classes (neighbors.rs): their lengths and the model's force factor
+/// of each (a function of the length alone), two registers each, set up once per row.
+pub struct Classes {
+    pub l: (__m512d, __m512d),
+    pub k: (__m512d, __m512d),
+}
+
+impl Classes {
+    /// The lengths and force factors of the eight bonds from `slot`, one permute each.
+    ///
+    /// # Safety
+    /// AVX-512F; `slot` starts a group of `lens`.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn at(&self, lens: &BondLengths, slot: usize) -> (__m512d, __m512d) {
+        let idx = class_indices(lens, slot);
+        (_mm512_permutex2var_pd(self.l.0, idx, self.l.1), _mm512_permutex2var_pd(self.k.0, idx, self.k.1))
+    }
+}
+
+/// The length classes of the eight bonds from `slot`, as permute indices into a row's window (the
+/// low four bits count).
+///
+/// # Safety
+/// AVX-512F; `slot` starts a group of `lens`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn class_indices(lens: &BondLengths, slot: usize) -> __m512i {
+    _mm512_cvtepu8_epi64(_mm_loadl_epi64(lens.class.as_ptr().add(slot) as *const __m128i))
+}
+
+/// The reference lengths of the eight bonds from `slot`: their classes looked up in the row's
+/// window `win` (one permute), or the per-bond f32 lengths.
+///
+/// # Safety
+/// AVX-512F; `slot` starts a group of `lens`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn lengths8(lens: &BondLengths, slot: usize, win: Option<(__m512d, __m512d)>) -> __m512d {
+    match win {
+        Some((lo, hi)) => _mm512_permutex2var_pd(lo, class_indices(lens, slot), hi),
+        None => _mm512_cvtps_pd(_mm256_loadu_ps(lens.len.as_ptr().add(slot))),
+    }
+}
 
 /// The two lane-index vectors of the transpose in `gather8`, made once per kernel call.
 ///

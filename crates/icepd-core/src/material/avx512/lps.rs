@@ -1,10 +1,13 @@
 //! The AVX-512 LPS kernels: the dilatation row and the force rows, eight neighbours at a time,
-//! gathering `[P_j, B_j]` beside the neighbour's record. Same formulas as `lps.rs`.
+//! gathering `[P_j, B_j]` beside the neighbour's record. Same formulas as `lps.rs`; a coded row's
+//! lengths and `β ω` by length class as in `pmb.rs`.
 
 #![cfg(target_arch = "x86_64")]
 
-use super::lanes::{gather8, gather8_pairs, inv_sqrt, recip, stretch_broken, transpose_indices};
-use crate::discretization::neighbors::{Families, GROUP};
+use super::lanes::{
+    gather8, gather8_pairs, inv_sqrt, lengths8, recip, stretch_broken, transpose_indices, window16, Classes,
+};
+use crate::discretization::neighbors::{BondLengths, Families, GROUP};
 use crate::discretization::record::Rec;
 use crate::material::{BondParams, Inputs, Model};
 use std::arch::x86_64::*;
@@ -43,6 +46,29 @@ unsafe fn beta_omega(k: &Consts, l: __m512d, il: __m512d) -> __m512d {
     }
 }
 
+/// A row's classes where its body is coded: lengths and `β ω`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+unsafe fn classes(k: &Consts, lens: &BondLengths, groups: std::ops::Range<usize>) -> Option<Classes> {
+    let (lo, hi) = window16(lens, groups)?;
+    let one = _mm512_set1_pd(1.0);
+    let k = (beta_omega(k, lo, _mm512_div_pd(one, lo)), beta_omega(k, hi, _mm512_div_pd(one, hi)));
+    Some(Classes { l: (lo, hi), k })
+}
+
+/// The lengths and `β ω` of the eight bonds from `slot`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+unsafe fn bonds(k: &Consts, cl: &Option<Classes>, lens: &BondLengths, slot: usize) -> (__m512d, __m512d) {
+    match cl {
+        Some(cl) => cl.at(lens, slot),
+        None => {
+            let l = lengths8(lens, slot, None);
+            (l, beta_omega(k, l, recip(l)))
+        }
+    }
+}
+
 /// `Σ_j ω |ξ| e β V_j` of particle i over its living bonds (θ_i = 3 · this / m_i).
 ///
 /// # Safety
@@ -55,6 +81,8 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
     let (px, py, pz) = (_mm512_set1_pd(xi[0]), _mm512_set1_pd(xi[1]), _mm512_set1_pd(xi[2]));
     let tr = transpose_indices();
     let mut acc = _mm512_setzero_pd();
+    let lens = fam.bond_lengths();
+    let cl = classes(&k, &lens, fam.groups(i));
     for g in fam.groups(i) {
         let m = fam.alive[g];
         if m == 0 {
@@ -65,8 +93,7 @@ pub unsafe fn theta_sum(i: usize, cur: &[Rec], fam: &Families, p: &BondParams) -
         let (dx, dy, dz) = (_mm512_sub_pd(qx, px), _mm512_sub_pd(qy, py), _mm512_sub_pd(qz, pz));
         let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
         let r = _mm512_mul_pd(r2, inv_sqrt(r2));
-        let l = _mm512_cvtps_pd(_mm256_loadu_ps(fam.len.as_ptr().add(slot)));
-        let bo = beta_omega(&k, l, recip(l));
+        let (l, bo) = bonds(&k, &cl, &lens, slot);
         let term = _mm512_mul_pd(_mm512_mul_pd(bo, vj), _mm512_mul_pd(l, _mm512_sub_pd(r, l)));
         acc = _mm512_mask_add_pd(acc, m, acc, term);
     }
@@ -103,6 +130,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
         let wc2 = _mm512_set1_pd(2.0 * p.failure.wc);
         let zero = _mm512_setzero_pd();
         let (mut fx, mut fy, mut fz) = (zero, zero, zero);
+        let cl = classes(&kc, &inp.lengths, gs[i] as usize..gs[i + 1] as usize);
         for g in gs[i] as usize..gs[i + 1] as usize {
             let m = alive[g - base];
             if m == 0 {
@@ -116,9 +144,8 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
             let y = inv_sqrt(r2);
             let r = _mm512_mul_pd(r2, y);
-            let l = _mm512_cvtps_pd(_mm256_loadu_ps(inp.len.as_ptr().add(slot)));
+            let (l, bo) = bonds(&kc, &cl, &inp.lengths, slot);
             let e = _mm512_sub_pd(r, l);
-            let bo = beta_omega(&kc, l, recip(l));
             let t = _mm512_fmadd_pd(e, _mm512_add_pd(bi, bj), _mm512_mul_pd(l, _mm512_add_pd(pi, pj)));
             let w = _mm512_maskz_mul_pd(m, _mm512_mul_pd(t, _mm512_mul_pd(bo, vj)), y);
             fx = _mm512_fmadd_pd(w, dx, fx);

@@ -1,14 +1,43 @@
 //! The AVX-512 PMB row kernel (docs/performance.md, "Design notes" items 2–3): eight neighbours per group, their
 //! records gathered and transposed (lanes.rs), those of a later group prefetched when the records
 //! outgrow the cache, the alive byte of the group used directly as the lane mask. Same formulas as
-//! the portable kernel in `pmb.rs`.
+//! the portable kernel in `pmb.rs`. A coded row (neighbors.rs) finds each bond's length and force
+//! factor `c β/|ξ|` by one permute each from its sixteen classes, set up once per row.
 
 #![cfg(target_arch = "x86_64")]
 
-use super::lanes::{gather8, inv_sqrt, prefetch_group, recip, stretch_broken, transpose_indices, PREFETCH_ABOVE};
-use crate::discretization::neighbors::GROUP;
+use super::lanes::{
+    gather8, inv_sqrt, lengths8, prefetch_group, recip, stretch_broken, transpose_indices, window16, Classes,
+    PREFETCH_ABOVE,
+};
+use crate::discretization::neighbors::{BondLengths, GROUP};
 use crate::material::Inputs;
 use std::arch::x86_64::*;
+
+/// The force factor `c β / l` of bonds of reference length `l` (`outer` = δ + Δx/2).
+#[inline]
+#[target_feature(enable = "avx512f")]
+unsafe fn factor(c: __m512d, outer: __m512d, inv_dx: __m512d, l: __m512d) -> __m512d {
+    let beta = _mm512_min_pd(
+        _mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(outer, l), inv_dx), _mm512_setzero_pd()),
+        _mm512_set1_pd(1.0),
+    );
+    _mm512_mul_pd(_mm512_mul_pd(c, beta), recip(l))
+}
+
+/// A row's classes where its body is coded: lengths and force factors.
+#[inline]
+#[target_feature(enable = "avx512f")]
+unsafe fn classes(
+    lens: &BondLengths,
+    groups: std::ops::Range<usize>,
+    c: __m512d,
+    outer: __m512d,
+    inv_dx: __m512d,
+) -> Option<Classes> {
+    let (lo, hi) = window16(lens, groups)?;
+    Some(Classes { l: (lo, hi), k: (factor(c, outer, inv_dx, lo), factor(c, outer, inv_dx, hi)) })
+}
 
 /// # Safety
 /// The processor must support AVX-512F.
@@ -31,8 +60,9 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
         let compressive = p.failure.compressive();
         let energy = p.failure.energy();
         let wc2 = _mm512_set1_pd(2.0 * p.failure.wc / p.c);
-        let (zero, one) = (_mm512_setzero_pd(), _mm512_set1_pd(1.0));
+        let zero = _mm512_setzero_pd();
         let (mut fx, mut fy, mut fz) = (zero, zero, zero);
+        let classes = classes(&inp.lengths, gs[i] as usize..gs[i + 1] as usize, c, outer, inv_dx);
         for g in gs[i] as usize..gs[i + 1] as usize {
             let m = alive[g - base];
             if m == 0 {
@@ -47,12 +77,15 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             let r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
             let y = inv_sqrt(r2);
             let r = _mm512_mul_pd(r2, y);
-            let l = _mm512_cvtps_pd(_mm256_loadu_ps(inp.len.as_ptr().add(slot)));
+            let (l, k) = match &classes {
+                Some(cl) => cl.at(&inp.lengths, slot),
+                None => {
+                    let l = lengths8(&inp.lengths, slot, None);
+                    (l, factor(c, outer, inv_dx, l))
+                }
+            };
             let e = _mm512_sub_pd(r, l);
-            let beta = _mm512_min_pd(_mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(outer, l), inv_dx), zero), one);
-            let num = _mm512_mul_pd(_mm512_mul_pd(c, beta), _mm512_mul_pd(vj, e));
-            let il = recip(l);
-            let w = _mm512_maskz_mul_pd(m, num, _mm512_mul_pd(il, y));
+            let w = _mm512_maskz_mul_pd(m, _mm512_mul_pd(k, vj), _mm512_mul_pd(e, y));
             fx = _mm512_fmadd_pd(w, dx, fx);
             fy = _mm512_fmadd_pd(w, dy, fy);
             fz = _mm512_fmadd_pd(w, dz, fz);
