@@ -46,7 +46,6 @@ def main():
         return record(src, Path(a.from_run), a.peak_rss_kib * 1024 if a.peak_rss_kib else None, a.threads, a.json,
                       None, a.note, a.paused_seconds)
     raw = tomllib.loads(src.read_text())
-    case_end = raw["time"]["end"]
     if a.end:
         raw["time"]["end"] = a.end
         out = raw.get("output", {})

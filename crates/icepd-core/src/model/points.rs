@@ -9,8 +9,12 @@ use crate::geometry::lattice::lattice;
 use crate::geometry::shape::Shape;
 use crate::geometry::vec3::V3;
 
-/// Bytes per particle a model holds at its peak (docs/performance.md), for the memory guard.
-pub const PEAK_BYTES_PER_PARTICLE: f64 = 1500.0;
+/// Bytes per particle a model of lattice bodies holds at its peak (docs/performance.md: 1,356 B
+/// measured on the 804k block), for the memory guard.
+pub const PEAK_BYTES_PER_PARTICLE: f64 = 1400.0;
+/// Beyond them where a body is given as points: an f32 length for every bond slot of the model
+/// (discretization/neighbors.rs), about 128 slots per particle.
+pub const POINTS_BYTES_PER_PARTICLE: f64 = 512.0;
 /// Beyond them, the contact lists per particle (docs/performance.md "Memory estimate"): structure
 /// candidates, and short-range pairs.
 pub const STRUCTURE_BYTES_PER_PARTICLE: f64 = 24.0;
@@ -78,7 +82,9 @@ fn guard_memory(case: &CaseSpec) -> Result<(), Error> {
             BodyShape::Lattice(s) => lattice_cells(b, s)?.exp() * fill(s),
         });
     }
+    let points = case.bodies.iter().any(|b| matches!(b.shape, BodyShape::Points(_)));
     let per = PEAK_BYTES_PER_PARTICLE
+        + if points { POINTS_BYTES_PER_PARTICLE } else { 0.0 }
         + if case.structures.is_empty() { 0.0 } else { STRUCTURE_BYTES_PER_PARTICLE }
         + if case.contact.short_range { SHORT_RANGE_BYTES_PER_PARTICLE } else { 0.0 };
     let total: f64 = expected.iter().sum();
