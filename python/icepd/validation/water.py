@@ -189,10 +189,46 @@ def kei(x, terms=30):
           quick=False)
 def water_plate(quick=False, threads=0):
     h, ell, load = 0.1, 0.8, 2000.0
-    sp = h / 3
     d_plate = E * h ** 3 / (12 * (1 - 0.25 ** 2))  # PMB: ν = 1/4
     k = d_plate / ell ** 4  # the Winkler modulus that makes ℓ = (D/k)^(1/4) = 0.8 m
     g = k / RHO_W  # a gravity scaled so that ρ_w g = k (the draught is still ρ_i h/ρ_w)
+    w_ref = load / (8 * math.sqrt(k * d_plate))
+    source = ("Hertz (1884); Timoshenko & Woinowsky-Krieger, Theory of Plates and Shells, ch. 8: infinite plate on "
+              "a Winkler foundation")
+    period = 2 * math.pi * math.sqrt((RHO_I * h + 0.5 * RHO_W * RHO_I / RHO_W * h) / k)
+    ramp, end = 4.0 * period, 5.5 * period
+    checks, rows = [], []
+    # three layers (the thin correction) and two (bending pairs, docs/theory.md §6c)
+    for layers in (3, 2):
+        w, rings, n = _plate_run(h, ell, load, layers, g, ramp, end, period, threads)
+        what = f"{layers} layers (Δx = h/{layers})"
+        checks.append(Check(f"centre deflection / P/(8 sqrt(k D)), {what}", w / w_ref, 1.0, 0.05, source))
+        row = [str(layers), f"{h / layers:.4f}", f"{n:,}", f"{1e3 * w:.4f}", f"{w / w_ref:.3f}"]
+        for x, wr in rings:
+            ref = -load * ell ** 2 / (2 * math.pi * d_plate) * kei(x / ell)  # w(r) = −P ℓ²/(2π D) kei(r/ℓ)
+            checks.append(Check(f"deflection at r = {x:.3f} m (r/ℓ = {x / ell:.2f}) / −P ℓ² kei(r/ℓ)/(2π D), {what}",
+                                wr / ref, 1.0, 0.05, source))
+            row += [f"{1e3 * wr:.4f}", f"{wr / ref:.3f}"]
+        rows.append(row)
+    setup = (f"A free ice plate (E = 5 GPa, ν = 1/4, ρ = 900 kg/m³) {h:g} m thick and {6 * ell:g} m square (±3 ℓ), "
+             f"3 layers (Δx = h/3) with `thin = true`, and 2 layers (Δx = h/2, bending pairs), floating in water of "
+             f"1025 kg/m³ under a gravity of {g:.4g} m/s², so that k = ρ_w g = {k:.4g} N/m³ gives a characteristic "
+             f"length ℓ = (D/k)^(1/4) = {ell:g} m (ℓ/h = {ell / h:g}; real gravity would give ℓ = 2.6 m and a plate "
+             f"of about 10 times the particles), under {load:g} N on its centre column ramped over {ramp:.3f} s (four "
+             f"heave periods) and held to {end:.3f} s; the deflection is the largest |u| of the loaded column averaged "
+             f"over the hold, against {1e3 * w_ref:.4f} mm (Kirchhoff; the shear deflection under a load patch one "
+             "spacing wide adds about 2% at this ℓ/h, and the load on one column of the lattice dents it locally). "
+             "Away from the load, where plate theory needs no patch, the columns at r = ℓ/2 and ℓ on the x axis "
+             "against the Kelvin-function deflection line −P ℓ² kei(r/ℓ)/(2π D).\n\n"
+             + _table(["layers", "Δx (m)", "particles", "centre w (mm)", "/ Kirchhoff", "w at ℓ/2 (mm)", "/ kei",
+                       "w at ℓ (mm)", "/ kei"], rows))
+    return setup, checks, "", {}
+
+
+def _plate_run(h, ell, load, layers, g, ramp, end, period, threads):
+    """The floating plate of `water_plate` with `layers` particles through h: the centre deflection over
+    the hold, the deflections at r = ℓ/2 and ℓ, and the particle count."""
+    sp = h / layers
     half = 3.0 * ell
     d = RHO_I / RHO_W * h
     col = {"box": {"min": [-sp / 2, -sp / 2, -1], "max": [sp / 2, sp / 2, 1]}}
@@ -201,8 +237,6 @@ def water_plate(quick=False, threads=0):
     probes = [{"name": "centre", "body": "p", "region": col}] + [
         {"name": n, "body": "p", "region": {"box": {"min": [x - sp / 2, -sp / 2, -1], "max": [x + sp / 2, sp / 2, 1]}}}
         for n, x in rings]
-    period = 2 * math.pi * math.sqrt((RHO_I * h + 0.5 * RHO_W * d) / k)
-    ramp, end = 4.0 * period, 5.5 * period
     raw = {"title": "floating ice plate under a point load", "time": {"end": end},
            "output": {"history_every": period / 20, "max_displacement": probes},
            "materials": {"ice": _ice()},
@@ -213,24 +247,5 @@ def water_plate(quick=False, threads=0):
     hist = _run(raw, threads)
     sel = hist["time"] >= ramp + 0.25 * period
     w = float(hist["centre.max_displacement"][sel].mean())
-    w_ref = load / (8 * math.sqrt(k * d_plate))
-    source = ("Hertz (1884); Timoshenko & Woinowsky-Krieger, Theory of Plates and Shells, ch. 8: infinite plate on "
-              "a Winkler foundation")
-    checks = [Check("centre deflection / P/(8 sqrt(k D))", w / w_ref, 1.0, 0.05, source)]
-    ring_text = []
-    for n, x in rings:
-        wr = float(hist[f"{n}.max_displacement"][sel].mean())
-        ref = -load * ell ** 2 / (2 * math.pi * d_plate) * kei(x / ell)  # w(r) = −P ℓ²/(2π D) kei(r/ℓ)
-        checks.append(Check(f"deflection at r = {x:.3f} m (r/ℓ = {x / ell:.2f}) / −P ℓ² kei(r/ℓ)/(2π D)", wr / ref, 1.0,
-                            0.05, source))
-        ring_text.append(f"{1e3 * wr:.4f} mm at r = {x:.3f} m against {1e3 * ref:.4f} mm")
-    setup = (f"A free ice plate (E = 5 GPa, ν = 1/4, ρ = 900 kg/m³) {h:g} m thick and {2 * half:g} m square (±3 ℓ), 3 "
-             f"layers (Δx = {sp:.4f} m) with `thin = true`, floating in water of 1025 kg/m³ under a gravity of "
-             f"{g:.4g} m/s², so that k = ρ_w g = {k:.4g} N/m³ gives a characteristic length ℓ = (D/k)^(1/4) = {ell:g} "
-             f"m (ℓ/h = {ell / h:g}; real gravity would give ℓ = 2.6 m and a plate of about 10 times the particles), under {load:g} N "
-             f"on its centre column ramped over {ramp:.3f} s (four heave periods) and held to {end:.3f} s; the "
-             f"deflection is the largest |u| of the loaded column averaged over the hold: {1e3 * w:.4f} mm against "
-             f"{1e3 * w_ref:.4f} mm (Kirchhoff; the shear deflection under a load patch one spacing wide adds about 2% "
-             "at this ℓ/h, and the load on one column of the lattice dents it locally). Away from the load, where "
-             "plate theory needs no patch: " + "; ".join(ring_text) + " (the Kelvin-function deflection line).")
-    return setup, checks, "", {}
+    n = int(round((2 * half / sp) ** 2 * layers))
+    return w, [(x, float(hist[f"{nm}.max_displacement"][sel].mean())) for nm, x in rings], n
