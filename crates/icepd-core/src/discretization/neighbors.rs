@@ -6,7 +6,7 @@
 //!
 //! A bond of a body on a simple cubic lattice has one of a few reference lengths, `Δx sqrt(n)` with
 //! `n = a² + b² + c²`: such a body stores a one-byte length class per bond instead of its length
-//! (docs/theory.md §18); any other body keeps an f32 length per bond.
+//! (docs/theory.md §1); any other body keeps an f32 length per bond.
 
 use crate::contact::cell_pairs::grid_size;
 use rayon::prelude::*;
@@ -32,6 +32,16 @@ pub fn lattice_classes(horizon: f64, spacing: f64) -> Vec<u32> {
         .collect();
     ns.dedup();
     ns
+}
+
+/// Bytes per bond slot of the families of bodies `coded` as a survey found them: the neighbour
+/// (4) and the length class (1), and an f32 length for every slot if any body is not coded.
+pub fn slot_bytes(coded: &[bool]) -> usize {
+    if coded.iter().all(|&c| c) {
+        5
+    } else {
+        9
+    }
 }
 
 /// The class index among `ns` of a bond of length `r`, if `r` is `spacing sqrt(n)` for one of them
@@ -328,9 +338,9 @@ impl Families {
                     row.sort_unstable_by_key(|e| e.0);
                     let g0 = group_start[i] as usize - base;
                     let g1 = group_start[i + 1] as usize - base;
+                    let (first, ns) = windows[b].as_ref().map_or((UNCODED, &[][..]), |(w, ns)| (*w, &ns[..]));
                     for s in 0..(g1 - g0) * GROUP {
                         let slot = g0 * GROUP + s;
-                        let (first, ns) = windows[b].as_ref().map_or((UNCODED, &[][..]), |(w, ns)| (*w, &ns[..]));
                         if let Some(&(j, r)) = row.get(s) {
                             nb[slot] = j;
                             al[slot / GROUP] |= 1 << (slot % GROUP);

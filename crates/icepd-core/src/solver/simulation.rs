@@ -301,9 +301,7 @@ pub fn survey_model(
     }
     let n = p.x0.len();
     let lps = if bodies.iter().any(|b| b.bond.model == Model::Lps) { n * 24 } else { 0 }; // m, [P, B]
-                                                                                          // per slot a neighbour (4 B) and a length class (1 B), and an f32 length if any body is off its
-                                                                                          // lattice (neighbors.rs); an alive byte per group
-    let slot = if sv.coded.iter().all(|&c| c) { 5 } else { 9 };
+    let slot = crate::discretization::neighbors::slot_bytes(&sv.coded);
     let mut bytes =
         groups * (crate::discretization::neighbors::GROUP * slot + 1) + (n + 1) * 4 + n * PARTICLE_BYTES + lps;
     if let Some(pairs) = &sv.pairs {

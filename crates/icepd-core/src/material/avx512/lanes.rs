@@ -46,22 +46,19 @@ impl Classes {
 /// AVX-512F; `slot` starts a group of `lens`.
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub unsafe fn class_indices(lens: &BondLengths, slot: usize) -> __m512i {
+unsafe fn class_indices(lens: &BondLengths, slot: usize) -> __m512i {
     _mm512_cvtepu8_epi64(_mm_loadl_epi64(lens.class.as_ptr().add(slot) as *const __m128i))
 }
 
-/// The reference lengths of the eight bonds from `slot`: their classes looked up in the row's
-/// window `win` (one permute), or the per-bond f32 lengths.
+/// The per-bond f32 reference lengths of the eight bonds from `slot`, for a row of a body that
+/// is not coded (a coded row takes its lengths from `Classes::at`).
 ///
 /// # Safety
-/// AVX-512F; `slot` starts a group of `lens`.
+/// AVX-512F; `slot` starts a group of `lens`, whose `len` is kept.
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub unsafe fn lengths8(lens: &BondLengths, slot: usize, win: Option<(__m512d, __m512d)>) -> __m512d {
-    match win {
-        Some((lo, hi)) => _mm512_permutex2var_pd(lo, class_indices(lens, slot), hi),
-        None => _mm512_cvtps_pd(_mm256_loadu_ps(lens.len.as_ptr().add(slot))),
-    }
+pub unsafe fn lengths8(lens: &BondLengths, slot: usize) -> __m512d {
+    _mm512_cvtps_pd(_mm256_loadu_ps(lens.len.as_ptr().add(slot)))
 }
 
 /// The two lane-index vectors of the transpose in `gather8`, made once per kernel call.

@@ -63,7 +63,7 @@ unsafe fn bonds(k: &Consts, cl: &Option<Classes>, lens: &BondLengths, slot: usiz
     match cl {
         Some(cl) => cl.at(lens, slot),
         None => {
-            let l = lengths8(lens, slot, None);
+            let l = lengths8(lens, slot);
             (l, beta_omega(k, l, recip(l)))
         }
     }

@@ -80,7 +80,7 @@ pub unsafe fn block_avx512(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &
             let (l, k) = match &classes {
                 Some(cl) => cl.at(&inp.lengths, slot),
                 None => {
-                    let l = lengths8(&inp.lengths, slot, None);
+                    let l = lengths8(&inp.lengths, slot);
                     (l, factor(c, outer, inv_dx, l))
                 }
             };
