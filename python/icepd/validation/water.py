@@ -210,7 +210,9 @@ def water_plate(quick=False, threads=0):
                                 wr / ref, 1.0, 0.05, source))
             row += [f"{1e3 * wr:.4f}", f"{wr / ref:.3f}"]
         rows.append(row)
-    setup = (f"A free ice plate (E = 5 GPa, ν = 1/4, ρ = 900 kg/m³) {h:g} m thick and {6 * ell:g} m square (±3 ℓ), "
+    setup = (f"A free ice plate (E = 5 GPa, ν = 1/4, ρ = 900 kg/m³) {h:g} m thick and {2 * PLATE_HALF * ell:g} m square (±{PLATE_HALF:g} ℓ, "
+             "where a free Kirchhoff plate's deflections are within 0.5% of the infinite plate's; at ±3 ℓ they are "
+             "6.5-8.9% above them: `icepd.validation.plate_fe`), "
              f"3 layers (Δx = h/3) with `thin = true`, and 2 layers (Δx = h/2, bending pairs), floating in water of "
              f"1025 kg/m³ under a gravity of {g:.4g} m/s², so that k = ρ_w g = {k:.4g} N/m³ gives a characteristic "
              f"length ℓ = (D/k)^(1/4) = {ell:g} m (ℓ/h = {ell / h:g}; real gravity would give ℓ = 2.6 m and a plate "
@@ -225,18 +227,26 @@ def water_plate(quick=False, threads=0):
     return setup, checks, "", {}
 
 
+# the plate's half-width in characteristic lengths: at ±5 ℓ a free Kirchhoff plate deflects within 0.5% of
+# the infinite plate's closed forms, at ±3 ℓ 6.5-8.9% more (plate_fe.py, tests/test_plate_fe.py)
+PLATE_HALF = 5.0
+
+
 def _plate_run(h, ell, load, layers, g, ramp, end, period, threads):
     """The floating plate of `water_plate` with `layers` particles through h: the centre deflection over
     the hold, the deflections at r = ℓ/2 and ℓ, and the particle count."""
     sp = h / layers
-    half = 3.0 * ell
+    half = (round(PLATE_HALF * ell / sp) + 0.5) * sp  # an odd count per side: a column on the centre
     d = RHO_I / RHO_W * h
-    col = {"box": {"min": [-sp / 2, -sp / 2, -1], "max": [sp / 2, sp / 2, 1]}}
+
+    def column(x):  # the one column of particles at (x, 0)
+        return {"box": {"min": [x - 0.4 * sp, -0.4 * sp, -1], "max": [x + 0.4 * sp, 0.4 * sp, 1]}}
+
+    col = column(0.0)
     # rings at r = ℓ/2 and ℓ: the columns on the x axis there (away from the load's local dimple)
     rings = [(f"r{i}", round(f * ell / sp) * sp) for i, f in ((1, 0.5), (2, 1.0))]
     probes = [{"name": "centre", "body": "p", "region": col}] + [
-        {"name": n, "body": "p", "region": {"box": {"min": [x - sp / 2, -sp / 2, -1], "max": [x + sp / 2, sp / 2, 1]}}}
-        for n, x in rings]
+        {"name": n, "body": "p", "region": column(x)} for n, x in rings]
     raw = {"title": "floating ice plate under a point load", "time": {"end": end},
            "output": {"history_every": period / 20, "max_displacement": probes},
            "materials": {"ice": _ice()},
