@@ -18,7 +18,9 @@ def strengths(info, material) -> dict:
     if math.isfinite(info.critical_stretch) and flexural_input:
         # the stretch as built (scaled to the layers): the axial bond takes the strain, the lateral
         # bonds ν of it in compression
-        tension, lateral = info.critical_stretch, info.critical_stretch / nu
+        # (raised by α (1 − 2ν) ε under pressure_hardening, docs/theory.md §15d)
+        room = nu - material.pressure_hardening * (1 - 2 * nu)
+        tension, lateral = info.critical_stretch, info.critical_stretch / room if room > 0 else math.inf
     out = {"tensile": E * tension if math.isfinite(tension) else None}
     # compression: the shortened axial bonds at the compressive limit (a given compressive strength
     # at its reference rate), or the stretched lateral ones first (splitting), whichever is lower
@@ -28,7 +30,8 @@ def strengths(info, material) -> dict:
         out["compressive"] = None
     elif split < axial_stress:
         out["compressive"] = split
-        notes["compressive"] = "the lateral bonds break in tension first (splitting, at the Poisson strain)"
+        notes["compressive"] = ("the lateral bonds break in tension first (splitting, at the Poisson strain"
+                                + (", their stretch raised by pressure_hardening)" if material.pressure_hardening else ")"))
     else:
         out["compressive"] = axial_stress
         notes["compressive"] = ("as given" + (" at the rate law's reference rate" if material.compressive_strength_rate

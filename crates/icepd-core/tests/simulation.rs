@@ -273,7 +273,7 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
         inverse_length: true,
         horizon: d,
         spacing: dx,
-        failure: Criterion { s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None },
+        failure: Criterion { s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None, alpha: 0.0 },
     };
     let forces = |model: Model| {
         let bp = BodyParams {

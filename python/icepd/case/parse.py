@@ -679,7 +679,7 @@ def _structure(v, name, s, k):
 def _material(v, name, m, k):
     v.table(m, k, {"model", "density", "youngs_modulus", "poissons_ratio", "fracture_energy",
                    "critical_stretch", "compressive_critical_stretch", "influence", "failure", "flexural_strength",
-                   "compressive_strength", "compressive_strength_rate"},
+                   "compressive_strength", "compressive_strength_rate", "pressure_hardening"},
             ("model", "density", "youngs_modulus"))
     model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
     density = v.bounded(m["density"], f"{k}.density", DENSITY_RANGE, " kg/m³")
@@ -715,8 +715,14 @@ def _material(v, name, m, k):
           if "compressive_strength" in m else None)
     rate = _rate_law(v, m["compressive_strength_rate"], f"{k}.compressive_strength_rate") \
         if "compressive_strength_rate" in m else None
+    alpha = v.number(m["pressure_hardening"], f"{k}.pressure_hardening") if "pressure_hardening" in m else 0.0
+    if not 0.0 <= alpha <= 10.0:
+        v.err(f"{k}.pressure_hardening", f"must lie between 0 and 10 (ν/(1 − 2ν), ½ for pmb, ends splitting under "
+              f"uniaxial compression), got {alpha:g}")
+    if alpha and failure == "energy":
+        v.err(f"{k}.pressure_hardening", "raises the critical stretch: it applies to failure = \"stretch\", not \"energy\"")
     return Material(name, model, density, e, nu, g0, s0, sc, influence, failure, flexural_strength=sf,
-                    compressive_strength=cs, compressive_strength_rate=rate)
+                    compressive_strength=cs, compressive_strength_rate=rate, pressure_hardening=alpha or 0.0)
 
 
 def _rate_law(v, r, k):

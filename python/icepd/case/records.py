@@ -49,6 +49,7 @@ class Material:
     flexural_strength: float | None = None  # Pa: s0 from the outer fibre of a thin body (docs/theory.md §6b)
     compressive_strength: float | None = None  # Pa: bonds break at s < -sigma_c/E (docs/theory.md §15)
     compressive_strength_rate: dict | None = None  # sigma_c (rate/reference_rate)^exponent on [lowest, highest]
+    pressure_hardening: float = 0.0  # alpha: s0 + alpha max(0, -theta) under compression (docs/theory.md §15d)
 
 
 @dataclass

@@ -71,6 +71,16 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
     let s0c = rate.map_or(mat.compressive_critical_stretch.unwrap_or(f64::INFINITY), |r| r.least());
     // a rate-independent strength needs no second look
     let rate = rate.filter(|r| r.exponent != 0.0);
+    let alpha = mat.pressure_hardening;
+    if !(alpha >= 0.0 && alpha.is_finite()) {
+        return Err(Error::invalid(mat.key(), format!("pressure_hardening must be a number >= 0, got {alpha}")));
+    }
+    if alpha > 0.0 && mat.failure == Failure::Energy {
+        return Err(Error::invalid(
+            mat.key(),
+            "pressure_hardening raises the critical stretch: not with failure = \"energy\"",
+        ));
+    }
     Ok(BodyParams {
         density: mat.density,
         bond: BondParams {
@@ -81,7 +91,7 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
             inverse_length,
             horizon: delta,
             spacing: b.spacing,
-            failure: Criterion { s0, s0c, wc, rate },
+            failure: Criterion { s0, s0c, wc, rate, alpha },
         },
         surface_correction: b.surface_correction,
         thin: b.thin,

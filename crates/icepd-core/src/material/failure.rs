@@ -17,11 +17,15 @@ pub struct Criterion {
     pub wc: f64,
     /// A compressive strength that rises with strain rate (crushing.rs); `s0c` is then its least.
     pub rate: Option<RateLaw>,
+    /// α: a bond whose ends are compressed breaks in tension only past `s0 + α max(0, −θ)`, θ the
+    /// volumetric strain of the less compressed end (confinement.rs); `s0` is then its least.
+    pub alpha: f64,
 }
 
 impl Criterion {
     /// No limit at all: the bonds never break.
-    pub const NEVER: Criterion = Criterion { s0: f64::INFINITY, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None };
+    pub const NEVER: Criterion =
+        Criterion { s0: f64::INFINITY, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None, alpha: 0.0 };
 
     /// Whether a bond of elongation `e = r − l` and reference length `l` breaks; `energy` gives
     /// its energy measure, asked only for a stretched bond under an energy criterion.
@@ -116,9 +120,12 @@ pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 3] 
             tension = tension.min(f.s0 / a).min(energy_limit);
             axial = axial.min(f.s0c / a);
         } else {
-            // tension shortens it; compression stretches it (splitting)
+            // tension shortens it; compression stretches it (splitting), against a critical stretch
+            // raised by α (1 − 2ν) ε where α is set (confinement.rs)
             tension = tension.min(f.s0c / a);
-            lateral = lateral.min(f.s0 / a).min(energy_limit);
+            let room = a - f.alpha * (1.0 - 2.0 * poisson);
+            let split = if room > 0.0 { f.s0 / room } else { f64::INFINITY };
+            lateral = lateral.min(split).min(energy_limit);
         }
     }
     [tension, axial, lateral]
@@ -149,6 +156,12 @@ mod tests {
         let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, s0c: 2e-3, ..Criterion::NEVER }), 0.25);
         assert!((s[1] - 2e-3).abs() < 1e-15 && (s[2] - 4e-3).abs() < 1e-15, "{s:?}");
         assert_eq!(uniaxial_failure_strain(&pmb(Criterion::NEVER), 0.25), [f64::INFINITY; 3]);
+        // α raises the splitting strain to s0/(ν − α(1 − 2ν)), and from α = ½ it never comes;
+        // tension keeps s0
+        let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, alpha: 0.25, ..Criterion::NEVER }), 0.25);
+        assert!((s[0] - 1e-3).abs() < 1e-15 && (s[2] - 8e-3).abs() < 1e-15, "{s:?}");
+        let s = uniaxial_failure_strain(&pmb(Criterion { s0: 1e-3, alpha: 0.5, ..Criterion::NEVER }), 0.25);
+        assert!((s[0] - 1e-3).abs() < 1e-15 && s[2].is_infinite(), "{s:?}");
     }
 
     #[test]

@@ -8,6 +8,7 @@ pub mod avx2;
 pub mod avx512;
 pub mod bending_pairs;
 pub mod calibrate;
+pub mod confinement;
 pub mod crushing;
 pub mod failure;
 pub mod lps;

@@ -17,7 +17,7 @@ use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::geometry::morton;
 use crate::material::bending_pairs::BendingPairs;
-use crate::material::{self, crushing, lps, BondParams, Model};
+use crate::material::{self, confinement, crushing, lps, BondParams, Model};
 use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use crate::solver::relaxation::Relaxed;
 use crate::spec::{SolverKind, SolverSpec};
@@ -478,8 +478,11 @@ impl Simulation {
             Some(self.lps_pb.as_slice())
         };
         let rated = crushing::any(&self.params);
-        if rated {
+        let confined = confinement::any(&self.params);
+        if rated || confined {
             self.alive_before.clone_from(&self.fam.alive);
+        }
+        if rated {
             if self.loading.len() != self.len() {
                 self.loading = vec![f64::INFINITY; self.len()];
             }
@@ -491,6 +494,17 @@ impl Simulation {
         if rated {
             let (x0, cur, vol, start) = (&self.x0, &self.cur, &self.vol, &self.loading);
             crushing::hold(x0, cur, vol, t, start, &mut self.fam, &self.body, &self.params, &self.alive_before);
+        }
+        if confined && !self.hold_bonds {
+            confinement::hold(
+                &self.x0,
+                &self.cur,
+                &self.vol,
+                &mut self.fam,
+                &self.body,
+                &self.params,
+                &self.alive_before,
+            );
         }
         self.add_bending(); // with the alive bits a rate law has kept
                             // a relaxation's velocities are fictitious and its step a load step: no look-ahead there

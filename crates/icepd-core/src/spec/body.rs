@@ -64,6 +64,10 @@ pub struct MaterialSpec {
     /// How σ_c rises with strain rate; rate-independent without it.
     #[serde(default)]
     pub compressive_strength_rate: Option<RateSpec>,
+    /// α of the confined critical stretch `s0 + α max(0, −θ)` (docs/theory.md §15d); 0 (off) by
+    /// default.
+    #[serde(default)]
+    pub pressure_hardening: f64,
     /// LPS only; `constant` by default.
     #[serde(default = "constant")]
     pub influence: Influence,

@@ -21,6 +21,7 @@ pub fn material(model: Model, e: f64, nu: f64, density: f64, s0: f64) -> Materia
         compressive_critical_stretch: None,
         compressive_strength: None,
         compressive_strength_rate: None,
+        pressure_hardening: 0.0,
         influence: Influence::Constant,
         failure: Failure::Stretch,
     }
