@@ -187,3 +187,21 @@ def test_kelvin_kei_of_the_floating_plate_check_matches_the_tables():
     assert kei(0.0) == pytest.approx(-math.pi / 4, rel=1e-12)
     assert kei(1.0) == pytest.approx(-0.494995, abs=1e-6)
     assert kei(2.0) == pytest.approx(-0.202400, abs=1e-6)
+
+
+def test_ice_cone_sheet_touches_the_cone_without_starting_inside():
+    # the validation's sheet (docs/validation.md "ice_cone") is placed touching the cone: accepted
+    # as it is, refused once the cone is moved a tenth of a spacing closer
+    import copy
+
+    from icepd.case import CaseError, from_dict
+    from icepd.estimate import check_report
+    from icepd.validation.cone import cone_case
+
+    for h in (0.3, 0.4):
+        case = cone_case(h)
+        assert check_report(case, probe_model=False)["particles"] > 30_000
+        raw = copy.deepcopy(case.raw)
+        raw["structures"]["cone"]["shape"]["cone"]["base"][0] -= 0.1 * h / 3
+        with pytest.raises(CaseError, match="structures.cone.shape"):
+            check_report(from_dict(raw, case.path), probe_model=False)

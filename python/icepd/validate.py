@@ -119,7 +119,7 @@ def _names(names, quick):
 
 # Cases live in icepd.validation; importing its modules fills REGISTRY.
 def _load_cases():
-    from .validation import (cases, crushing, eidi, fullscale, interfaces, level_ice, plate,  # noqa: F401
+    from .validation import (cases, cone, crushing, eidi, fullscale, interfaces, level_ice, plate,  # noqa: F401
                              quasistatic, structures, thin, water)
 
 
