@@ -16,16 +16,18 @@ E, SIGMA0, M = 9.0e9, 8.9e6, 0.15  # Pa; Jones (1997): σ_c = 8.9 MPa (ε̇ / 1 
 JONES = "Jones (1997): σ_c = 8.9 MPa (ε̇/1 s⁻¹)^0.15, fresh-water ice, 0.1 to 10 1/s"
 
 
-def cube_case(rate, strength, law=None, size=0.02, spacing=1.0e-3, tension=None):
+def cube_case(rate, strength, law=None, size=0.02, spacing=1.0e-3, tension=None, hardening=0.0):
     """An ice cube `size` on a side on a rigid floor, pressed by a rigid platen whose speed ramps to
     `rate · size` over 8 wave transits and stays; run to 2.5 times the strain σ_c/E. Bonds break in
-    compression only, unless `tension` gives a fracture energy (J/m²)."""
+    compression only, unless `tension` gives a fracture energy (J/m²), with `pressure_hardening` =
+    `hardening`."""
     c = (E / 900.0) ** 0.5
     ramp = 8 * size / c
     speed = rate * size
     end = ramp + 2.5 * strength / E / rate
     mat = {"model": "pmb", "density": 900.0, "youngs_modulus": E, "compressive_strength": strength,
-           **({"fracture_energy": tension} if tension else {"critical_stretch": 1.0})}
+           **({"fracture_energy": tension} if tension else {"critical_stretch": 1.0}),
+           **({"pressure_hardening": hardening} if hardening else {})}
     if law:
         mat["compressive_strength_rate"] = law
     return {"title": "ice cube crushed between frictionless platens", "time": {"end": end},
@@ -58,6 +60,11 @@ def crushing(quick=False, threads=0):
     if not quick:
         split = _peak(cube_case(10.0, s10, tension=10.0), threads) / (s10 * area)
         rows.append(["none", "G0 = 10 J/m²", "10", f"{s10 / 1e6:.2f}", f"{split:.3f}"])
+    # tension too, with the critical stretch raised under compression (docs/theory.md §15d)
+    held = _peak(cube_case(10.0, s10, tension=10.0, hardening=1.0), threads) / (s10 * area)
+    rows.append(["none", "G0 = 10 J/m², pressure_hardening = 1", "10", f"{s10 / 1e6:.2f}", f"{held:.3f}"])
+    checks.append(Check("peak / σ_c A, tension (G0 = 10 J/m²) with pressure_hardening = 1", held, 1.0, 0.10,
+                        "uniaxial compression: F = σ_c A"))
     peaks = {}
     for rate in rates:
         sc = SIGMA0 * rate ** M
@@ -71,7 +78,8 @@ def crushing(quick=False, threads=0):
              "rigid floor, pressed by a rigid frictionless platen whose speed ramps over 8 wave transits to ε̇ H; "
              "peak platen force against σ_c times the 20 x 20 mm face. Bonds break in compression only (the "
              "closed form's assumption); the row with G0 = 10 J/m² lets them break in tension too, and the cube "
-             "splits at its loaded edges first.\n\n"
+             "splits at its loaded edges first; with `pressure_hardening` = 1 as well (docs/theory.md §15d) the "
+             "stretched lateral bonds of compressed particles hold past s0, and compression decides again.\n\n"
              + _table(["rate law", "tension", "ε̇ (1/s)", "σ_c(ε̇) (MPa)", "peak / σ_c A"], rows))
     return setup, checks, "", {}
 
