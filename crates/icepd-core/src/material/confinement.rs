@@ -109,20 +109,12 @@ pub fn hold(
 #[cfg(test)]
 mod tests {
     use super::holds;
+    use crate::material::failure::tests::pmb;
     use crate::material::failure::Criterion;
-    use crate::material::{BondParams, Model};
+    use crate::material::BondParams;
 
     fn params(alpha: f64) -> BondParams {
-        BondParams {
-            model: Model::Pmb,
-            c: 1e20,
-            bulk: 1e9,
-            shear: 1e9,
-            inverse_length: false,
-            horizon: 3.015e-3,
-            spacing: 1e-3,
-            failure: Criterion { s0: 1e-4, alpha, ..Criterion::NEVER },
-        }
+        pmb(Criterion { s0: 1e-4, alpha, ..Criterion::NEVER })
     }
 
     #[test]

@@ -132,10 +132,11 @@ pub fn uniaxial_failure_strain(p: &super::BondParams, poisson: f64) -> [f64; 3] 
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn pmb(failure: Criterion) -> super::super::BondParams {
+    /// A PMB body's constants (Δx = 1 mm, δ = 3.015 Δx) with the criterion `failure`.
+    pub(crate) fn pmb(failure: Criterion) -> super::super::BondParams {
         super::super::BondParams {
             model: super::super::Model::Pmb,
             c: 1e20,
