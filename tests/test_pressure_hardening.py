@@ -69,3 +69,16 @@ def test_bad_keys(extra, says):
     with pytest.raises(CaseError, match="materials.ice.pressure_hardening") as e:
         from_dict(case, Path("cube.toml"))
     assert says in str(e.value)
+
+
+@pytest.mark.parametrize("alpha, splitting", [(0.0, 36e6), (0.25, 72e6), (0.5, None)])
+def test_check_reports_the_raised_splitting_strength(alpha, splitting):
+    # icepd check's compressive strength: the splitting stress E s0/(ν − α(1 − 2ν)), none from α = ½
+    from icepd.estimate import check_report
+
+    s = check_report(_cube(alpha, -0.48), probe_model=False)["bodies"]["c"]["strength"]
+    assert s["tensile"] == pytest.approx(9e6)
+    if splitting is None:
+        assert s["compressive"] is None
+    else:
+        assert s["compressive"] == pytest.approx(splitting)
