@@ -1,10 +1,10 @@
 """Level ice pushed into a 45° upward-breaking cone against Croasdale and Cammaert (1994), the method
 of ISO 19906 A.8.2.4.4.3 (icepd.cone_load). The sheet floats at rest in sea water under real gravity,
 3 layers thick (Δx = h/3) with `thin = true`, `flexural_strength`, `compressive_strength` and
-`pressure_hardening`; it starts at rest touching the cone, its back edge pushed at a speed ramped to
-the drift speed over 1 s (its middle layer, held across), its sides held by far-field springs (docs/case-format.md),
-wide enough for the circumferential crack of the method (radius about w/2 + π L_c/4 around the
-cone)."""
+`pressure_hardening`; it starts at rest touching the cone, pushed at a speed ramped to the drift
+speed over 1 s by a rigid frictionless box at its back face, its sides held by far-field springs
+(docs/case-format.md), wide enough for the circumferential crack of the method (radius about
+w/2 + π L_c/4 around the cone)."""
 from __future__ import annotations
 
 import math
@@ -55,11 +55,6 @@ def cone_case(h, end=2.0, hardening=True):
         "bodies": {"sheet": {"material": "ice", "spacing": sp, "horizon": 3.015, "thin": True,
                              "shape": {"box": {"min": [0.0, -half, base], "max": [length, half, base + h]}}}},
         "boundaries": [
-            # the middle layer only: the edge may turn as the sheet pitches (a whole column moved as one
-            # clamps it, and it tore off there)
-            {"name": "push", "body": "sheet",
-             "region": {"box": {"min": [-1, -half - 1, base + sp], "max": [sp, half + 1, base + 2 * sp]}},
-             "velocity": {"x": SPEED, "y": 0.0}, "time": {"ramp": {"duration": 1.0}}},
             {"name": "port", "body": "sheet", "region": {"box": {"min": [sp, half - sp, -5], "max": [length + 1, half + 1, 5]}},
              "spring": {"stiffness": [0.0, k, 0.0], "damping": [0.0, c, 0.0]}},
             {"name": "starboard", "body": "sheet",
@@ -68,7 +63,11 @@ def cone_case(h, end=2.0, hardening=True):
         ],
         "structures": {"cone": {"shape": {"cone": {"base": [axis_x, 0.0, zb], "axis": [0, 0, 1], "radius": radius,
                                                    "angle": ANGLE}},
-                                "friction": MU}},
+                                "friction": MU},
+                       # a rigid frictionless pusher touching the back face: the sheet's edge free to turn
+                       # and slide across (a pushed edge layer or column tore off there)
+                       "pusher": {"shape": {"box": {"min": [-1.0, -half - 1, -2.0], "max": [-0.001 * sp, half + 1, 2.0]}},
+                                  "velocity": [SPEED, 0.0, 0.0], "time": {"ramp": {"duration": 1.0}}}},
     }
     return from_dict(raw, EXAMPLES / "ice_cone.toml")
 
@@ -112,9 +111,9 @@ def ice_cone(quick=False, threads=0):
     setup = (f"A level sheet (E = {E / 1e9:g} GPa, PMB ν = 1/4, σ_f = {SIGMA_F / 1e6:g} MPa as `flexural_strength`, "
              f"ρ = {RHO_I:g} kg/m³) floating at rest in sea water ({RHO_W:g} kg/m³, g = {G:g} m/s²), 3 layers "
              f"(Δx = h/3, `thin = true`), touching a fixed {ANGLE:g}° cone of waterline diameter {DIAMETER:g} m "
-             f"(μ = {MU:g}) and pushed into it from its back edge at a speed ramped to {SPEED:g} m/s over 1 s (the "
-             "back edge's middle layer, held across, so that the edge may turn as the sheet pitches), its sides held "
-             "by far-field springs (k = E/(W Δx), c = ρ c_L/Δx across), "
+             f"(μ = {MU:g}) and pushed into it at a speed ramped to {SPEED:g} m/s over 1 s by a rigid frictionless box "
+             "touching its back face (the edge free to turn as the sheet pitches: pushing the edge column, or its "
+             "middle layer, as a boundary tore the sheet there), its sides held by far-field springs (k = E/(W Δx), c = ρ c_L/Δx across), "
              "for 2 s. The sheet is 2.8 crack radii wide and 1.8 long (the radius w/2 + π L_c/4 of the method's "
              "circumferential crack). The ice has a compressive strength of 3 MPa and `pressure_hardening` = 1 "
              "(docs/theory.md §15d); the last row has neither, as an elastic-brittle PMB sheet. Loads from "
