@@ -102,7 +102,7 @@ def ice_cone(quick=False, threads=0):
                                 1.0, 0.30, SOURCE))
             checks.append(Check(f"vertical load at that peak / Croasdale V = H/ξ, h = {h:g} m", vz[k] / ref.vertical,
                                 1.0, 0.30, SOURCE))
-        frag = _largest_share(folder)
+        frag = s["fragments"]["sheet"]["largest_mass_share"]
         curves.append((h, hardening, t, hx, vz, ref, folder))
         rows.append(f"| {h:g} | {'σ_c 3 MPa, α = 1' if hardening else 'none'} | {s['particles']:,} | "
                     f"{crack_radius(h):.2f} | {hx[k] / 1e3:.1f} | {t[k]:.2f} | {vz[k] / 1e3:.1f} | "
@@ -123,7 +123,7 @@ def ice_cone(quick=False, threads=0):
              "| h (m) | compression | particles | crack radius (m) | peak H (kN) | at (s) | V then (kN) | "
              "mean H after (kN) | Croasdale H (kN) | Croasdale V (kN) | peak / Croasdale | largest piece | wall (min) |"
              "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)
-             + "\n\nLargest piece: the largest fragment's share of the sheet's particles at the end (fragments.csv). "
+             + "\n\nLargest piece: the largest fragment's share of the sheet's mass at the end (summary.json `fragments`). "
              "Mean H after: from 0.1 s after the peak to the end.\n\n![cone loads](figures/ice_cone.png)")
     _plot(curves, figure("figures/ice_cone.png"))
     return setup, checks, "", {}
@@ -159,12 +159,3 @@ def _plot(curves, path):
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
-
-
-def _largest_share(folder):
-    import csv
-
-    with open(folder / "fragments.csv") as f:
-        rows = list(csv.DictReader(f))
-    total = sum(int(r["particles"]) for r in rows)
-    return max(int(r["particles"]) for r in rows) / total

@@ -9,6 +9,7 @@
 //! (docs/theory.md §1); any other body keeps an f32 length per bond.
 
 use crate::contact::cell_pairs::grid_size;
+use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
 /// Bonds per group: the SIMD width of an f64 AVX-512 register.
@@ -253,7 +254,6 @@ pub fn survey(points: &[[f64; 3]], volumes: &[f64], weights: Option<&[f64]>, bod
     Survey { counts, stiffness, moment, coded }
 }
 
-/// Split `data` into consecutive mutable pieces of the given lengths.
 /// Each block of `BLOCK` particles' alive groups (`Families::alive` split by `group_start`), as
 /// disjoint slices for passes that update the alive bits block by block in parallel.
 pub fn alive_blocks<'a>(alive: &'a mut [u8], group_start: &[u32]) -> Vec<&'a mut [u8]> {
@@ -263,6 +263,41 @@ pub fn alive_blocks<'a>(alive: &'a mut [u8], group_start: &[u32]) -> Vec<&'a mut
     split_mut(alive, lens)
 }
 
+/// The loop of the passes that give back, after the kernels, bonds they broke (material/crushing.rs,
+/// material/confinement.rs): each bond of a particle `rows` picks that broke since `before` (the
+/// alive bits before the force pass) is restored where `keep(i, j, r, l)` holds, with `r = |y_j − y_i|`
+/// now and `l` its reference length. Blocks in parallel; a bond's two slots see the same r and l.
+pub fn restore_broken(
+    fam: &mut Families,
+    cur: &[Rec],
+    before: &[u8],
+    rows: impl Fn(usize) -> bool + Sync,
+    keep: impl Fn(usize, usize, f64, f64) -> bool + Sync,
+) {
+    let (nbr, gs, n) = (&fam.nbr, &fam.group_start, cur.len());
+    // field by field: the alive bits are borrowed apart
+    let lengths = BondLengths { class: &fam.class, table: &fam.lengths, len: &fam.len };
+    alive_blocks(&mut fam.alive, gs).into_par_iter().enumerate().for_each(|(blk, alive)| {
+        let base = gs[blk * BLOCK] as usize;
+        for i in (blk * BLOCK..((blk + 1) * BLOCK).min(n)).filter(|&i| rows(i)) {
+            let yi = cur[i];
+            for g in gs[i] as usize..gs[i + 1] as usize {
+                let gone = before[g] & !alive[g - base];
+                for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
+                    let slot = g * GROUP + lane;
+                    let j = nbr[slot] as usize;
+                    let d = [cur[j][0] - yi[0], cur[j][1] - yi[1], cur[j][2] - yi[2]];
+                    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    if keep(i, j, r, lengths.get(slot)) {
+                        alive[g - base] |= 1 << lane;
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// Split `data` into consecutive mutable pieces of the given lengths.
 pub fn split_mut<T>(mut data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
     for l in lens {

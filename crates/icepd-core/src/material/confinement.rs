@@ -13,7 +13,7 @@
 
 use super::BondParams;
 use crate::discretization::gradient::green_lagrange;
-use crate::discretization::neighbors::{alive_blocks, BondLengths, Families, BLOCK, GROUP};
+use crate::discretization::neighbors::{restore_broken, BondLengths, Families, BLOCK, GROUP};
 use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
@@ -56,11 +56,10 @@ pub fn hold(
     let confined = |i: usize| params[body[i] as usize].failure.alpha > 0.0;
     let (nbr, gs) = (&fam.nbr, &fam.group_start);
     let lengths = BondLengths { class: &fam.class, table: &fam.lengths, len: &fam.len };
-    let stretch = |i: usize, slot: usize| {
+    let stretched = |i: usize, slot: usize| {
         let (yi, yj) = (cur[i], cur[nbr[slot] as usize]);
         let d = [yj[0] - yi[0], yj[1] - yi[1], yj[2] - yi[2]];
-        let l = lengths.get(slot);
-        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - l, l)
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > lengths.get(slot)
     };
     // the ends of the bonds broken in tension, once each, ascending
     let mut ends: Vec<u32> = (0..n.div_ceil(BLOCK))
@@ -71,7 +70,7 @@ pub fn hold(
                 for g in gs[i] as usize..gs[i + 1] as usize {
                     let gone = before[g] & !fam.alive[g];
                     for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
-                        if stretch(i, g * GROUP + lane).0 > 0.0 {
+                        if stretched(i, g * GROUP + lane) {
                             v.extend([i as u32, nbr[g * GROUP + lane]]);
                         }
                     }
@@ -88,21 +87,8 @@ pub fn hold(
     let fam_ref = &*fam;
     let theta: Vec<f64> = ends.par_iter().map(|&i| volumetric(i as usize, x0, cur, vol, fam_ref, before)).collect();
     let theta_of = |i: usize| theta[ends.binary_search(&(i as u32)).expect("an end of a broken bond")];
-    alive_blocks(&mut fam.alive, gs).into_par_iter().enumerate().for_each(|(blk, alive)| {
-        let base = gs[blk * BLOCK] as usize;
-        for i in (blk * BLOCK..((blk + 1) * BLOCK).min(n)).filter(|&i| confined(i)) {
-            let p = &params[body[i] as usize];
-            for g in gs[i] as usize..gs[i + 1] as usize {
-                let gone = before[g] & !alive[g - base];
-                for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
-                    let slot = g * GROUP + lane;
-                    let (e, l) = stretch(i, slot);
-                    if e > 0.0 && holds(p, e, l, theta_of(i), theta_of(nbr[slot] as usize)) {
-                        alive[g - base] |= 1 << lane;
-                    }
-                }
-            }
-        }
+    restore_broken(fam, cur, before, confined, |i, j, r, l| {
+        r > l && holds(&params[body[i] as usize], r - l, l, theta_of(i), theta_of(j))
     });
 }
 

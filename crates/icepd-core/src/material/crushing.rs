@@ -13,7 +13,7 @@
 
 use super::BondParams;
 use crate::discretization::gradient::green_lagrange;
-use crate::discretization::neighbors::{alive_blocks, BondLengths, Families, BLOCK, GROUP};
+use crate::discretization::neighbors::{restore_broken, Families, BLOCK};
 use crate::discretization::record::Rec;
 use rayon::prelude::*;
 
@@ -137,37 +137,15 @@ pub fn hold(
             })
             .collect()
     };
-    let (nbr, gs) = (&fam.nbr, &fam.group_start);
-    // field by field: the alive bits are borrowed apart
-    let lengths = BondLengths { class: &fam.class, table: &fam.lengths, len: &fam.len };
-    alive_blocks(&mut fam.alive, gs).into_par_iter().enumerate().for_each(|(blk, alive)| {
-        let base = gs[blk * BLOCK] as usize;
-        for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-            let Some(law) = params[body[i] as usize].failure.rate else { continue };
-            let yi = cur[i];
-            for g in gs[i] as usize..gs[i + 1] as usize {
-                let gone = before[g] & !alive[g - base];
-                if gone == 0 {
-                    continue;
-                }
-                for lane in (0..GROUP).filter(|lane| gone >> lane & 1 == 1) {
-                    let slot = g * GROUP + lane;
-                    let j = nbr[slot] as usize;
-                    let d = [cur[j][0] - yi[0], cur[j][1] - yi[1], cur[j][2] - yi[2]];
-                    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    let l = lengths.get(slot);
-                    if r >= l {
-                        continue; // broken in tension: final
-                    }
-                    let time =
-                        [i, j].iter().map(|&k| if start[k].is_finite() { t - start[k] } else { 0.0 }).sum::<f64>();
-                    let rate = if time > 0.0 { (c[i] + c[j]) / time } else { law.lowest };
-                    if r - l >= -law.stretch_at(rate) * l {
-                        alive[g - base] |= 1 << lane;
-                    }
-                }
-            }
+    let rated = |i: usize| params[body[i] as usize].failure.rate.is_some();
+    restore_broken(fam, cur, before, rated, |i, j, r, l| {
+        let Some(law) = params[body[i] as usize].failure.rate else { return false };
+        if r >= l {
+            return false; // broken in tension: final
         }
+        let time = [i, j].iter().map(|&k| if start[k].is_finite() { t - start[k] } else { 0.0 }).sum::<f64>();
+        let rate = if time > 0.0 { (c[i] + c[j]) / time } else { law.lowest };
+        r - l >= -law.stretch_at(rate) * l
     });
 }
 
