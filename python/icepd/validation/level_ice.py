@@ -1,7 +1,7 @@
 """Level ice on water: the icebreaker of examples/icebreaker_floating.toml against Lindqvist (1989) and
-Riska et al. (1997) (icepd.ice_resistance), at a thickness and speed. The sheet is 3 layers thick
-(Δx = h/3) with `thin = true` and `flexural_strength`; its sides and far edge are far-field springs
-scaled with Δx (docs/case-format.md)."""
+Riska et al. (1997) (icepd.ice_resistance), at a thickness and speed. The sheet is `layers` thick
+(Δx = h/layers) with `thin = true` and `flexural_strength`; its sides and far edge are far-field
+springs scaled with Δx (docs/case-format.md)."""
 from __future__ import annotations
 
 import copy
@@ -19,23 +19,26 @@ EXAMPLE = EXAMPLES / "icebreaker_floating.toml"
 RHO_I, RHO_W = 900.0, 1025.0
 
 
-def level_ice_case(h=1.0, speed=2.572, end=None):
-    """The example at thickness `h` and speed `speed`: Δx = h/3, the sheet at rest (base at
-    −ρ_i h/ρ_w), each edge's spring region the outermost column, `k = E/(L w)` and `c = ρ c_L/w`
-    with w = Δx and L = 34 m as in the example."""
+def level_ice_case(h=1.0, speed=2.572, end=None, layers=3, length=None):
+    """The example at thickness `h` and speed `speed`: Δx = h/layers, the sheet at rest (base at
+    −ρ_i h/ρ_w) and `length` long (the example's 100 m by default), each edge's spring region the
+    outermost column, `k = E/(L w)` and `c = ρ c_L/w` with w = Δx and L = 34 m as in the example."""
     case = load(EXAMPLE)
     raw = copy.deepcopy(case.raw)
-    sp = h / 3
+    sp = h / layers
     body = raw["bodies"]["sheet"]
     body["spacing"] = sp
     box = body["shape"]["box"]
     box["min"][2], box["max"][2] = -RHO_I / RHO_W * h, (1 - RHO_I / RHO_W) * h
+    if length is not None:
+        box["max"][0] = length
     m = raw["materials"]["ice"]
     e, rho = m["youngs_modulus"], m["density"]
     k, c = e / (34.0 * sp), rho * math.sqrt(e / rho) / sp
     lo, hi = box["min"], box["max"]
     for b in raw["boundaries"]:
         r = b["region"]["box"]
+        r["max"][0] = hi[0] + 1.0
         if b["name"] == "port_edge":
             r["min"][1] = hi[1] - sp
         elif b["name"] == "starboard_edge":
@@ -64,13 +67,22 @@ def resistance(case, folder, window):
     return {"resistance": r, "vertical": z, "ratio": z / r, "hist": hist}
 
 
+# The sheet is long enough for the whole hull to sail into it (the submersion term of Lindqvist's
+# formula is the broken ice along the bottom, 0.7 L of it), at two layers (Δx = h/2) to afford it.
+H, SPEED, LAYERS, LENGTH = 2.0, 2.572, 2, 250.0
+
+
 @register("icebreaker_water", "Icebreaker in level ice on water: mean resistance against Lindqvist and Riska",
           quick=False)
 def icebreaker_water(quick=False, threads=0):
     from ..run.driver import ensure_run
 
-    h, speed = 2.0, 2.572
-    case = level_ice_case(h, speed)
+    h, speed = H, SPEED
+    probe = hull_of(**load(EXAMPLE).raw["structures"]["hull"]["shape"]["hull"])
+    # the stern passes the sheet's near edge (x = 0; the stem starts at x = -1) at t_hull; the stem is
+    # 25 m from the far edge at t_far, where the run ends
+    t_hull, t_far = probe.length / speed, (LENGTH - 25.0 + 1.0) / speed
+    case = level_ice_case(h, speed, end=round(t_far + 0.5, 1), layers=LAYERS, length=LENGTH)
     folder = _folder(h, speed)
     s = ensure_run(case, folder, threads)
     spec = case.raw["structures"]["hull"]["shape"]["hull"]
@@ -80,36 +92,39 @@ def icebreaker_water(quick=False, threads=0):
     lq = lindqvist(hl, h, speed, flexural_strength=mat.flexural_strength, friction=mu,
                    youngs_modulus=mat.youngs_modulus)
     rk = riska(hl, h, speed)
-    # the bow (stem to shoulder, l_b + 1 m of approach) is in the ice from t_bow; the stem is 25 m from
-    # the far edge at t_far
     t_bow = (hl.bow_length + 1.0) / speed
-    length = case.bodies["sheet"].shape.params[3]
-    t_far = (length - 25.0 + 1.0) / speed
-    window = (t_bow, min(t_far, case.end))
+    window = (t_hull, t_far)
     res = resistance(case, folder, window)
-    checks = [Check(f"mean resistance / Lindqvist total, h = {h:g} m, {speed:g} m/s ({window[0]:.0f}–{window[1]:.0f} s)",
+    bow = resistance(case, folder, (t_bow, min(t_bow + 10.0, t_hull)))
+    checks = [Check(f"mean resistance / Lindqvist total, h = {h:g} m, {speed:g} m/s ({window[0]:.0f}–{window[1]:.0f} s, "
+                    "the whole hull in the ice)",
                     res["resistance"] / lq.total, 1.0, 0.30, "Lindqvist (1989), this hull's dimensions and angles"),
-              Check("mean resistance / Lindqvist breaking (crushing and bending with speed factor)",
-                    res["resistance"] / lq.breaking, 1.0, 0.30, "Lindqvist (1989): the bow's share")]
+              Check(f"mean resistance with only the bow in the ice ({t_bow:.0f}–{min(t_bow + 10.0, t_hull):.0f} s) / "
+                    "Lindqvist breaking (crushing and bending with speed factor)",
+                    bow["resistance"] / lq.breaking, 1.0, 0.30, "Lindqvist (1989): the bow's share")]
     hist = res["hist"]
     t = hist["time"]
     cum = [(a, b, -float(hist["hull.mean_fx"][(t >= a) & (t < b)].mean()))
-           for a, b in zip(np.arange(0, case.end, 4.0), np.arange(4.0, case.end + 4.0, 4.0)) if (t >= a).any()]
+           for a, b in zip(np.arange(0, case.end, 8.0), np.arange(8.0, case.end + 8.0, 8.0)) if (t >= a).any()]
+    width = case.bodies["sheet"].shape.params[4] - case.bodies["sheet"].shape.params[1]
     setup = (f"`icepd validate icebreaker_water` runs `examples/icebreaker_floating.toml` at h = {h:g} m (Δx = "
-             f"{h / 3:.3f} m, 3 layers, `thin = true`, σ_f = {mat.flexural_strength / 1e6:g} MPa, E = "
-             f"{mat.youngs_modulus / 1e9:g} GPa, μ = {mu:g}) at {speed:g} m/s into a {length:g} m x 68 m sheet "
+             f"{h / LAYERS:.3f} m, {LAYERS} layers, `thin = true`, σ_f = {mat.flexural_strength / 1e6:g} MPa, E = "
+             f"{mat.youngs_modulus / 1e9:g} GPa, μ = {mu:g}) at {speed:g} m/s into a {LENGTH:g} m x {width:g} m sheet "
              f"floating at rest in sea water, its sides and far edge held by far-field springs (run folder {folder}: "
-             f"{s['particles']:,} particles, {s['steps']:,} steps, {s['wall_seconds'] / 60:.0f} min). The mean is "
-             f"over {window[0]:.1f}–{window[1]:.1f} s: from the bow's shoulder entering the ice (bow length "
-             f"{hl.bow_length:.1f} m) to the stem 25 m from the far edge; the parallel midbody is not yet in the ice, "
-             "so the submersion along the bottom is only starting.\n\n"
-             f"| quantity | icepd | Lindqvist | Riska |\n|---|---|---|---|\n"
-             f"| mean resistance (kN) | {res['resistance'] / 1e3:.0f} | {lq.total / 1e3:.0f} | {rk / 1e3:.0f} |\n"
-             f"| breaking: crushing + bending x speed factor (kN) | | {lq.breaking / 1e3:.0f} | |\n"
-             f"| submersion x speed factor (kN) | | {lq.submersion_at_speed / 1e3:.0f} | |\n"
-             f"| mean vertical load (kN) | {res['vertical'] / 1e3:.0f} | | |\n"
-             f"| vertical / horizontal | {res['ratio']:.2f} | | |\n\n"
-             "Mean resistance over 4 s spans (kN): "
+             f"{s['particles']:,} particles, {s['steps']:,} steps, {s['wall_seconds'] / 60:.0f} min). The sheet is "
+             f"long enough for the whole hull ({hl.length:g} m) to sail into it: the mean is over "
+             f"{window[0]:.1f}–{window[1]:.1f} s, from the stern passing the sheet's edge to the stem 25 m from the "
+             f"far edge. The bow alone (bow length {hl.bow_length:.1f} m) is in the ice over "
+             f"{t_bow:.1f}–{t_hull:.1f} s; its first 10 s are compared with Lindqvist's breaking part.\n\n"
+             f"| quantity | icepd, whole hull | icepd, bow | Lindqvist | Riska |\n|---|---|---|---|---|\n"
+             f"| mean resistance (kN) | {res['resistance'] / 1e3:.0f} | {bow['resistance'] / 1e3:.0f} | "
+             f"{lq.total / 1e3:.0f} | {rk / 1e3:.0f} |\n"
+             f"| breaking: crushing + bending x speed factor (kN) | | | {lq.breaking / 1e3:.0f} | |\n"
+             f"| submersion x speed factor (kN) | | | {lq.submersion_at_speed / 1e3:.0f} | |\n"
+             f"| mean vertical load (kN) | {res['vertical'] / 1e3:.0f} | {bow['vertical'] / 1e3:.0f} | | |\n"
+             f"| vertical / horizontal | {res['ratio']:.2f} | {bow['ratio']:.2f} | | |\n\n"
+             "Mean resistance over 8 s spans (kN): "
              + ", ".join(f"{a:.0f}–{b:.0f} s {r / 1e3:.0f}" for a, b, r in cum) + ".")
     return setup, checks, "", {"results": {k: v for k, v in res.items() if k != "hist"},
+                               "bow": {k: v for k, v in bow.items() if k != "hist"},
                                "lindqvist": lq.total, "lindqvist_breaking": lq.breaking, "riska": rk}

@@ -78,22 +78,19 @@ pub fn axis_weight(m: f64) -> f64 {
 /// The pairs of a model, grouped by centre.
 #[derive(Clone, Debug, Default)]
 pub struct BendingPairs {
-    /// Per pair: its ends `[j, k]` and spring `s` (N/m).
-    ends: Vec<[u32; 2]>,
+    /// Per pair: its centre and ends `[i, j, k]` as member indices, and its spring `s` (N/m).
+    at: Vec<[u32; 3]>,
     spring: Vec<f64>,
     /// Per pair: the slots of bonds (i, j) and (i, k) (`with_slots`).
     slots: Vec<[u32; 2]>,
-    /// The particles that belong to a pair, ascending, and per member the range of the pairs
-    /// centred at it (`centred[m]..centred[m + 1]`) and of those it ends (`ended[..]` into `end_of`).
+    /// The particles that belong to a pair (model indices, ascending), and per member the range of
+    /// the pairs centred at it (`centred[m]..centred[m + 1]`).
     members: Vec<u32>,
     centred: Vec<u32>,
-    ended: Vec<u32>,
-    end_of: Vec<u32>,
-    /// Per pair: its centre.
-    centre: Vec<u32>,
-    /// Work space of `add_forces`: per pair `s d`, per member its force density.
-    tensions: Vec<[f64; 3]>,
+    /// Work space of `add_forces`: per member its displacement and force density, per pair `s d`.
+    disp: Vec<[f64; 3]>,
     gathered: Vec<[f64; 3]>,
+    tensions: Vec<[f64; 3]>,
 }
 
 impl BendingPairs {
@@ -117,43 +114,41 @@ impl BendingPairs {
             return Ok(None);
         }
         let n = x0.len();
-        // members and their ranges, by a count per particle
-        let (mut nc, mut ne) = (vec![0u32; n], vec![0u32; n]);
-        for (p, &c) in centre.iter().enumerate() {
-            nc[c as usize] += 1;
-            for &e in &ends[p] {
-                ne[e as usize] += 1;
-            }
+        // the members, and the pairs by centre (body_pairs appends them centre by centre, ascending)
+        let mut member = vec![false; n];
+        for (&c, e) in centre.iter().zip(&ends) {
+            member[c as usize] = true;
+            member[e[0] as usize] = true;
+            member[e[1] as usize] = true;
         }
-        let members: Vec<u32> = (0..n as u32).filter(|&i| nc[i as usize] + ne[i as usize] > 0).collect();
+        let members: Vec<u32> = (0..n as u32).filter(|&i| member[i as usize]).collect();
         let mut index = vec![u32::MAX; n];
         for (m, &i) in members.iter().enumerate() {
             index[i as usize] = m as u32;
         }
-        let (mut centred, mut ended) = (vec![0u32; members.len() + 1], vec![0u32; members.len() + 1]);
-        for (m, &i) in members.iter().enumerate() {
-            centred[m + 1] = centred[m] + nc[i as usize];
-            ended[m + 1] = ended[m] + ne[i as usize];
+        let at: Vec<[u32; 3]> = centre
+            .iter()
+            .zip(&ends)
+            .map(|(&c, e)| [index[c as usize], index[e[0] as usize], index[e[1] as usize]])
+            .collect();
+        debug_assert!(at.windows(2).all(|w| w[0][0] <= w[1][0]));
+        let mut centred = vec![0u32; members.len() + 1];
+        for a in &at {
+            centred[a[0] as usize + 1] += 1;
         }
-        let mut fill = ended.clone();
-        let mut end_of = vec![0u32; ended[members.len()] as usize];
-        for (p, e) in ends.iter().enumerate() {
-            for &e in e {
-                let m = index[e as usize] as usize;
-                end_of[fill[m] as usize] = p as u32;
-                fill[m] += 1;
-            }
+        for m in 0..members.len() {
+            centred[m + 1] += centred[m];
         }
-        Ok(Some(BendingPairs { ends, spring, members, centred, ended, end_of, centre, ..Default::default() }))
+        Ok(Some(BendingPairs { at, spring, members, centred, ..Default::default() }))
     }
 
     /// Record the bond slots of every pair in `fam`; an error if a pair's bond is not in it.
     pub fn with_slots(mut self, fam: &Families) -> Result<Self, String> {
-        let mut slots = Vec::with_capacity(self.ends.len());
-        for (p, e) in self.ends.iter().enumerate() {
-            let i = self.centre[p] as usize;
-            let s = |j: u32| fam.slot_of(i, j as usize).map(|s| s as u32);
-            match (s(e[0]), s(e[1])) {
+        let mut slots = Vec::with_capacity(self.at.len());
+        for a in &self.at {
+            let [i, j, k] = a.map(|m| self.members[m as usize] as usize);
+            let s = |j: usize| fam.slot_of(i, j).map(|s| s as u32);
+            match (s(j), s(k)) {
                 (Some(a), Some(b)) => slots.push([a, b]),
                 _ => return Err(format!("a bending pair of particle {i} reaches beyond its family")),
             }
@@ -163,7 +158,7 @@ impl BendingPairs {
     }
 
     pub fn len(&self) -> usize {
-        self.ends.len()
+        self.at.len()
     }
 
     /// The particles in any pair.
@@ -172,49 +167,62 @@ impl BendingPairs {
     }
 
     pub fn is_empty(&self) -> bool {
-        self.ends.is_empty()
+        self.at.is_empty()
     }
 
     /// Per member and its index: the Gershgorin row sum of the pairs' stiffness (N/m), `8 s` per
     /// pair it centres and `4 s` per pair it ends, for the stable step (docs/theory.md §6c).
     pub fn row_stiffness(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.members.iter().enumerate().map(|(m, &i)| {
+        // each member's ends in pair order
+        let mut e = vec![0.0; self.members.len()];
+        for (a, s) in self.at.iter().zip(&self.spring) {
+            e[a[1] as usize] += 4.0 * s;
+            e[a[2] as usize] += 4.0 * s;
+        }
+        self.members.iter().enumerate().zip(e).map(|((m, &i), e)| {
             let c: f64 = (self.centred[m]..self.centred[m + 1]).map(|p| 8.0 * self.spring[p as usize]).sum();
-            let e: f64 = self.end_of[self.ended[m] as usize..self.ended[m + 1] as usize]
-                .iter()
-                .map(|&p| 4.0 * self.spring[p as usize])
-                .sum();
             (i as usize, c + e)
         })
     }
 
-    /// `s d` of pair p, zero once one of its bonds is broken.
+    /// Each member's displacement `cur − x0` into `disp`.
+    fn displacements(&self, cur: &[Rec], x0: &[[f64; 3]], disp: &mut Vec<[f64; 3]>) {
+        disp.resize(self.members.len(), [0.0; 3]);
+        disp.par_iter_mut().with_min_len(BLOCK).zip(&self.members).for_each(|(u, &i)| {
+            let i = i as usize;
+            *u = [cur[i][0] - x0[i][0], cur[i][1] - x0[i][1], cur[i][2] - x0[i][2]];
+        });
+    }
+
+    /// `s d` of pair p from the members' displacements `u`, zero once one of its bonds is broken.
     #[inline]
-    fn tension(&self, p: usize, cur: &[Rec], x0: &[[f64; 3]], alive: &[u8]) -> [f64; 3] {
+    fn tension(&self, p: usize, u: &[[f64; 3]], alive: &[u8]) -> [f64; 3] {
         let live = |s: u32| alive[s as usize / GROUP] >> (s as usize % GROUP) & 1 == 1;
         let [a, b] = self.slots[p];
         if !(live(a) && live(b)) {
             return [0.0; 3];
         }
-        let (i, [j, k]) = (self.centre[p] as usize, self.ends[p]);
-        let (j, k) = (j as usize, k as usize);
+        let [i, j, k] = self.at[p].map(|m| m as usize);
         let s = self.spring[p];
         let mut t = [0.0; 3];
         for q in 0..3 {
-            let u = |n: usize| cur[n][q] - x0[n][q];
-            t[q] = s * (u(j) + u(k) - 2.0 * u(i));
+            t[q] = s * (u[j][q] + u[k][q] - 2.0 * u[i][q]);
         }
         t
     }
 
-    /// Add the pairs' force densities to `force`: each pair's `s d` once (in parallel), then each
-    /// member's sum over its pairs in a fixed order.
+    /// Add the pairs' force densities to `force`: each pair's `s d` once and each member's sum over
+    /// the pairs it centres (in parallel), then what each pair sends its two ends, in pair order
+    /// (one pass, its writes within the members' displacement-sized array). Every member's sum runs
+    /// in a fixed order, so results do not depend on the thread count.
     pub fn add_forces(&mut self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], alive: &[u8], force: &mut [[f64; 3]]) {
+        let mut u = std::mem::take(&mut self.disp);
+        self.displacements(cur, x0, &mut u);
         let mut t = std::mem::take(&mut self.tensions);
         t.resize(self.len(), [0.0; 3]);
         t.par_chunks_mut(BLOCK).enumerate().for_each(|(c, chunk)| {
             for (k, tp) in chunk.iter_mut().enumerate() {
-                *tp = self.tension(c * BLOCK + k, cur, x0, alive);
+                *tp = self.tension(c * BLOCK + k, &u, alive);
             }
         });
         let mut f = std::mem::take(&mut self.gathered);
@@ -226,28 +234,33 @@ impl BendingPairs {
                     sum[q] += 2.0 * t[p as usize][q];
                 }
             }
-            for &p in &self.end_of[self.ended[m] as usize..self.ended[m + 1] as usize] {
+            *fm = sum;
+        });
+        for (a, tp) in self.at.iter().zip(&t) {
+            for e in [a[1], a[2]] {
                 for q in 0..3 {
-                    sum[q] -= t[p as usize][q];
+                    f[e as usize][q] -= tp[q];
                 }
             }
-            let v = vol[self.members[m] as usize];
-            *fm = [sum[0] / v, sum[1] / v, sum[2] / v];
-        });
+        }
         for (&i, f) in self.members.iter().zip(&f) {
+            let v = vol[i as usize];
             for q in 0..3 {
-                force[i as usize][q] += f[q];
+                force[i as usize][q] += f[q] / v;
             }
         }
+        self.disp = u;
         self.tensions = t;
         self.gathered = f;
     }
 
     /// Add each pair's energy `½ s |d|²`, as a density of its centre, to `w`.
     pub fn add_energy_density(&self, cur: &[Rec], x0: &[[f64; 3]], vol: &[f64], alive: &[u8], w: &mut [f64]) {
+        let mut u = Vec::new();
+        self.displacements(cur, x0, &mut u);
         for p in 0..self.len() {
-            let t = self.tension(p, cur, x0, alive); // s d
-            let i = self.centre[p] as usize;
+            let t = self.tension(p, &u, alive); // s d
+            let i = self.members[self.at[p][0] as usize] as usize;
             let s = self.spring[p];
             if s > 0.0 {
                 w[i] += 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) / s / vol[i];
@@ -257,12 +270,11 @@ impl BendingPairs {
 
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        self.ends.capacity() * 8
+        self.at.capacity() * 12
             + self.spring.capacity() * 8
             + self.slots.capacity() * 8
-            + (self.members.capacity() + self.centred.capacity() + self.ended.capacity()) * 4
-            + (self.end_of.capacity() + self.centre.capacity()) * 4
-            + (self.tensions.capacity() + self.gathered.capacity()) * 24
+            + (self.members.capacity() + self.centred.capacity()) * 4
+            + (self.disp.capacity() + self.gathered.capacity() + self.tensions.capacity()) * 24
     }
 }
 
@@ -503,6 +515,50 @@ mod tests {
         b.add_forces(&s.cur, &s.x0, &s.vol, &s.fam.alive, &mut f);
         let ref_force = b.spring[0] * 1e-6 / (H * H * H); // what a 1 µm second difference would give
         assert!(f.iter().flatten().all(|v| v.abs() < 1e-6 * ref_force), "{:?}", f[40]);
+    }
+
+    #[test]
+    fn forces_are_each_members_sum_in_pair_order() {
+        // the scatter to the ends gives, bit for bit, each member's sum of 2 s d over the pairs it
+        // centres and then of −s d over the pairs it ends, in pair order, from s d = s (u_j + u_k − 2 u_i)
+        let mut s = sheet(11, 10, true);
+        for i in 0..s.len() {
+            let r = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
+            s.cur[i][0] += 1e-5 * r;
+            s.cur[i][1] -= 3e-6 * r * r;
+            s.cur[i][2] += 1e-5 * (r * r - 0.1);
+        }
+        for k in (0..s.fam.alive.len()).step_by(7) {
+            s.fam.alive[k] &= 0b1011_0111; // some bonds broken
+        }
+        let mut b = s.bending.take().unwrap();
+        let mut got = vec![[0.0; 3]; s.len()];
+        b.add_forces(&s.cur, &s.x0, &s.vol, &s.fam.alive, &mut got);
+        let live = |slot: u32| s.fam.alive[slot as usize / GROUP] >> (slot as usize % GROUP) & 1 == 1;
+        let model = |m: u32| b.members[m as usize] as usize;
+        let t: Vec<[f64; 3]> = (0..b.len())
+            .map(|p| {
+                let [i, j, k] = b.at[p].map(model);
+                let u = |n: usize, q: usize| s.cur[n][q] - s.x0[n][q];
+                let on = live(b.slots[p][0]) && live(b.slots[p][1]);
+                std::array::from_fn(|q| if on { b.spring[p] * (u(j, q) + u(k, q) - 2.0 * u(i, q)) } else { 0.0 })
+            })
+            .collect();
+        assert!(t.iter().any(|t| t[2] != 0.0) && t.iter().any(|t| t[2] == 0.0));
+        let mut want = vec![[0.0; 3]; s.len()];
+        for m in 0..b.members() {
+            let mut sum = [0.0; 3];
+            for (p, a) in b.at.iter().enumerate().filter(|(_, a)| a[0] as usize == m) {
+                assert_eq!(a[0] as usize, m);
+                sum = std::array::from_fn(|q| sum[q] + 2.0 * t[p][q]);
+            }
+            for (p, _) in b.at.iter().enumerate().filter(|(_, a)| a[1] as usize == m || a[2] as usize == m) {
+                sum = std::array::from_fn(|q| sum[q] - t[p][q]);
+            }
+            let i = model(m as u32);
+            want[i] = std::array::from_fn(|q| sum[q] / s.vol[i]);
+        }
+        assert_eq!(got, want);
     }
 
     #[test]
