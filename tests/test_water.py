@@ -205,3 +205,22 @@ def test_ice_cone_sheet_touches_the_cone_without_starting_inside():
         raw["structures"]["cone"]["shape"]["cone"]["base"][0] -= 0.1 * h / 3
         with pytest.raises(CaseError, match="structures.cone.shape"):
             check_report(from_dict(raw, case.path), probe_model=False)
+
+
+def test_icebreaker_water_sheet_edges_are_its_outermost_columns_at_any_length_and_layers():
+    # the validation's sheet (docs/validation.md "icebreaker_water") is lengthened and coarsened:
+    # each far-field spring region holds exactly the outermost column of particles through the
+    # thickness, along the whole edge
+    from icepd.model import build, inside
+    from icepd.validation.level_ice import level_ice_case
+
+    for layers, length in ((2, 120.0), (3, 24.0)):
+        case = level_ice_case(2.0, 2.572, end=1.0, layers=layers, length=length)
+        x = build(case, threads=1).sim.reference_positions()
+        sp = 2.0 / layers
+        assert x[:, 0].max() == pytest.approx(length - sp / 2)
+        along = {"port_edge": (1, x[:, 1].max()), "starboard_edge": (1, x[:, 1].min()), "far_edge": (0, x[:, 0].max())}
+        for b in case.boundaries:
+            axis, edge = along[b.name]
+            sel = inside(b.region, x)
+            assert np.array_equal(sel, np.isclose(x[:, axis], edge)), b.name

@@ -12,7 +12,7 @@ import numpy as np
 from ..case import from_dict, load
 from ..outputs.history import read
 from ..ice_resistance import hull as hull_of, lindqvist, riska
-from ..validate import Check, register, runs_dir
+from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
 
 EXAMPLE = EXAMPLES / "icebreaker_floating.toml"
@@ -124,7 +124,40 @@ def icebreaker_water(quick=False, threads=0):
              f"| mean vertical load (kN) | {res['vertical'] / 1e3:.0f} | {bow['vertical'] / 1e3:.0f} | | |\n"
              f"| vertical / horizontal | {res['ratio']:.2f} | {bow['ratio']:.2f} | | |\n\n"
              "Mean resistance over 8 s spans (kN): "
-             + ", ".join(f"{a:.0f}–{b:.0f} s {r / 1e3:.0f}" for a, b, r in cum) + ".")
+             + ", ".join(f"{a:.0f}–{b:.0f} s {r / 1e3:.0f}" for a, b, r in cum) + "."
+             "\n\n![icebreaker on water](figures/icebreaker_water.png)")
+    _plot(hist, folder, lq, window, (t_bow, min(t_bow + 10.0, t_hull)), figure("figures/icebreaker_water.png"))
     return setup, checks, "", {"results": {k: v for k, v in res.items() if k != "hist"},
                                "bow": {k: v for k, v in bow.items() if k != "hist"},
                                "lindqvist": lq.total, "lindqvist_breaking": lq.breaking, "riska": rk}
+
+
+def _plot(hist, folder, lq, window, bow, path):
+    """The resistance against time beside Lindqvist's total and breaking part, the two windows
+    shaded, and the sheet's damage seen from above at the end."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..outputs.frames import read_frames
+
+    fig, axs = plt.subplots(1, 2, figsize=(11, 3.8), gridspec_kw={"width_ratios": [1, 1.4]})
+    t = hist["time"]
+    ax = axs[0]
+    ax.plot(t, -hist["hull.mean_fx"] / 1e6, lw=0.8, label="icepd, resistance")
+    ax.plot(t, hist["hull.mean_fz"] / 1e6, lw=0.6, color="C7", label="icepd, vertical")
+    ax.axhline(lq.total / 1e6, color="C3", ls="--", lw=1, label="Lindqvist, total")
+    ax.axhline(lq.breaking / 1e6, color="C2", ls=":", lw=1, label="Lindqvist, breaking")
+    ax.axvspan(*bow, color="C2", alpha=0.12)
+    ax.axvspan(*window, color="C3", alpha=0.12)
+    ax.set(xlabel="time (s)", ylabel="load on the hull (MN)", title="bow window (green), whole hull (red)")
+    ax.legend(fontsize=7)
+    last = read_frames(folder, -1)[0]
+    xyz, damage = last.points, last.fields["damage"]
+    ax = axs[1]
+    ax.scatter(xyz[:, 0], xyz[:, 1], c=damage, s=0.3, cmap="viridis", vmin=0, vmax=1)
+    ax.set(aspect="equal", xlabel="x (m)", ylabel="y (m)", title="damage at the end, from above")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)

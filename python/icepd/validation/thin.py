@@ -394,13 +394,14 @@ def _failure_moment(case, moment=1.0, ramp=0.05, threads=0):
     return first, None, where
 
 
-@register("thin_flexure", "An ice beam 3-4 layers thick in pure bending: the failure moment against its "
+@register("thin_flexure", "An ice beam 2-6 layers thick in pure bending: the failure moment against its "
                           "flexural strength")
 def thin_flexure(quick=False, threads=0):
     strength, width = 0.5e6, 0.036
-    variants = [(3, False, 0.06), (3, True, 0.06), (4, False, 0.06)]
+    variants = [(3, False, 0.06), (3, True, 0.06), (4, False, 0.06), (2, False, 0.06)]
     if not quick:
-        variants += [(3, False, 0.008), (3, False, 0.024), (3, False, 0.048), (6, False, 0.06), (4, True, 0.06)]
+        variants += [(3, False, 0.008), (3, False, 0.024), (3, False, 0.048), (6, False, 0.06), (4, True, 0.06),
+                     (2, False, 0.09), (2, False, 0.12), (3, False, 0.12)]
     rows, checks = [], []
     for layers, given, zone in variants:
         sp = THICK / layers
@@ -431,7 +432,8 @@ def thin_flexure(quick=False, threads=0):
              "moment read there is a lower bound of the span's strength that rises toward σ_f b h²/6 as the zone "
              "lengthens. The moment is read when the first bond breaks and when 0.1% have (the crack through); "
              "'at' is where along the span the first break is. Beside it, the same beam with s0 = σ_f/E given as "
-             "`critical_stretch`.\n\n"
+             "`critical_stretch`. At 2 layers the bonds carry about half the bending and bending pairs the rest "
+             "(docs/theory.md §6c); the rule for s0 is the same, the bonds lying at ±h/4.\n\n"
              + _table(["layers", "Δx (mm)", "strength from", "load zone (mm)", "s0", "M at the first break (N m)",
                        "M at 0.1% broken (N m)", "σ_f b h²/6 (N m)", "ratio, first", "ratio, 0.1%",
                        "first break at y (mm)"], rows))

@@ -195,20 +195,9 @@ impl BendingPairs {
     }
 
     /// `s d` of pair p from the members' displacements `u`, zero once one of its bonds is broken.
-    #[inline]
+    #[inline(always)]
     fn tension(&self, p: usize, u: &[[f64; 3]], alive: &[u8]) -> [f64; 3] {
-        let live = |s: u32| alive[s as usize / GROUP] >> (s as usize % GROUP) & 1 == 1;
-        let [a, b] = self.slots[p];
-        if !(live(a) && live(b)) {
-            return [0.0; 3];
-        }
-        let [i, j, k] = self.at[p].map(|m| m as usize);
-        let s = self.spring[p];
-        let mut t = [0.0; 3];
-        for q in 0..3 {
-            t[q] = s * (u[j][q] + u[k][q] - 2.0 * u[i][q]);
-        }
-        t
+        pair_tension(self.at[p], self.slots[p], self.spring[p], u, alive)
     }
 
     /// Add the pairs' force densities to `force`: each pair's `s d` once and each member's sum over
@@ -220,11 +209,15 @@ impl BendingPairs {
         self.displacements(cur, x0, &mut u);
         let mut t = std::mem::take(&mut self.tensions);
         t.resize(self.len(), [0.0; 3]);
-        t.par_chunks_mut(BLOCK).enumerate().for_each(|(c, chunk)| {
-            for (k, tp) in chunk.iter_mut().enumerate() {
-                *tp = self.tension(c * BLOCK + k, &u, alive);
-            }
-        });
+        t.par_chunks_mut(BLOCK)
+            .zip(self.at.par_chunks(BLOCK))
+            .zip(self.slots.par_chunks(BLOCK))
+            .zip(self.spring.par_chunks(BLOCK))
+            .for_each(|(((t, at), slots), spring)| {
+                for (((tp, &a), &sl), &s) in t.iter_mut().zip(at).zip(slots).zip(spring) {
+                    *tp = pair_tension(a, sl, s, &u, alive);
+                }
+            });
         let mut f = std::mem::take(&mut self.gathered);
         f.resize(self.members.len(), [0.0; 3]);
         f.par_iter_mut().with_min_len(BLOCK).enumerate().for_each(|(m, fm)| {
@@ -237,9 +230,10 @@ impl BendingPairs {
             *fm = sum;
         });
         for (a, tp) in self.at.iter().zip(&t) {
-            for e in [a[1], a[2]] {
+            for e in [a[1] as usize, a[2] as usize] {
+                let fe = &mut f[e];
                 for q in 0..3 {
-                    f[e as usize][q] -= tp[q];
+                    fe[q] -= tp[q];
                 }
             }
         }
@@ -276,6 +270,22 @@ impl BendingPairs {
             + (self.members.capacity() + self.centred.capacity()) * 4
             + (self.disp.capacity() + self.gathered.capacity() + self.tensions.capacity()) * 24
     }
+}
+
+/// `s d` of the pair centred at member `at[0]` with ends `at[1]`, `at[2]`, its bonds at `slots` and
+/// its spring `s`, from the members' displacements `u`; zero once one of its bonds is broken.
+#[inline(always)]
+fn pair_tension(at: [u32; 3], slots: [u32; 2], s: f64, u: &[[f64; 3]], alive: &[u8]) -> [f64; 3] {
+    let live = |s: u32| alive[s as usize / GROUP] >> (s as usize % GROUP) & 1 == 1;
+    if !(live(slots[0]) && live(slots[1])) {
+        return [0.0; 3];
+    }
+    let (ui, uj, uk) = (u[at[0] as usize], u[at[1] as usize], u[at[2] as usize]);
+    let mut t = [0.0; 3];
+    for q in 0..3 {
+        t[q] = s * (uj[q] + uk[q] - 2.0 * ui[q]);
+    }
+    t
 }
 
 /// The pairs of one thin body's particles (`x0`, model indices from `first`) in runs of at most
