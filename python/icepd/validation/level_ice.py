@@ -104,8 +104,8 @@ def icebreaker_water(quick=False, threads=0):
                     bow["resistance"] / lq.breaking, 1.0, 0.30, "Lindqvist (1989): the bow's share")]
     hist = res["hist"]
     t = hist["time"]
-    cum = [(a, b, -float(hist["hull.mean_fx"][(t >= a) & (t < b)].mean()))
-           for a, b in zip(np.arange(0, case.end, 8.0), np.arange(8.0, case.end + 8.0, 8.0)) if (t >= a).any()]
+    cum = [(b - 8.0, b, -float(hist["hull.mean_fx"][(t >= b - 8.0) & (t < b)].mean()))
+           for b in np.arange(8.0, case.end + 1e-9, 8.0)]  # whole spans only
     width = case.bodies["sheet"].shape.params[4] - case.bodies["sheet"].shape.params[1]
     setup = (f"`icepd validate icebreaker_water` runs `examples/icebreaker_floating.toml` at h = {h:g} m (Δx = "
              f"{h / LAYERS:.3f} m, {LAYERS} layers, `thin = true`, σ_f = {mat.flexural_strength / 1e6:g} MPa, E = "
