@@ -408,6 +408,16 @@ mod tests {
         (0..s.len()).find(|&i| (s.x0[i][0] - 8.0 * H).abs() < 1e-9 && (s.x0[i][1] - 8.0 * H).abs() < 1e-9).unwrap()
     }
 
+    /// A pseudo-random small deformation of every particle.
+    fn deform(s: &mut Simulation) {
+        for i in 0..s.len() {
+            let r = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
+            s.cur[i][0] += 1e-5 * r;
+            s.cur[i][1] -= 3e-6 * r * r;
+            s.cur[i][2] += 1e-5 * (r * r - 0.1);
+        }
+    }
+
     fn pair_energy_density(sim: &Simulation) -> Vec<f64> {
         let mut w = vec![0.0; sim.len()];
         sim.bending.as_ref().unwrap().add_energy_density(&sim.cur, &sim.x0, &sim.vol, &sim.fam.alive, &mut w);
@@ -490,11 +500,7 @@ mod tests {
     fn forces_balance_and_vanish_under_rigid_motion() {
         let mut s = sheet(10, 9, true);
         // a pseudo-random deformation: the pairs' forces sum to zero, and so do their moments
-        for i in 0..s.len() {
-            let r = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
-            s.cur[i][0] += 1e-5 * r;
-            s.cur[i][2] += 1e-5 * (r * r - 0.1);
-        }
+        deform(&mut s);
         let mut b = s.bending.take().unwrap();
         let mut f = vec![[0.0; 3]; s.len()];
         b.add_forces(&s.cur, &s.x0, &s.vol, &s.fam.alive, &mut f);
@@ -532,12 +538,7 @@ mod tests {
         // the scatter to the ends gives, bit for bit, each member's sum of 2 s d over the pairs it
         // centres and then of −s d over the pairs it ends, in pair order, from s d = s (u_j + u_k − 2 u_i)
         let mut s = sheet(11, 10, true);
-        for i in 0..s.len() {
-            let r = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
-            s.cur[i][0] += 1e-5 * r;
-            s.cur[i][1] -= 3e-6 * r * r;
-            s.cur[i][2] += 1e-5 * (r * r - 0.1);
-        }
+        deform(&mut s);
         for k in (0..s.fam.alive.len()).step_by(7) {
             s.fam.alive[k] &= 0b1011_0111; // some bonds broken
         }
