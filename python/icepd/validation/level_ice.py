@@ -75,9 +75,20 @@ H, SPEED, LAYERS, LENGTH = 2.0, 2.572, 2, 250.0
 @register("icebreaker_water", "Icebreaker in level ice on water: mean resistance against Lindqvist and Riska",
           quick=False)
 def icebreaker_water(quick=False, threads=0):
+    return _level_ice("icebreaker_water", SPEED, threads)
+
+
+@register("icebreaker_water_fast", "Icebreaker in level ice on water at 4 m/s: mean resistance against Lindqvist "
+          "and Riska", quick=False)
+def icebreaker_water_fast(quick=False, threads=0):
+    return _level_ice("icebreaker_water_fast", 4.0, threads)
+
+
+def _level_ice(name, speed, threads):
+    """The validation at `speed` (m/s): the whole-hull and bow-window means against Lindqvist."""
     from ..run.driver import ensure_run
 
-    h, speed = H, SPEED
+    h = H
     probe = hull_of(**load(EXAMPLE).raw["structures"]["hull"]["shape"]["hull"])
     # the stern passes the sheet's near edge (x = 0; the stem starts at x = -1) at t_hull; the stem is
     # 25 m from the far edge at t_far, where the run ends
@@ -107,7 +118,7 @@ def icebreaker_water(quick=False, threads=0):
     cum = [(b - 8.0, b, -float(hist["hull.mean_fx"][(t >= b - 8.0) & (t < b)].mean()))
            for b in np.arange(8.0, case.end + 1e-9, 8.0)]  # whole spans only
     width = case.bodies["sheet"].shape.params[4] - case.bodies["sheet"].shape.params[1]
-    setup = (f"`icepd validate icebreaker_water` runs `examples/icebreaker_floating.toml` at h = {h:g} m (Δx = "
+    setup = (f"`icepd validate {name}` runs `examples/icebreaker_floating.toml` at h = {h:g} m (Δx = "
              f"{h / LAYERS:.3f} m, {LAYERS} layers, `thin = true`, σ_f = {mat.flexural_strength / 1e6:g} MPa, E = "
              f"{mat.youngs_modulus / 1e9:g} GPa, μ = {mu:g}) at {speed:g} m/s into a {LENGTH:g} m x {width:g} m sheet "
              f"floating at rest in sea water, its sides and far edge held by far-field springs (run folder {folder}: "
