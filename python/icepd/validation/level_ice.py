@@ -136,8 +136,8 @@ def _level_ice(name, speed, threads):
              f"| vertical / horizontal | {res['ratio']:.2f} | {bow['ratio']:.2f} | | |\n\n"
              "Mean resistance over 8 s spans (kN): "
              + ", ".join(f"{a:.0f}–{b:.0f} s {r / 1e3:.0f}" for a, b, r in cum) + "."
-             "\n\n![icebreaker on water](figures/icebreaker_water.png)")
-    _plot(hist, folder, lq, window, (t_bow, min(t_bow + 10.0, t_hull)), figure("figures/icebreaker_water.png"))
+             f"\n\n![icebreaker on water](figures/{name}.png)")
+    _plot(hist, folder, lq, window, (t_bow, min(t_bow + 10.0, t_hull)), figure(f"figures/{name}.png"))
     return setup, checks, "", {"results": {k: v for k, v in res.items() if k != "hist"},
                                "bow": {k: v for k, v in bow.items() if k != "hist"},
                                "lindqvist": lq.total, "lindqvist_breaking": lq.breaking, "riska": rk}
