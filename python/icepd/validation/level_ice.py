@@ -57,14 +57,13 @@ def _folder(h, speed):
     return runs_dir() / f"icebreaker_water_h{h:g}_v{speed:g}"
 
 
-def resistance(case, folder, window):
-    """Mean resistance −fx, vertical load fz and their ratio over `window` (s) from the run's
-    interval means (history.csv `hull.mean_*`)."""
-    hist = read(folder / "history.csv")
+def resistance(hist, window):
+    """Mean resistance −fx, vertical load fz and their ratio over `window` (s) from a run's
+    interval means (history.csv `hull.mean_*`, as `read` gives them)."""
     t = hist["time"]
     w = (t >= window[0]) & (t <= window[1])
     r, z = -float(hist["hull.mean_fx"][w].mean()), float(hist["hull.mean_fz"][w].mean())
-    return {"resistance": r, "vertical": z, "ratio": z / r, "hist": hist}
+    return {"resistance": r, "vertical": z, "ratio": z / r}
 
 
 # The sheet is long enough for the whole hull to sail into it (the submersion term of Lindqvist's
@@ -89,31 +88,29 @@ def _level_ice(name, speed, threads):
     from ..run.driver import ensure_run
 
     h = H
-    probe = hull_of(**load(EXAMPLE).raw["structures"]["hull"]["shape"]["hull"])
+    hl = hull_of(**load(EXAMPLE).raw["structures"]["hull"]["shape"]["hull"])  # level_ice_case keeps it
     # the stern passes the sheet's near edge (x = 0; the stem starts at x = -1) at t_hull; the stem is
-    # 25 m from the far edge at t_far, where the run ends
-    t_hull, t_far = probe.length / speed, (LENGTH - 25.0 + 1.0) / speed
+    # 25 m from the far edge at t_far, where the run ends; the bow (l_b + 1 m of approach) is in the
+    # ice from t_bow, its first 10 s compared with Lindqvist's breaking part
+    t_hull, t_far = hl.length / speed, (LENGTH - 25.0 + 1.0) / speed
+    t_bow = (hl.bow_length + 1.0) / speed
+    window, bow_window = (t_hull, t_far), (t_bow, min(t_bow + 10.0, t_hull))
     case = level_ice_case(h, speed, end=round(t_far + 0.5, 1), layers=LAYERS, length=LENGTH)
     folder = _folder(h, speed)
     s = ensure_run(case, folder, threads)
-    spec = case.raw["structures"]["hull"]["shape"]["hull"]
-    hl = hull_of(**spec)
     mat = case.materials["ice"]
     mu = case.structures["hull"].friction
     lq = lindqvist(hl, h, speed, flexural_strength=mat.flexural_strength, friction=mu,
                    youngs_modulus=mat.youngs_modulus)
     rk = riska(hl, h, speed)
-    t_bow = (hl.bow_length + 1.0) / speed
-    window = (t_hull, t_far)
-    res = resistance(case, folder, window)
-    bow = resistance(case, folder, (t_bow, min(t_bow + 10.0, t_hull)))
+    hist = read(folder / "history.csv")
+    res, bow = resistance(hist, window), resistance(hist, bow_window)
     checks = [Check(f"mean resistance / Lindqvist total, h = {h:g} m, {speed:g} m/s ({window[0]:.0f}–{window[1]:.0f} s, "
                     "the whole hull in the ice)",
                     res["resistance"] / lq.total, 1.0, 0.30, "Lindqvist (1989), this hull's dimensions and angles"),
-              Check(f"mean resistance with only the bow in the ice ({t_bow:.0f}–{min(t_bow + 10.0, t_hull):.0f} s) / "
+              Check(f"mean resistance with only the bow in the ice ({bow_window[0]:.0f}–{bow_window[1]:.0f} s) / "
                     "Lindqvist breaking (crushing and bending with speed factor)",
                     bow["resistance"] / lq.breaking, 1.0, 0.30, "Lindqvist (1989): the bow's share")]
-    hist = res["hist"]
     t = hist["time"]
     cum = [(b - 8.0, b, -float(hist["hull.mean_fx"][(t >= b - 8.0) & (t < b)].mean()))
            for b in np.arange(8.0, case.end + 1e-9, 8.0)]  # whole spans only
@@ -137,9 +134,8 @@ def _level_ice(name, speed, threads):
              "Mean resistance over 8 s spans (kN): "
              + ", ".join(f"{a:.0f}–{b:.0f} s {r / 1e3:.0f}" for a, b, r in cum) + "."
              f"\n\n![icebreaker on water](figures/{name}.png)")
-    _plot(hist, folder, lq, window, (t_bow, min(t_bow + 10.0, t_hull)), figure(f"figures/{name}.png"))
-    return setup, checks, "", {"results": {k: v for k, v in res.items() if k != "hist"},
-                               "bow": {k: v for k, v in bow.items() if k != "hist"},
+    _plot(hist, folder, lq, window, bow_window, figure(f"figures/{name}.png"))
+    return setup, checks, "", {"results": res, "bow": bow,
                                "lindqvist": lq.total, "lindqvist_breaking": lq.breaking, "riska": rk}
 
 
