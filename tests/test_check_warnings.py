@@ -50,6 +50,8 @@ shape = { cone = { base = [5.5, 0.0, -1.0], axis = [0, 0, 1], radius = 2.0, angl
     (FLOE.replace("SPACING", "0.1"), "bodies.floe.thin", "thin = true corrects"),
     # two layers bend at a third of the continuum's stiffness
     (FLOE.replace("SPACING", "0.15"), "bodies.floe.thin", "breaks into particles instead of bending"),
+    # 0.3 m of ice at 0.18 m: the lattice rounds it to two cells, 0.36 m (+20%)
+    (FLOE.replace("SPACING", "0.18"), "bodies.floe.spacing", "holds 2 cells there, 0.36 m from -0.3 m (+20%)"),
 ])
 def test_set_up_mistakes_warn_and_strict_refuses(tmp_path, text, key, words):
     rc, out, err = _check(tmp_path, text)

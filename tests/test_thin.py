@@ -72,9 +72,9 @@ def test_thin_refused_for_points_bodies(tmp_path):
     assert rc == 2 and "bodies.plate.thin" in err and len(err.strip().splitlines()) == 1
 
 
-def _tip(layers, correction):
+def _tip(layers, correction, at_face=False):
     # 72 mm from the clamp: first mode ~0.5 ms, the load ramped over 3 ms and held to 4.5 ms
-    case = cantilever_case(layers, correction, length=0.072, load=100.0, ramp=3.0e-3, end=4.5e-3)
+    case = cantilever_case(layers, correction, length=0.072, load=100.0, ramp=3.0e-3, end=4.5e-3, at_face=at_face)
     h = run(case, None, threads=1, progress=False).history
     return float(np.mean(h["tip.max_displacement"][h["time"] >= 3.4e-3]))
 
@@ -87,6 +87,48 @@ def test_thin_cantilever_bends_like_a_beam():
     thin, off = _tip(3, "thin") / ref, _tip(3, "off") / ref
     assert 0.97 < thin < 1.12, thin
     assert off > 1.6, off  # the uncorrected 3-layer beam is about twice as soft
+
+
+def test_a_clamp_held_at_its_face_bends_the_beam_from_there():
+    # docs/theory.md §6d: held at the particles, the 3-layer stubby beam is as soft as one half a
+    # spacing longer, ((72 mm)/(70 mm))³ = 1.088 in its bending; held at the face (the bonds into the
+    # clamp stiffened by their share inside it) it comes within 5% of Timoshenko from the face
+    # (0.971 measured; the correction, exact for uniform strain, moves the clamp a little past it)
+    sp = THICK / 3
+    ref = timoshenko_cantilever(100.0, 0.072 - 0.5 * sp, 0.036)
+    face, particles = _tip(3, "thin", at_face=True) / ref, _tip(3, "thin") / ref
+    assert 0.95 < face < 1.03, face
+    assert particles / face > 1.08, (particles, face)
+
+
+_CLAMP = """
+[[boundaries]]
+body = "plate"
+region = {{ box = {{ min = [-1, -1, -1], max = [0.008, 1, 1] }} }}
+{motion}
+at_face = true
+"""
+
+
+@pytest.mark.parametrize("motion,model", [('fixed = ["x", "z"]', "pmb"), ("spring = { stiffness = 1e9 }", "pmb"),
+                                          ('fixed = ["x", "y", "z"]', "lps"), ("velocity = { z = 1.0 }", "pmb")])
+def test_at_face_refusals_name_the_key(tmp_path, motion, model):
+    # a face needs every component held; the stiffened bonds are PMB bonds
+    rc, out, err = _check(_plate(tmp_path, 0.012, _CLAMP.format(motion=motion), model))
+    assert rc == 2 and "boundaries[0].at_face" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_check_says_where_a_thin_body_is_clamped(tmp_path):
+    held = _CLAMP.format(motion='fixed = ["x", "y", "z"]')
+    rc, out, _ = run_cli("check", _plate(tmp_path, 0.012, "thin = true" + held.replace("at_face = true", "")))
+    assert rc == 0 and "boundaries[0] holds it at its particles' centres, 2 mm behind" in out
+    rc, face, _ = run_cli("check", _plate(tmp_path, 0.012, "thin = true" + held))
+    assert rc == 0 and "holds it at its particles" not in face
+    rc, js, _ = _check(_plate(tmp_path, 0.012, "thin = true" + held.replace("at_face = true", "")))
+    assert json.loads(js)["bodies"]["plate"]["held_at_particles"] == ["boundaries[0]"]
+    # the face bonds are stiffer, so the stable step is shorter
+    dt = [float(next(ln for ln in o.splitlines() if ln.startswith("stable dt")).split()[2]) for o in (out, face)]
+    assert dt[1] < 0.95 * dt[0], dt
 
 
 def test_largest_stretch_of_a_lattice_under_uniform_strain():

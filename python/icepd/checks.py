@@ -23,6 +23,9 @@ POISSON_RANGE = (0.1, 0.45)  # ice 0.29-0.33, metals ~0.3, concrete ~0.2 (LPS; P
 SLENDER = 1 / 3
 # Bending off by more than this share at 1-16 layers without thin = true gets a warning.
 BENDING_TOLERANCE = 0.15
+# A box whose lattice is longer or shorter than the box by more than this share along an axis gets a
+# warning (the lattice holds a whole number of cells, geometry/lattice.rs).
+ROUNDING_TOLERANCE = 0.1
 # Times sampled along a moving structure's travel.
 SAMPLES = 129
 # Default wall-time limit of a run, seconds (`icepd check --wall-limit`).
@@ -83,6 +86,30 @@ def layers(case, infos, pts, ids):
     return out
 
 
+def rounding(case):
+    """Boxes that the lattice's whole number of cells makes much thicker or thinner than given."""
+    out = []
+    for name, b in case.bodies.items():
+        if b.shape.kind != "box":
+            continue
+        lo, hi = b.shape.params[:3], b.shape.params[3:]
+        for axis, a, z in zip("xyz", lo, hi):
+            e = (z - a) / b.spacing
+            n = math.floor(e + 0.5)  # as the lattice rounds, halves up (geometry/lattice.rs)
+            if n >= 1 and abs(n - e) > ROUNDING_TOLERANCE * e:
+                out.append((f"bodies.{name}.spacing",
+                            f"its box is {z - a:.4g} m along {axis}, {e:.3g} spacings: the lattice holds {n} cell"
+                            f"{'s' if n > 1 else ''} there, {n * b.spacing:.4g} m from {a:.4g} m ({100 * (n - e) / e:+.0f}%),"
+                            f" so the body is {'longer' if n > e else 'shorter'} along {axis} than given; a spacing of {z - a:.4g}/{n} = {(z - a) / n:.4g} m keeps its size"))
+    return out
+
+
+def clamps_at_particles(case, body):
+    """The keys of the boundaries that hold every component of `body`'s particles at their centres
+    (not `at_face`, docs/theory.md §6d)."""
+    return [bc.key for bc in case.boundaries if bc.body == body and all(bc.mask) and not bc.spring and not bc.at_face]
+
+
 def structures(case, infos, pts, ids, end):
     """Moving structures that never come within reach of any body over the run."""
     from . import _core
@@ -124,5 +151,5 @@ def duration(s):
 
 
 def all_warnings(case, infos, pts, ids, end, seconds, limit=WALL_LIMIT):
-    return (materials(case) + layers(case, infos, pts, ids) + structures(case, infos, pts, ids, end)
+    return (materials(case) + rounding(case) + layers(case, infos, pts, ids) + structures(case, infos, pts, ids, end)
             + wall_time(case, seconds, limit))

@@ -201,6 +201,10 @@ def cmd_check(a):
                   "(docs/theory.md §9b)")
             if b["plate_moduli"] is not None and b["slender"]:  # how a plate or beam bends
                 print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin)}")
+                for key in b["held_at_particles"]:
+                    print(f"  {key} holds it at its particles' centres, {case.bodies[name].spacing / 2 * 1e3:.3g} mm "
+                          "behind its region's face, where a clamped beam bends as one that much longer; "
+                          "at_face = true holds it at the face (docs/theory.md §6d)")
             m = case.materials[case.bodies[name].material]
             if m.compressive_strength is not None:
                 print(f"  {_compressive_note(m)}")

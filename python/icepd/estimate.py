@@ -190,6 +190,7 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
                             "critical_bond_energy": i.wc if i.wc != float("inf") else None,
                             "layers": i.layers, "plate_moduli": i.plate, "mass": masses[i.name],
                             "slender": checks.slender(ext[i.name]),
+                            "held_at_particles": checks.clamps_at_particles(case, i.name),
                             "strength": strengths(i, case.materials[case.bodies[i.name].material])}
                    for i in infos},
         "warnings": [{"key": k, "message": m} for k, m in

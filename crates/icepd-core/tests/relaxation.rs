@@ -30,7 +30,15 @@ fn select(sim: &Simulation, keep: impl Fn(&[f64; 3]) -> bool) -> Vec<u32> {
 }
 
 fn boundary(mask: [bool; 3], velocity: [f64; 3]) -> BoundarySpec {
-    BoundarySpec { key: "boundaries[0]".into(), name: None, mask, velocity, time: TimeFn::Constant, spring: None }
+    BoundarySpec {
+        key: "boundaries[0]".into(),
+        name: None,
+        mask,
+        velocity,
+        time: TimeFn::Constant,
+        spring: None,
+        at_face: false,
+    }
 }
 
 /// The bar clamped (all components) over its first 2 mm, `force` (N, along x) on its last 2 mm.

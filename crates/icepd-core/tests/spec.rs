@@ -85,6 +85,7 @@ fn pulled() -> Simulation {
         velocity: [20.0, 0.0, 0.0],
         time: TimeFn::Ramp { duration: 1e-6 },
         spring: None,
+        at_face: false,
     };
     sim.add_constraint(face, &pull).unwrap();
     sim.set_dt(0.5 * sim.stable_dt());

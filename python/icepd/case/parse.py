@@ -131,7 +131,7 @@ def _from_dict(v, raw, path):
     materials = _materials_section(v, raw)
     bodies = _bodies_section(v, raw, materials)
     names = set()  # boundary and load names: they, structures and interfaces name history columns
-    boundaries = _boundaries_section(v, raw, bodies, names)
+    boundaries = _boundaries_section(v, raw, bodies, materials, names)
     loads = _loads_section(v, raw, bodies, names)
     structures = _structures_section(v, raw, names)
     contact = _contact_section(v, raw)
@@ -286,22 +286,31 @@ def _body(v, name, b, k, mats):
                 floating=_floating(v, b["floating"], f"{k}.floating", mats[mat].density) if "floating" in b else None)
 
 
-def _boundaries_section(v, raw, bodies, names):
+def _boundaries_section(v, raw, bodies, materials, names):
     """[[boundaries]]; their names are added to `names`."""
-    return [_boundary(v, b, f"boundaries[{i}]", bodies, names) for i, b in enumerate(_array(v, raw, "boundaries"))]
+    return [_boundary(v, b, f"boundaries[{i}]", bodies, materials, names)
+            for i, b in enumerate(_array(v, raw, "boundaries"))]
 
 
-def _boundary(v, b, k, bodies, names):
-    v.table(b, k, {"name", "body", "region", "fixed", "velocity", "time", "spring"}, ("body", "region"))
+def _boundary(v, b, k, bodies, materials, names):
+    v.table(b, k, {"name", "body", "region", "fixed", "velocity", "time", "spring", "at_face"}, ("body", "region"))
     name = _unique(v, b, k, names)
     body = _body_ref(v, b, k, bodies)
     region = v.shape(b["region"], f"{k}.region", allow_points=False)
+    at_face = v.boolean(b.get("at_face", False), f"{k}.at_face")
     if "spring" in b:
+        if at_face:
+            v.err(f"{k}.at_face", "a spring holds no face; at_face needs fixed or velocity on all of x, y, z")
         return Boundary(name, body, region, [False] * 3, [0.0] * 3, TimeFunction("constant"), k,
                         spring=_spring(v, b, k))
     mask, vel = _boundary_motion(v, b, k)
+    if at_face and not all(mask):
+        v.err(f"{k}.at_face", "holds a body at a face, so it needs every component prescribed: "
+                              "fixed = [\"x\", \"y\", \"z\"] or a velocity of all three")
+    if at_face and materials[bodies[body].material].model != "pmb":
+        v.err(f"{k}.at_face", f"is for PMB bodies; body {body!r} is {materials[bodies[body].material].model}")
     tf = v.time_fn(b["time"], f"{k}.time") if "time" in b else TimeFunction("constant")
-    return Boundary(name, body, region, mask, vel, tf, k)
+    return Boundary(name, body, region, mask, vel, tf, k, at_face=at_face)
 
 
 def _spring(v, b, k):

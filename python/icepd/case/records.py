@@ -77,6 +77,7 @@ class Boundary:
     time: TimeFunction
     key: str  # e.g. "boundaries[0]" for messages
     spring: dict | None = None  # {stiffness: [3], damping: [3]}: a far-field spring instead (§13b)
+    at_face: bool = False  # held at the region's face, not its particles' centres (docs/theory.md §6d)
 
 
 @dataclass

@@ -390,9 +390,10 @@ def _figure(out, t, force, defl, lpos, lprof, lt, peak, path, case):
     plt.close(fig)
 
 
-def _strip_case(layers=3, spacing=4.0e-3, correction="off", force=1.0e3, ramp=8.0e-3, end=12.0e-3):
+def _strip_case(layers=3, spacing=4.0e-3, correction="off", force=1.0e3, ramp=8.0e-3, end=12.0e-3, at_face=False):
     """A steel strip clamped at both ends (span 0.3 m, 40 mm wide, `layers` particles through its
-    12 mm), loaded by a uniform transverse force ramped slowly to `force` and then held."""
+    12 mm; held at the clamps' faces with `at_face`), loaded by a uniform transverse force ramped
+    slowly to `force` and then held."""
     t, half, clamp = layers * spacing, 0.15, 2 * spacing
     raw = {
         "title": "clamped steel strip under a uniform load",
@@ -407,9 +408,9 @@ def _strip_case(layers=3, spacing=4.0e-3, correction="off", force=1.0e3, ramp=8.
                              "shape": {"box": {"min": [0.0, -half - clamp, 0.0], "max": [t, half + clamp, 0.04]}}}},
         "boundaries": [
             {"body": "strip", "region": {"box": {"min": [-1.0, -1.0, -1.0], "max": [1.0, -half, 1.0]}},
-             "fixed": ["x", "y", "z"]},
+             "fixed": ["x", "y", "z"], "at_face": at_face},
             {"body": "strip", "region": {"box": {"min": [-1.0, half, -1.0], "max": [1.0, 1.0, 1.0]}},
-             "fixed": ["x", "y", "z"]}],
+             "fixed": ["x", "y", "z"], "at_face": at_face}],
         "loads": [{"body": "strip", "region": {"box": {"min": [-1.0, -half, -1.0], "max": [1.0, half, 1.0]}},
                    "force": [force, 0.0, 0.0], "time": {"ramp": {"duration": ramp}}}],
     }
@@ -425,12 +426,15 @@ def plate_bending(quick=False, threads=0):
     from ..run.driver import run
 
     rows, checks = [], []
-    variants = [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin")]
+    variants = [(3, "off", False), (3, "surface", False), (3, "thin", False), (3, "thin", True), (4, "thin", False),
+                (4, "thin", True)]
     if not quick:
-        variants += [(2, "off"), (2, "surface"), (4, "off"), (4, "surface"), (6, "off"), (6, "surface"), (6, "thin")]
-    for layers, correction in variants:
+        variants += [(2, "off", False), (2, "surface", False), (2, "thin", False), (2, "thin", True), (4, "off", False),
+                     (4, "surface", False), (6, "off", False), (6, "surface", False), (6, "thin", False),
+                     (6, "thin", True)]
+    for layers, correction, face in variants:
         sp = 12.0e-3 / layers
-        case = _strip_case(layers, sp, correction)
+        case = _strip_case(layers, sp, correction, at_face=face)
         res = run(case, None, threads=threads, progress=False)
         h = res.history
         hold = h["time"] >= 9.0e-3
@@ -440,21 +444,25 @@ def plate_bending(quick=False, threads=0):
         w_timo = w_beam + (f / span) * span ** 2 / (8 * KAPPA * G * b * t)
         s = (span + sp) / span  # the span between the first fixed columns' centres
         w_line = w_beam * s ** 4 + (w_timo - w_beam) * s ** 2
-        rows.append((layers, sp, correction, w, w_beam, w_timo, w_line, float(np.ptp(h["mid.max_displacement"][hold]))))
-        if correction == "thin" and layers >= 3:
-            checks.append(Check(f"mid-span deflection / Timoshenko, {layers} layers (Δx = {1e3 * sp:g} mm), thin = true",
-                                w / w_timo, 1.0, 0.05, "clamped–clamped Timoshenko beam, E = 210 GPa, G = E/2.5, κ = 5/6"))
-    table = ["| layers | Δx (mm) | correction | deflection (mm) | Euler–Bernoulli (mm) | ratio | Timoshenko (mm) | "
-             "ratio | ratio, span + Δx | oscillation over the hold (mm) |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for layers, sp, correction, w, wb, wt, wl, osc in rows:
-        table.append(f"| {layers} | {1e3 * sp:g} | {correction} | {1e3 * w:.4f} | {1e3 * wb:.4f} | {w / wb:.3f} | "
-                     f"{1e3 * wt:.4f} | {w / wt:.3f} | {w / wl:.3f} | {1e3 * osc:.4f} |")
+        rows.append((layers, sp, correction, face, w, w_beam, w_timo, w_line,
+                     float(np.ptp(h["mid.max_displacement"][hold]))))
+        if correction == "thin" and face:
+            checks.append(Check(f"mid-span deflection / Timoshenko, {layers} layers (Δx = {1e3 * sp:g} mm), thin = true, "
+                                "at_face", w / w_timo, 1.0, 0.05,
+                                "clamped–clamped Timoshenko beam, E = 210 GPa, G = E/2.5, κ = 5/6"))
+    table = ["| layers | Δx (mm) | correction | held at | deflection (mm) | Euler–Bernoulli (mm) | ratio | Timoshenko (mm) | "
+             "ratio | ratio, span + Δx | oscillation over the hold (mm) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for layers, sp, correction, face, w, wb, wt, wl, osc in rows:
+        table.append(f"| {layers} | {1e3 * sp:g} | {correction} | {'face' if face else 'particles'} | {1e3 * w:.4f} | "
+                     f"{1e3 * wb:.4f} | {w / wb:.3f} | {1e3 * wt:.4f} | {w / wt:.3f} | {w / wl:.3f} | {1e3 * osc:.4f} |")
     setup = ("A steel strip 300 mm between clamps (two particle columns fixed at each end), 40 mm wide, 12 mm "
              "thick, under 1 kN in total spread uniformly over the span, ramped over 8 ms (about six periods of "
              "its first mode) and held to 12 ms; the deflection is the largest |u| within one spacing of "
              "mid-span, averaged over 9–12 ms. Shear adds 1.9% to Euler–Bernoulli at this span; the last ratio "
              "takes the span between the first fixed columns' centres, half a spacing behind each clamp face, where a "
-             "lattice clamp acts (the checks use the clamp faces). The stiffened plate (Wang et al. 2018) uses the "
-             "3-layer lattice.\n\n"
+             "clamp held at its particles (the default) acts; held at the face (`at_face = true`, docs/theory.md "
+             "§6d) the bonds into each clamp are stiffened by the share of them inside its cells. The references "
+             "use the clamp faces; the checks are the thin rows held at the face. The stiffened plate (Wang et al. "
+             "2018) uses the 3-layer lattice.\n\n"
              + "\n".join(table))
     return setup, checks, "", {}

@@ -59,11 +59,19 @@ def _hold(case, names, hold, threads):
 
 
 def _variants(quick):
-    """(layers, correction): 3 and 4 layers corrected, 3 uncorrected and 2 thin (bending pairs) in the quick variant; 2 to 6
-    layers in every form in the full one."""
+    """(layers, correction, at_face): the quick variant 3 layers in every form, 2-4 layers thin held at
+    the clamp face and 2-3 held at the particles; the full one 2 to 6 layers in every form held at the
+    particles, and thin held at the face."""
     if quick:
-        return [(3, "off"), (3, "surface"), (3, "thin"), (4, "thin"), (2, "thin")]
-    return [(n, c) for n in (2, 3, 4, 6) for c in ("off", "surface", "thin")]
+        return [(3, "off", False), (3, "surface", False), (3, "thin", False), (3, "thin", True), (4, "thin", True),
+                (2, "thin", False), (2, "thin", True)]
+    return ([(n, c, False) for n in (2, 3, 4, 6) for c in ("off", "surface", "thin")]
+            + [(n, "thin", True) for n in (2, 3, 4, 6)])
+
+
+def _held(at_face):
+    """How a variant's clamp holds the body, for the tables."""
+    return "face" if at_face else "particles"
 
 
 def _table(head, rows):
@@ -72,14 +80,16 @@ def _table(head, rows):
     return "\n".join(out)
 
 
-def cantilever_case(layers, correction, length=0.12, width=0.036, load=100.0, ramp=8.0e-3, end=12.0e-3):
-    """A steel cantilever `length` from its clamp (two fixed columns), `width` wide, 12 mm thick
-    (thickness along x), with `load` N across its last column, ramped over `ramp` and held to `end`."""
+def cantilever_case(layers, correction, length=0.12, width=0.036, load=100.0, ramp=8.0e-3, end=12.0e-3,
+                    at_face=False):
+    """A steel cantilever `length` from its clamp (two fixed columns; held at their face with
+    `at_face`), `width` wide, 12 mm thick (thickness along x), with `load` N across its last column,
+    ramped over `ramp` and held to `end`."""
     sp = THICK / layers
     return _case("steel cantilever under a tip load", _box([0, -2 * sp, 0], [THICK, length, width]), correction, sp,
                  end, [{"region": _box([-1, length - sp, -1], [1, 1, 1]), "force": [load, 0.0, 0.0],
                         "time": {"ramp": {"duration": ramp}}}],
-                 [{"region": _box([-1, -1, -1], [1, 0, 1]), "fixed": ["x", "y", "z"]}],
+                 [{"region": _box([-1, -1, -1], [1, 0, 1]), "fixed": ["x", "y", "z"], "at_face": at_face}],
                  [_probe("tip", [-1, length - sp, -1], [1, 1, 1])])
 
 
@@ -87,23 +97,25 @@ def cantilever_case(layers, correction, length=0.12, width=0.036, load=100.0, ra
 def thin_cantilever(quick=False, threads=0):
     length, width, load = 0.12, 0.036, 100.0
     rows, checks = [], []
-    for layers, corr in _variants(quick):
+    for layers, corr, face in _variants(quick):
         sp = THICK / layers
-        (w,), osc = _hold(cantilever_case(layers, corr, length, width, load), ["tip"], 9.0e-3, threads)
+        (w,), osc = _hold(cantilever_case(layers, corr, length, width, load, at_face=face), ["tip"], 9.0e-3, threads)
         w_ref = timoshenko_cantilever(load, length - 0.5 * sp, width)  # arm: clamp face to the loaded column
         w_line = timoshenko_cantilever(load, length, width)  # arm from the first fixed column's centre
-        rows.append([str(layers), f"{1e3 * sp:g}", corr, f"{1e3 * w:.4f}", f"{1e3 * w_ref:.4f}", f"{w / w_ref:.3f}",
-                     f"{w / w_line:.3f}", f"{1e3 * osc:.4f}"])
-        if corr == "thin":
-            checks.append(Check(f"tip deflection / Timoshenko, {layers} layers, thin = true", w / w_ref, 1.0, 0.05,
-                                "Timoshenko cantilever P L³/(3EI) + P L/(κGA), κ = 5/6, E = 210 GPa, ν = 1/4"))
+        rows.append([str(layers), f"{1e3 * sp:g}", corr, _held(face), f"{1e3 * w:.4f}", f"{1e3 * w_ref:.4f}",
+                     f"{w / w_ref:.3f}", f"{w / w_line:.3f}", f"{1e3 * osc:.4f}"])
+        if corr == "thin" and face:
+            checks.append(Check(f"tip deflection / Timoshenko, {layers} layers, thin = true, at_face", w / w_ref, 1.0,
+                                0.05, "Timoshenko cantilever P L³/(3EI) + P L/(κGA), κ = 5/6, E = 210 GPa, ν = 1/4"))
     setup = (f"A steel cantilever (E = 210 GPa, ν = 1/4) {1e3 * length:g} mm from its clamp (two fixed columns), "
              f"{1e3 * width:g} mm wide and 12 mm thick, with {load:g} N spread over its last column, ramped over 8 ms "
              "(about six periods of its first mode) and held to 12 ms; the tip deflection is the largest |u| of the "
              "last column, averaged over 9-12 ms. Lever arm: clamp face to the loaded column's centre; the "
-             "second ratio takes it from the first fixed column's centre, half a spacing behind the face, where "
-             "a lattice clamp acts (the checks use the first).\n\n"
-             + _table(["layers", "Δx (mm)", "correction", "tip deflection (mm)", "Timoshenko (mm)", "ratio",
+             "second ratio takes it from the first fixed column's centre, half a spacing behind the face. Held at "
+             "the particles (the default) the clamp acts there, at the first fixed column's centre; held at the "
+             "face (`at_face = true`, docs/theory.md §6d) the bonds into the clamp are stiffened by the share of "
+             "them inside its cells. The checks are the thin rows held at the face.\n\n"
+             + _table(["layers", "Δx (mm)", "correction", "held at", "tip deflection (mm)", "Timoshenko (mm)", "ratio",
                        "ratio, arm + Δx/2", "oscillation over the hold (mm)"], rows))
     return setup, checks, "", {}
 

@@ -4,6 +4,7 @@
 pub mod boundary;
 pub mod buoyancy;
 pub mod damping;
+pub mod face_clamp;
 pub mod gravity;
 pub mod interface;
 pub mod load;

@@ -46,6 +46,14 @@ pub fn lattice_modulus_ratio(m: f64) -> f64 {
     (c11 - c12) * (c11 + 2.0 * c12) / (c11 + c12)
 }
 
+/// The pair-force coefficient `w` of a bond of reference length `l` now `r` long, to a neighbour
+/// whose record carries `vq = V_j sqrt(λ_j)`: the force density on its owner is `w d` along the
+/// current bond `d` (before the owner's `sqrt(λ_i)`; docs/physics.md §2, s = (r − l)/l).
+#[inline(always)]
+pub fn pair_coefficient(p: &BondParams, l: f64, r: f64, vq: f64) -> f64 {
+    p.c * partial_volume(l, p.horizon, p.spacing) * vq * (r - l) / (l * r)
+}
+
 /// The portable row kernel over one block of particles starting at `first`; `alive` holds the
 /// block's groups. Pair force `c β V_j (r − l)/(l r) · Y` (docs/physics.md §2, with s = (r − l)/l).
 pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk: &mut [[f64; 3]]) {
@@ -72,7 +80,7 @@ pub(super) fn block_portable(inp: &Inputs, first: usize, alive: &mut [u8], fblk:
                 let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 let l = inp.length(slot);
                 let e = r - l;
-                let w = p.c * partial_volume(l, p.horizon, p.spacing) * q[3] * e / (l * r);
+                let w = pair_coefficient(p, l, r, q[3]);
                 f[0] += w * d[0];
                 f[1] += w * d[1];
                 f[2] += w * d[2];
@@ -104,7 +112,7 @@ pub fn stress_row(i: usize, cur: &[Rec], scale: f64, fam: &Families, p: &BondPar
     let xi = cur[i];
     let mut s = [0.0; 6];
     super::each_living_bond(i, cur, fam, |q, r, l| {
-        let w = p.c * partial_volume(l, p.horizon, p.spacing) * q[3] * (r - l) / (l * r);
+        let w = pair_coefficient(p, l, r, q[3]);
         super::add_pair_stress(&mut s, w, [q[0] - xi[0], q[1] - xi[1], q[2] - xi[2]]);
     });
     s.map(|x| x * scale)

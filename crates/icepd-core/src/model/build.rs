@@ -113,6 +113,14 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
         contact_stiffness.push((s.name.clone(), k));
     }
     sim.enable_contact(&case.contact);
+    // `at_face` boundaries stiffen the bonds into their faces: the step allows for them (a spring's
+    // stiffness is far below the bonds', and the safety factor covers it)
+    let held_at_face = case.boundaries.iter().any(|b| b.spec.at_face);
+    let mut boundary_names = Vec::new();
+    if held_at_face {
+        boundary_names = add_boundaries(case, &mut sim)?;
+        sim.settle_faces();
+    }
     let (dt, steps) = time_step(case, sim.stable_dt)?;
     let wave = wave_speeds(&bodies);
     check_history(case, dt, steps)?;
@@ -128,12 +136,8 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
             sim.set_velocity(&idx, b.velocity)?;
         }
     }
-    let mut boundary_names = Vec::new();
-    for (bc, sel) in case.boundaries.iter().zip(boundary_selections(case, &sim.x0, &sim.body)?) {
-        let k = sim.add_constraint(sel, &bc.spec)?;
-        if let Some(name) = bc.spec.name.as_deref().filter(|n| !n.is_empty()) {
-            boundary_names.push((name.to_string(), k));
-        }
+    if !held_at_face {
+        boundary_names = add_boundaries(case, &mut sim)?;
     }
     for (k, b) in case.bodies.iter().enumerate() {
         if let Some((water_density, gravity)) = b.floating {
@@ -163,6 +167,18 @@ pub fn build(case: &CaseSpec) -> Result<(Simulation, Report), Error> {
         water: Vec::new(),
     };
     Ok((sim, report))
+}
+
+/// The case's boundaries in order, and the named ones with their constraint index.
+fn add_boundaries(case: &CaseSpec, sim: &mut Simulation) -> Result<Vec<(String, usize)>, Error> {
+    let mut names = Vec::new();
+    for (bc, sel) in case.boundaries.iter().zip(boundary_selections(case, &sim.x0, &sim.body)?) {
+        let k = sim.add_constraint(sel, &bc.spec)?;
+        if let Some(name) = bc.spec.name.as_deref().filter(|n| !n.is_empty()) {
+            names.push((name.to_string(), k));
+        }
+    }
+    Ok(names)
 }
 
 /// `[gravity]` on every body and the `[water]` its bodies float in (docs/theory.md §13b).
@@ -212,9 +228,9 @@ pub fn survey(case: &CaseSpec) -> Result<(Report, Points), Error> {
         r.critical_stretch = sv.critical_stretch[k];
     }
     let (mut stable, mut bytes, mut interfaces) = (sv.stable_dt, sv.bytes, Vec::new());
-    if !case.interfaces.is_empty() || case.relaxation() {
-        // interface bonds change the stable step; a relaxation is refused what it cannot take only
-        // by a built model (solver/setup.rs)
+    if !case.interfaces.is_empty() || case.relaxation() || case.boundaries.iter().any(|b| b.spec.at_face) {
+        // interface bonds and `at_face` boundaries change the stable step; a relaxation is refused
+        // what it cannot take only by a built model (solver/setup.rs)
         let (sim, report) = build(case)?;
         stable = sim.stable_dt;
         for (r, b) in bodies.iter_mut().zip(&report.bodies) {

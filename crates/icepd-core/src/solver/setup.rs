@@ -5,8 +5,10 @@ use crate::contact::short_range::Granular;
 use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
+use crate::forces::face_clamp::FaceBonds;
 use crate::forces::load::Load;
 use crate::forces::water::Water;
+use crate::material::Model;
 use crate::solver::simulation::Simulation;
 use crate::spec::{BoundarySpec, ContactSpec, LoadSpec, SolverKind, SolverSpec, WaterSpec};
 
@@ -57,6 +59,11 @@ impl Simulation {
                 self.stable_dt = self.stable_dt.min(dt).min(if c > 0.0 { rho / c } else { f64::INFINITY });
             }
         }
+        if b.at_face {
+            self.hold_at_face(&b.key, &indices, b)?;
+        }
+        // the face bonds depend on every boundary's particles (`settle_faces`)
+        self.faces_stale |= !self.face_held.is_empty();
         self.free.clear(); // the free components change (relaxation.rs `free_components`)
         let c = Constraint {
             indices,
@@ -69,6 +76,60 @@ impl Simulation {
         };
         self.constraints.push(c);
         Ok(self.constraints.len() - 1)
+    }
+
+    /// Mark particles `indices` as held at their cells' face (face_clamp.rs); `settle_faces` finds
+    /// the bonds once every boundary is in.
+    fn hold_at_face(&mut self, key: &str, indices: &[u32], b: &BoundarySpec) -> Result<(), Error> {
+        if b.spring.is_some() || b.mask != [true; 3] {
+            return Err(Error::invalid(
+                key,
+                "at_face holds a body at a face: it needs every component fixed or prescribed (fixed = [\"x\", \"y\", \"z\"] or a velocity of all three)",
+            ));
+        }
+        if let Some(&i) = indices.iter().find(|&&i| self.params()[self.body[i as usize] as usize].model != Model::Pmb) {
+            let body = self.body[i as usize];
+            return Err(Error::invalid(key, format!("at_face is for PMB bodies; body {body} is LPS")));
+        }
+        if self.face_held.is_empty() {
+            self.face_held = vec![false; self.len()];
+        }
+        for &i in indices {
+            self.face_held[i as usize] = true;
+        }
+        Ok(())
+    }
+
+    /// The face bonds of the `at_face` boundaries (face_clamp.rs), where a boundary was added since
+    /// they were found, and the stable step with their stiffness (beside the particle's bonds at
+    /// its body's largest stiffness sum and its interface bonds, as `add_interface` counts them).
+    /// The model's build calls it before choosing the step; the first force evaluation otherwise.
+    pub fn settle_faces(&mut self) {
+        if !self.faces_stale {
+            return;
+        }
+        self.faces_stale = false;
+        let mut fixed = vec![false; self.len()];
+        for c in self.constraints.iter().filter(|c| c.mask == [true; 3]) {
+            for &i in &c.indices {
+                fixed[i as usize] = true;
+            }
+        }
+        self.faces = FaceBonds::build(&self.face_held, &fixed, &self.x0, &self.fam);
+        let mut extra = vec![0.0; self.len()];
+        for (i, k) in self.faces.row_stiffness(&self.cur, &self.root_lambda, &self.fam, self.params(), &self.body) {
+            extra[i] += k;
+        }
+        for (i, &k) in extra.iter().enumerate() {
+            if k > 0.0 && !self.face_held[i] {
+                let b = self.body[i] as usize;
+                let p = &self.params()[b];
+                let denom =
+                    p.c * (self.body_stiffness[b] + k) + self.interfaces.iter().map(|o| o.stiffness(i)).sum::<f64>();
+                self.stable_dt = self.stable_dt.min((2.0 * self.bodies[b].density / denom).sqrt());
+            }
+        }
+        self.initialised = false;
     }
 
     /// Load particles `indices`, of total volume `region_volume` (m³).

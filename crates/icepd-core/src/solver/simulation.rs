@@ -11,6 +11,7 @@ use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
 use crate::forces::damping;
+use crate::forces::face_clamp::FaceBonds;
 use crate::forces::gravity;
 use crate::forces::interface::{Calibration, Interface, InterfaceSpec, Side};
 use crate::forces::load::Load;
@@ -91,6 +92,12 @@ pub struct Simulation {
     pub(crate) fam: Families,
     /// The bending pairs of one- and two-layer thin bodies (bending_pairs.rs), if any.
     pub(crate) bending: Option<BendingPairs>,
+    /// The bonds between held and free particles of `at_face` boundaries (face_clamp.rs), and which
+    /// particles those boundaries hold (empty: none).
+    pub(crate) faces: FaceBonds,
+    pub(crate) face_held: Vec<bool>,
+    /// Whether a boundary was added since `faces` was found (setup.rs `settle_faces`).
+    pub(crate) faces_stale: bool,
     /// `order[k]` is the input index of sorted particle k.
     pub(crate) order: Vec<u32>,
     pub(crate) constraints: Vec<Constraint>,
@@ -407,6 +414,9 @@ impl Simulation {
             body_bonds,
             fam,
             bending,
+            faces: FaceBonds::default(),
+            face_held: Vec::new(),
+            faces_stale: false,
             order,
             constraints: Vec::new(),
             loads: Vec::new(),
@@ -461,6 +471,14 @@ impl Simulation {
         };
         material::forces(&self.cur, &self.root_lambda, lps, &mut self.fam, &self.body, &self.intact, &mut self.force);
         self.add_bending();
+        self.add_faces();
+    }
+
+    /// The `at_face` boundaries' extra bond forces (face_clamp.rs), after the bonds'.
+    fn add_faces(&mut self) {
+        if !self.faces.is_empty() {
+            self.faces.add_forces(&self.cur, &self.root_lambda, &self.fam, &self.params, &self.body, &mut self.force);
+        }
     }
 
     /// The bending pairs' forces (bending_pairs.rs), added after the bonds' (which write `force`).
@@ -507,7 +525,8 @@ impl Simulation {
             );
         }
         self.add_bending(); // with the alive bits a rate law has kept
-                            // a relaxation's velocities are fictitious and its step a load step: no look-ahead there
+        self.add_faces();
+        // a relaxation's velocities are fictitious and its step a load step: no look-ahead there
         let relaxing = self.solver.kind == SolverKind::DynamicRelaxation;
         let dt_ahead = if relaxing { 0.0 } else { self.dt };
         for itf in &mut self.interfaces {
@@ -685,6 +704,7 @@ impl Simulation {
     }
 
     fn initialise(&mut self) {
+        self.settle_faces();
         if !self.initialised {
             let t = self.time();
             for c in &self.constraints {
@@ -791,5 +811,7 @@ impl Simulation {
             + self.short_range.as_ref().map_or(0, |s| s.bytes())
             + self.interfaces.iter().map(|i| i.bytes()).sum::<usize>()
             + self.bending.as_ref().map_or(0, |b| b.bytes())
+            + self.faces.bytes()
+            + self.face_held.capacity()
     }
 }

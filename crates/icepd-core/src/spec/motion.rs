@@ -22,6 +22,10 @@ pub struct BoundarySpec {
     /// A far-field spring and dashpot instead of prescribed motion (then `mask` is all false).
     #[serde(default)]
     pub spring: Option<SpringSpec>,
+    /// Hold the body at the region's face rather than at its particles' centres (face_clamp.rs);
+    /// every component must be prescribed.
+    #[serde(default)]
+    pub at_face: bool,
 }
 
 /// `spring = { stiffness, damping }` on a boundary: per component, the force density
