@@ -15,16 +15,23 @@ from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
 
 SEED = {"onset_ms": 0.39, "at_5_75ms": 0.8576, "final": 0.8604}  # the EIDI study Fig. 8 and its text
-COARSE = 2.0e-3  # one skin layer (2 mm) and two ice layers (4 mm: a 3 mm box rounds to two cells)
+# The coarse model: each body at a spacing that divides its thickness, one skin layer (2 mm) and two
+# ice layers (1.5 mm each, the 3 mm layer); at 2 mm the ice box would round to two cells, 4 mm.
+COARSE = {"skin": 2.0e-3, "ice": 1.5e-3}
+# The amplitude sweep's coarse model (2 mm for both bodies: the ice 4 mm thick), as it was run.
+UNIFORM = 2.0e-3
 
 
 def _case(spacing=None, amplitude=None, end=None):
+    """The example with its bodies at `spacing` (one for both, or one per body name), its pulse peak
+    `amplitude` (N) and its end (s); None keeps the example's."""
     path = EXAMPLES / "eidi_plate.toml"
     raw = copy.deepcopy(load(path).raw)
     if spacing is not None:
-        for b in raw["bodies"].values():
-            b["spacing"] = spacing
-        w = 2 * spacing  # clamp two particle columns at either spacing
+        each = spacing if isinstance(spacing, dict) else {name: spacing for name in raw["bodies"]}
+        for name, b in raw["bodies"].items():
+            b["spacing"] = each[name]
+        w = 2 * each["skin"]  # clamp two particle columns of the skin at either spacing
         raw["boundaries"][0]["region"]["box"]["max"][0] = w
         raw["boundaries"][1]["region"]["box"]["min"][0] = w
         raw["boundaries"][1]["region"]["box"]["max"][1] = w
@@ -65,21 +72,23 @@ def eidi(quick=False, threads=0):
     ]
     fig = "figures/eidi" + ("_coarse" if quick else "") + ".png"
     _figure(out, t, strip, figure(fig), case, quick)
-    sp = case.bodies["ice"].spacing
+    sp, sk = case.bodies["ice"].spacing, case.bodies["skin"].spacing
     mats = case.materials
     itf = case.interfaces[0]
-    setup = (f"`icepd run examples/eidi_plate.toml`{f' at Δx = {1e3 * sp:g} mm' if quick else ''} (run folder "
+    at = f" with the skin at Δx = {1e3 * sk:g} mm and the ice at {1e3 * sp:g} mm" if quick else ""
+    setup = (f"`icepd run examples/eidi_plate.toml`{at} (run folder "
              f"{out}): skin 420 x 420 x 2 mm aluminium (E = {mats['aluminium'].youngs_modulus / 1e9:g} GPa, "
              f"ρ = {mats['aluminium'].density:g}), ice 3 mm (E = {mats['ice'].youngs_modulus / 1e9:g} GPa, "
              f"ρ = {mats['ice'].density:g}, G0 = {mats['ice'].fracture_energy:g} J/m²), interface G_T = "
              f"{itf.tensile[1]:g}, G_S = {itf.shear[1]:g} J/m² (the EIDI study's calibration), edges x = 0 and y = 0 of "
              f"the skin clamped, half-sine pulse {case.loads[0].force[2] / 1e3:g} kN peak (period 2 ms, 1 ms long) "
-             f"over the 60 mm circle at the centre. Δx = {1e3 * sp:g} mm: {s['particles']:,} particles, "
+             f"over the 60 mm circle at the centre. {'Coarse' if quick else 'Δx = 1 mm'}: {s['particles']:,} particles, "
              f"{s['bonds']:,} bonds, dt = {s['dt']:.3e} s, {s['steps']:,} steps in {s['wall_seconds']:.0f} s. "
              f"Stripping rate at the end of the pulse (1 ms): {100 * at_pulse_end:.1f}%."
-             + (" The coarse spacing leaves one particle layer in the skin and two in the ice, which the 3 mm box "
-               "rounds to 4 mm; with `thin = true` both bend as plates, through bending pairs (docs/theory.md "
-               "§6c)." if quick else ""))
+             + (" The coarse spacings leave one particle layer in the skin and two in the ice, each body's "
+               "thickness a whole number of its cells (at 2 mm the 3 mm ice box would round to two cells, 4 mm, "
+               "which `icepd check` warns of); with `thin = true` both bend as plates, through bending pairs "
+               "(docs/theory.md §6c)." if quick else ""))
     notes = ("The EIDI study's material table and pulse amplitude were lost in the text extraction, so the values are "
              "chosen, not the study's: ice E = 9 GPa (the polycrystalline value of Petrenko & Whitworth, "
              "*Physics of Ice*, 1999), ρ = 900 kg/m³, G0 = K_IC²/E = 1.1 J/m² with K_IC = 0.1 MPa·m^½ "
@@ -100,8 +109,8 @@ def eidi(quick=False, threads=0):
 
 
 def _convergence(t, strip):
-    """The resolved run (Δx = 1 mm) against the coarse one (Δx = 2 mm, the quick variant's run folder):
-    onset and stripping history over their common times, as checks and a sentence."""
+    """The resolved run (Δx = 1 mm) against the coarse one (skin 2 mm, ice 1.5 mm: the quick variant's
+    run folder): onset and stripping history over their common times, as checks and a sentence."""
     coarse = runs_dir() / "eidi_coarse" / "history.csv"
     if not coarse.exists():
         return [], "(The coarse run, `icepd validate --quick eidi`, was not found beside this one: no convergence check.)"
@@ -113,9 +122,9 @@ def _convergence(t, strip):
     gap = np.abs(np.interp(common, t, strip) - np.interp(common, tc, sc))
     worst = float(gap.max())
     checks = [
-        Check("peeling onset, Δx = 1 mm against 2 mm", onset - onset_c, 0.0, 0.05, "convergence (issue 24)",
-              absolute=True, unit="ms"),
-        Check("largest stripping-rate difference, Δx = 1 mm against 2 mm", worst, 0.0, 0.05,
+        Check("peeling onset, Δx = 1 mm against the coarse model", onset - onset_c, 0.0, 0.05,
+              "convergence (issue 24)", absolute=True, unit="ms"),
+        Check("largest stripping-rate difference, Δx = 1 mm against the coarse model", worst, 0.0, 0.05,
               "convergence (issue 24)", absolute=True),
     ]
 
@@ -124,7 +133,7 @@ def _convergence(t, strip):
         return ", ".join(f"{100 * _at(tt, ss, w):.1f}% at {1e3 * w:.3g} ms" for w in when)
 
     text = (f"Two resolutions, same 2 kN pulse, both `thin = true`: Δx = 1 mm onset {onset:.3f} ms, {row(t, strip)}; "
-            f"Δx = 2 mm onset {onset_c:.3f} ms, {row(tc, sc)}; the stripping rates differ by at most "
+            f"coarse (skin 2 mm, ice 1.5 mm) onset {onset_c:.3f} ms, {row(tc, sc)}; the stripping rates differ by at most "
             f"{worst:.3f} (at {1e3 * float(common[np.argmax(gap)]):.2f} ms) over {1e3 * float(common[-1]):g} ms.")
     return checks, text
 
@@ -171,7 +180,7 @@ def eidi_resolved(quick=False, threads=0):
         out = runs_dir() / "eidi_resolved" / f"F{a:g}"
         s = ensure_run(_case(None, a), out, threads)
         t, strip = _history(out)
-        coarse = runs_dir() / "eidi_amplitude" / f"F{a:g}"
+        coarse = runs_dir() / "eidi_amplitude" / f"F{a:g}"  # at UNIFORM: the ice 4 mm thick
         tc, sc = _history(coarse) if (coarse / "history.csv").exists() else (None, None)
         rows.append((a, s, t, strip, tc, sc))
     table = ["| peak force (N) | Δx (mm) | onset (ms) | at 1 ms | at 5.75 ms | at 6 ms | wall (s) |",
@@ -201,7 +210,7 @@ def eidi_convergence(quick=False, threads=0):
     if quick:
         raise ValueError("eidi_convergence has no quick variant (its resolved run is ~1 h here)")
     coarse = runs_dir() / "eidi_coarse"  # the quick `eidi` run, reused when this build made it
-    sc_ = ensure_run(_case(COARSE), coarse, threads)
+    sc_ = ensure_run(_case(COARSE), coarse, threads)  # the same case as the quick `eidi`
     fine = runs_dir() / "eidi_fine_2ms"
     case = _case(None, end=FINE_END)
     s = ensure_run(case, fine, threads)
@@ -209,8 +218,9 @@ def eidi_convergence(quick=False, threads=0):
     checks, text = _convergence(t, strip)
     setup = (f"examples/eidi_plate.toml (both bodies `thin = true`) at its own Δx = 1 mm (2 skin layers, 3 ice "
              f"layers; {s['particles']:,} particles, dt = {s['dt']:.3e} s, {s['steps']:,} steps to "
-             f"{1e3 * FINE_END:g} ms in {s['wall_seconds']:.0f} s) and at Δx = 2 mm (1 skin layer, 2 ice layers, "
-             f"the ice box rounded from 3 to 4 mm; {sc_['particles']:,} particles, dt = {sc_['dt']:.3e} s, "
+             f"{1e3 * FINE_END:g} ms in {s['wall_seconds']:.0f} s) and coarse, the skin at 2 mm and the ice at 1.5 mm "
+             f"(1 skin layer, 2 ice layers, each body's thickness a whole number of cells; {sc_['particles']:,} "
+             f"particles, dt = {sc_['dt']:.3e} s, "
              f"{sc_['steps']:,} steps to 6 ms in {sc_['wall_seconds']:.0f} s), the same 2 kN pulse. The skin and the "
              "ice bend as plates at both: layer weights at 3 layers, bending pairs at 1-2 (docs/theory.md §6b, "
              f"§6c). The resolved run stops at {1e3 * FINE_END:g} ms (the pulse and the first millisecond after "
@@ -220,9 +230,10 @@ def eidi_convergence(quick=False, threads=0):
     notes = ("Before `thin = true` (the example as validated until 2026-12-17: the skin's one layer without "
              "bending stiffness at Δx = 2 mm, its two layers at 0.35x the plate's at 1 mm) the two resolutions gave "
              "onset 0.20 and 0.14 ms, 28.2% and 66.7% at 1 ms, 45.0% and 99.7% at 2 ms: a difference of 0.55 at "
-             "2 ms, where it is now about 0.01. What is left is the rise during the pulse, which the resolved "
-             "model runs ahead of (its ice, three layers of 1 mm, is the 3 mm layer; the coarse one's is 4 mm "
-             "thick, as the box rounds to two cells).")
+             "2 ms. With `thin = true` and both bodies at 2 mm (until 2026-12-24) the coarse model's 3 mm ice box "
+             "rounded to two cells, 4 mm, 2.4 times as stiff in bending: onset 0.159 against 0.140 ms, 38.2% "
+             "against 53.2% at 1 ms, stripping rates up to 0.155 apart (at 1.02 ms) during the pulse, about 0.01 "
+             "apart at 2 ms. With the ice at 1.5 mm (its 3 mm in two cells) that gap closed.")
     return setup, checks, notes, {"figure": fig}
 
 
@@ -232,7 +243,7 @@ def _convergence_plot(t, strip, coarse, path):
     tc, sc = _history(coarse)
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.plot(1e3 * t, 100 * strip, label="Δx = 1 mm (skin 2 layers, ice 3)")
-    ax.plot(1e3 * tc, 100 * sc, "--", label="Δx = 2 mm (skin 1 layer, ice 2)")
+    ax.plot(1e3 * tc, 100 * sc, "--", label="coarse: skin 2 mm (1 layer), ice 1.5 mm (2)")
     ax.plot([SEED["onset_ms"], 5.75, 6.0], [0.0, 100 * SEED["at_5_75ms"], 100 * SEED["final"]], "ko",
             label="the EIDI study (onset, 5.75 ms, end)")
     ax.axvspan(0, 1.0, color="0.9", label="pulse")
@@ -254,7 +265,7 @@ def eidi_amplitude(quick=False, threads=0):
     end = 2.0e-3 if quick else 6.0e-3
     rows = []
     for a in amps:
-        case = _case(COARSE, a, end)
+        case = _case(UNIFORM, a, end)
         out = runs_dir() / f"eidi_amplitude{'_quick' if quick else ''}" / f"F{a:g}"
         ensure_run(case, out, threads)
         t, strip = _history(out)
@@ -277,8 +288,8 @@ def eidi_amplitude(quick=False, threads=0):
     for a, i, r, o in rows:
         table.append(f"| {a:g} | {i:.4g} | {100 * r:.1f}% | {'—' if o is None else f'{1e3 * o:.3f}'} |")
     fmt = {k: ("not reached" if v is None else f"{v:.3g} N·s") for k, v in need.items()}
-    setup = (f"examples/eidi_plate.toml at Δx = {1e3 * COARSE:g} mm (the coarse variant of `eidi`), the pulse "
-             f"peak varied, run to {1e3 * end:g} ms. Impulse needed for 50% stripping: {fmt[0.5]}; for 80%: "
+    setup = (f"examples/eidi_plate.toml at Δx = {1e3 * UNIFORM:g} mm for both bodies (its 3 mm ice box rounds to "
+             f"4 mm there), the pulse peak varied, run to {1e3 * end:g} ms. Impulse needed for 50% stripping: {fmt[0.5]}; for 80%: "
              f"{fmt[0.8]} (log-linear interpolation between amplitudes).\n\n" + "\n".join(table))
     checks = [Check("stripping rate rises with the pulse amplitude (1 = monotone)",
                     float(np.all(np.diff(rate) >= -1e-9)), 1.0, 0.0, "physical expectation", absolute=True)]
