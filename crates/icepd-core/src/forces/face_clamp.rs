@@ -21,6 +21,17 @@ pub const MAX_FACTOR: f64 = 8.0;
 /// Samples along a bond before the held share's ends are found by bisection.
 const SAMPLES: usize = 16;
 
+/// What the face bonds' passes read of the model: current records, surface factors `sqrt(λ)`,
+/// families, and each particle's body with the bodies' parameters.
+#[derive(Clone, Copy)]
+pub struct View<'a> {
+    pub cur: &'a [Rec],
+    pub scale: &'a [f64],
+    pub fam: &'a Families,
+    pub params: &'a [BondParams],
+    pub body: &'a [u16],
+}
+
 /// The directed bonds between held and free particles, by owner (ascending).
 #[derive(Clone, Debug, Default)]
 pub struct FaceBonds {
@@ -79,33 +90,19 @@ impl FaceBonds {
 
     /// Per owner, the stable-step stiffness its face bonds add, `Σ (g − 1) β V_j sqrt(λ_j)/|ξ|`
     /// times its `sqrt(λ_i)` (the bond sum's units, integrate.rs `stable_dt`).
-    pub fn row_stiffness<'a>(
-        &'a self,
-        cur: &'a [Rec],
-        scale: &'a [f64],
-        fam: &'a Families,
-        params: &'a [BondParams],
-        body: &'a [u16],
-    ) -> impl Iterator<Item = (usize, f64)> + 'a {
+    pub fn row_stiffness<'a>(&'a self, v: View<'a>) -> impl Iterator<Item = (usize, f64)> + 'a {
         (0..self.len()).map(move |b| {
             let (i, slot) = (self.owner[b] as usize, self.slot[b] as usize);
-            let p = &params[body[i] as usize];
-            let l = fam.length(slot);
-            let q = cur[fam.nbr[slot] as usize];
-            (i, self.extra[b] * partial_volume(l, p.horizon, p.spacing) * q[3] / l * scale[i])
+            let p = &v.params[v.body[i] as usize];
+            let l = v.fam.length(slot);
+            let q = v.cur[v.fam.nbr[slot] as usize];
+            (i, self.extra[b] * partial_volume(l, p.horizon, p.spacing) * q[3] / l * v.scale[i])
         })
     }
 
-    /// Add the extra force density of every living face bond to its owner (serially, in bond order).
-    pub fn add_forces(
-        &self,
-        cur: &[Rec],
-        scale: &[f64],
-        fam: &Families,
-        params: &[BondParams],
-        body: &[u16],
-        force: &mut [[f64; 3]],
-    ) {
+    /// Calls `f(b, i, slot, d, r)` for every living face bond `b` in bond order: its owner, slot,
+    /// current bond vector and length.
+    fn each_living(&self, cur: &[Rec], fam: &Families, mut f: impl FnMut(usize, usize, usize, [f64; 3], f64)) {
         for b in 0..self.len() {
             let (i, slot) = (self.owner[b] as usize, self.slot[b] as usize);
             if !fam.is_alive(slot) {
@@ -113,37 +110,31 @@ impl FaceBonds {
             }
             let (x, q) = (cur[i], cur[fam.nbr[slot] as usize]);
             let d = [q[0] - x[0], q[1] - x[1], q[2] - x[2]];
-            let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let w = pair_coefficient(&params[body[i] as usize], fam.length(slot), r, q[3]) * scale[i] * self.extra[b];
+            f(b, i, slot, d, (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+        }
+    }
+
+    /// Add the extra force density of every living face bond to its owner (serially, in bond order).
+    pub fn add_forces(&self, v: View, force: &mut [[f64; 3]]) {
+        self.each_living(v.cur, v.fam, |b, i, slot, d, r| {
+            let vq = v.cur[v.fam.nbr[slot] as usize][3];
+            let w =
+                pair_coefficient(&v.params[v.body[i] as usize], v.fam.length(slot), r, vq) * v.scale[i] * self.extra[b];
             for k in 0..3 {
                 force[i][k] += w * d[k];
             }
-        }
+        });
     }
 
     /// Add each living face bond's extra strain energy density, `(g − 1) ¼ c s² |ξ| β V_j sqrt(λ_i λ_j)`
     /// (pmb.rs `energy_row`), to its owner.
-    pub fn add_energy_density(
-        &self,
-        cur: &[Rec],
-        scale: &[f64],
-        fam: &Families,
-        params: &[BondParams],
-        body: &[u16],
-        w: &mut [f64],
-    ) {
-        for b in 0..self.len() {
-            let (i, slot) = (self.owner[b] as usize, self.slot[b] as usize);
-            if !fam.is_alive(slot) {
-                continue;
-            }
-            let p = &params[body[i] as usize];
-            let (x, q) = (cur[i], cur[fam.nbr[slot] as usize]);
-            let r = ((q[0] - x[0]).powi(2) + (q[1] - x[1]).powi(2) + (q[2] - x[2]).powi(2)).sqrt();
-            let l = fam.length(slot);
+    pub fn add_energy_density(&self, v: View, w: &mut [f64]) {
+        self.each_living(v.cur, v.fam, |b, i, slot, _, r| {
+            let p = &v.params[v.body[i] as usize];
+            let (l, vq) = (v.fam.length(slot), v.cur[v.fam.nbr[slot] as usize][3]);
             let s = (r - l) / l;
-            w[i] += self.extra[b] * 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * q[3] * scale[i];
-        }
+            w[i] += self.extra[b] * 0.25 * p.c * s * s * l * partial_volume(l, p.horizon, p.spacing) * vq * v.scale[i];
+        });
     }
 }
 
@@ -270,7 +261,7 @@ mod tests {
         let mut f = vec![[0.0; 3]; n];
         crate::material::forces(&cur, &scale, None, &mut fam, &body, &p, &mut f);
         let bonds_only = f.clone();
-        fb.add_forces(&cur, &scale, &fam, &p, &body, &mut f);
+        fb.add_forces(View { cur: &cur, scale: &scale, fam: &fam, params: &p, body: &body }, &mut f);
         // a bulk bond's force scale: c ε V over the family
         let unit = eps * 122.0;
         let mut tested = 0;
@@ -285,6 +276,43 @@ mod tests {
             }
         }
         assert_eq!(tested, 3 * 6 * 6);
+    }
+
+    #[test]
+    fn face_energy_is_the_potential_of_the_face_forces() {
+        // E = Σ w V over the face bonds; moving a free particle next to the face by h along each
+        // axis changes E by −F·h (central difference) with F the face forces on it
+        let (x, fam) = lattice(8, 3.015);
+        let held: Vec<bool> = x.iter().map(|p| p[0] < 3.0).collect();
+        let fb = FaceBonds::build(&held, &vec![false; x.len()], &x, &fam);
+        let (p, body, scale) = ([steel_like()], vec![0u16; x.len()], vec![1.0; x.len()]);
+        let k = x.iter().position(|q| *q == [3.5, 4.5, 4.5]).unwrap();
+        // a strained state: every free particle stretched along x and sheared along z
+        let base: Vec<Rec> = x
+            .iter()
+            .zip(&held)
+            .map(|(q, &h)| {
+                let (ux, uz) = if h { (0.0, 0.0) } else { (1e-3 * (q[0] - 3.0), 5e-4 * (q[0] - 3.0)) };
+                Rec([q[0] + ux, q[1], q[2] + uz, 1.0])
+            })
+            .collect();
+        let energy = |cur: &[Rec]| {
+            let mut w = vec![0.0; x.len()];
+            fb.add_energy_density(View { cur, scale: &scale, fam: &fam, params: &p, body: &body }, &mut w);
+            w.iter().sum::<f64>()
+        };
+        let mut f = vec![[0.0; 3]; x.len()];
+        fb.add_forces(View { cur: &base, scale: &scale, fam: &fam, params: &p, body: &body }, &mut f);
+        let h = 1e-7;
+        for axis in 0..3 {
+            let (mut up, mut down) = (base.clone(), base.clone());
+            up[k][axis] += h;
+            down[k][axis] -= h;
+            // the held ends' forces do no work: they stay put; the other free particles' bonds to
+            // k are not face bonds
+            let de = (energy(&up) - energy(&down)) / (2.0 * h);
+            assert!((de + f[k][axis]).abs() < 1e-6 * f[k][0].abs(), "{axis}: {de} {:?}", f[k]);
+        }
     }
 
     #[test]
@@ -311,7 +339,8 @@ mod tests {
             .map(|(q, &h)| Rec([if h { q[0] } else { q[0] + 1e-3 * (q[0] - 3.0) }, q[1], q[2], 1.0]))
             .collect();
         let mut f = vec![[0.0; 3]; x.len()];
-        fb.add_forces(&cur, &vec![1.0; x.len()], &fam, &[p], &vec![0; x.len()], &mut f);
+        let (one, zero) = (vec![1.0; x.len()], vec![0u16; x.len()]);
+        fb.add_forces(View { cur: &cur, scale: &one, fam: &fam, params: &[p], body: &zero }, &mut f);
         let (mut free, mut fixed) = (0.0, 0.0);
         for (k, h) in held.iter().enumerate() {
             if *h {

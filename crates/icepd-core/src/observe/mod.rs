@@ -35,7 +35,7 @@ pub fn energy_density(sim: &Simulation) -> Vec<f64> {
     if let Some(b) = &sim.bending {
         b.add_energy_density(&sim.cur, &sim.x0, &sim.vol, &sim.fam.alive, &mut w);
     }
-    sim.faces.add_energy_density(&sim.cur, &sim.root_lambda, &sim.fam, sim.params(), &sim.body, &mut w);
+    sim.faces.add_energy_density(sim.face_view(), &mut w);
     w
 }
 

@@ -117,7 +117,7 @@ impl Simulation {
         }
         self.faces = FaceBonds::build(&self.face_held, &fixed, &self.x0, &self.fam);
         let mut extra = vec![0.0; self.len()];
-        for (i, k) in self.faces.row_stiffness(&self.cur, &self.root_lambda, &self.fam, self.params(), &self.body) {
+        for (i, k) in self.faces.row_stiffness(self.face_view()) {
             extra[i] += k;
         }
         for (i, &k) in extra.iter().enumerate() {

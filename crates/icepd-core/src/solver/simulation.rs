@@ -11,7 +11,7 @@ use crate::error::Error;
 use crate::forces::boundary::Constraint;
 use crate::forces::buoyancy::Buoyancy;
 use crate::forces::damping;
-use crate::forces::face_clamp::FaceBonds;
+use crate::forces::face_clamp::{FaceBonds, View as FaceView};
 use crate::forces::gravity;
 use crate::forces::interface::{Calibration, Interface, InterfaceSpec, Side};
 use crate::forces::load::Load;
@@ -477,8 +477,20 @@ impl Simulation {
     /// The `at_face` boundaries' extra bond forces (face_clamp.rs), after the bonds'.
     fn add_faces(&mut self) {
         if !self.faces.is_empty() {
-            self.faces.add_forces(&self.cur, &self.root_lambda, &self.fam, &self.params, &self.body, &mut self.force);
+            let v = FaceView {
+                cur: &self.cur,
+                scale: &self.root_lambda,
+                fam: &self.fam,
+                params: &self.params,
+                body: &self.body,
+            };
+            self.faces.add_forces(v, &mut self.force);
         }
+    }
+
+    /// What the face bonds' passes read (face_clamp.rs).
+    pub(crate) fn face_view(&self) -> FaceView<'_> {
+        FaceView { cur: &self.cur, scale: &self.root_lambda, fam: &self.fam, params: &self.params, body: &self.body }
     }
 
     /// The bending pairs' forces (bending_pairs.rs), added after the bonds' (which write `force`).
