@@ -234,6 +234,15 @@ def test_body_defaults():
     assert b.floating is None  # floating = false
 
 
+def test_body_horizon_defaults_to_the_usual_value():
+    """A body that gives no horizon gets δ = 3.015 Δx, the value cases name most (docs/case-format.md)."""
+    raw = base()
+    del raw["bodies"]["plate"]["horizon"]
+    assert from_dict(raw).bodies["plate"].horizon == 3.015
+    raw["bodies"]["plate"]["horizon"] = 4.0
+    assert from_dict(raw).bodies["plate"].horizon == 4.0
+
+
 def test_body_given():
     raw = base()
     raw["bodies"]["plate"].update(velocity=[1.0, 0.0, -2.0], bond_constant="analytical", surface_correction=True,

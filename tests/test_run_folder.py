@@ -3,6 +3,7 @@ import json
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,14 +138,19 @@ def test_overwrite_with_a_refused_case_leaves_nothing_complete(small_case, tmp_p
 
 
 def test_resolved_case_reruns_identically(small_case, tmp_path):
-    """DIR/case.toml writes the defaults in (ν, velocities, contact switches) and, run again,
-    gives the same history bit for bit."""
+    """DIR/case.toml writes the defaults in (ν, horizon, velocities, contact switches) and, run
+    again, gives the same history bit for bit."""
     from icepd.case.toml import tomllib
     a, b = tmp_path / "a", tmp_path / "b"
-    assert run_cli("run", small_case, "--out", a, "--quiet")[0] == 0
+    text = Path(small_case).read_text()
+    assert "horizon = 3.015\n" in text
+    case = tmp_path / "no_horizon.toml"
+    case.write_text(text.replace("horizon = 3.015\n", ""))  # the default, written in
+    assert run_cli("run", case, "--out", a, "--quiet")[0] == 0
     resolved = tomllib.loads((a / "case.toml").read_text())
     assert resolved["materials"]["ice"]["poissons_ratio"] == 0.25
     assert resolved["bodies"]["plate"]["velocity"] == [0.0, 0.0, 0.0]
+    assert resolved["bodies"]["plate"]["horizon"] == 3.015
     assert resolved["contact"] == {"short_range": True, "short_range_factor": 15.0, "reference_factor": 0.9,
                                    "restitution": 1.0, "friction": 0.0}
     rc, _, err = run_cli("run", a / "case.toml", "--out", b, "--quiet")
@@ -167,7 +173,6 @@ def test_resolved_case_with_files_reruns_from_elsewhere(tmp_path):
     named = tomllib.loads((a / "case.toml").read_text())["loads"][0]["time"]["table"]
     assert named == "../../cases/tab/f.csv"
     import os
-    from pathlib import Path
     import icepd
     env = dict(os.environ, PYTHONPATH=str(Path(icepd.__file__).resolve().parents[1]))  # the icepd under test
     proc = subprocess.run([sys.executable, "-m", "icepd", "run", str(a / "case.toml"), "--out", str(b), "--quiet"],

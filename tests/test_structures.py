@@ -101,7 +101,6 @@ def test_resume_with_contact_is_bit_identical(tmp_path):
 
 @pytest.mark.parametrize("defect,message", [
     ("open", "is not closed"),
-    ("inverted", "inward-pointing normals"),
     ("garbage", "holds no triangles"),
 ])
 def test_bad_mesh_is_one_line_error(tmp_path, defect, message):
@@ -110,9 +109,6 @@ def test_bad_mesh_is_one_line_error(tmp_path, defect, message):
     if defect == "open":
         m = trimesh.Trimesh(m.vertices, m.faces[:-1], process=False)
         m.export(tmp_path / "plate.stl")
-    elif defect == "inverted":
-        m.invert()
-        m.export(tmp_path / "plate.stl")
     else:
         (tmp_path / "plate.stl").write_text("solid nonsense\n not a facet\n")
     rc, so, err = run_cli("run", case, "--out", tmp_path / "run", "--quiet")
@@ -120,6 +116,30 @@ def test_bad_mesh_is_one_line_error(tmp_path, defect, message):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "structures.plate.shape.mesh.file" in lines[0] and message in lines[0], err
     assert not (tmp_path / "run").exists()
+
+
+def test_inward_mesh_is_turned_out_with_a_warning(tmp_path):
+    """A closed mesh wound inward throughout has one meaning: it is reversed (the same solid as the
+    outward file, positive volume) and `icepd check` says so under the mesh's key."""
+    from icepd.case import load
+
+    case = write(tmp_path, MESH)
+    m = trimesh.creation.box(extents=[0.08, 0.08, 0.02])
+    m.export(tmp_path / "plate.stl")
+    rc, so, err = run_cli("check", case, "--json")
+    assert rc == 0, err
+    assert not [w for w in json.loads(so)["warnings"] if w["key"].startswith("structures.plate")]
+    v0, t0 = load(case).structures["plate"].shape.points
+    m.invert()
+    m.export(tmp_path / "plate.stl")
+    rc, so, err = run_cli("check", case, "--json")
+    assert rc == 0, err
+    warned = [w for w in json.loads(so)["warnings"] if w["key"] == "structures.plate.shape.mesh.file"]
+    assert len(warned) == 1 and "wind inward" in warned[0]["message"], so
+    v1, t1 = load(case).structures["plate"].shape.points
+    volume = trimesh.Trimesh(v0, t0, process=False).volume
+    assert volume > 0 and trimesh.Trimesh(v1, t1, process=False).volume == pytest.approx(volume, rel=1e-9)
+    assert np.allclose(np.sort(v0, axis=0), np.sort(v1, axis=0))
 
 
 def test_check_reports_the_contact_time_step(tmp_path):

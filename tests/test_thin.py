@@ -53,7 +53,7 @@ def test_check_reports_layers_and_plate_moduli(tmp_path):
 
 def test_check_text_says_how_a_thin_body_bends(tmp_path):
     rc, out, _ = run_cli("check", _plate(tmp_path, 0.012))
-    assert "3 layers through its thinnest dimension" in out and "thin = true corrects it" in out
+    assert "3 layers through its thinnest dimension" in out and "thin = true corrects that" in out
 
 
 @pytest.mark.parametrize("extra,model,key", [("thin = true", "lps", "bodies.plate.thin")])

@@ -64,6 +64,18 @@ def slender(ext) -> bool:
     return bool(ext is not None and ext[0] <= SLENDER * ext[2])
 
 
+def bending_remedy(case, name):
+    """What corrects a few-layer body's bending: `thin = true`, where the body can take it."""
+    b = case.bodies[name]
+    if case.materials[b.material].model == "lps":
+        return ("thin = true, which corrects that at 1-16 layers, is for pmb bodies only; more layers through "
+                "the thickness bring it closer (docs/theory.md §6b)")
+    if b.shape.kind == "points":
+        return ("thin = true, which corrects that at 1-16 layers, needs the body built from a shape rather than "
+                "a points file (docs/theory.md §6b, §6c)")
+    return "thin = true corrects that at 1-16 layers (docs/theory.md §6b, §6c)"
+
+
 def layers(case, infos, pts, ids):
     """Plate- or beam-like bodies too few particle layers thick to bend right (docs/theory.md §6b)."""
     out = []
@@ -82,7 +94,7 @@ def layers(case, infos, pts, ids):
                         f"{n} particle layer{'s' if n != 1 else ''} through its {ext[0]:.3g} m thickness: it bends "
                         f"with {info.plate[1]:.2f}x the continuum's stiffness"
                         + (" (a floe or beam this thin breaks into particles instead of bending)" if n <= 2 else "")
-                        + "; thin = true corrects that at 1-16 layers (docs/theory.md §6b, §6c)"))
+                        + "; " + bending_remedy(case, name)))
     return out
 
 
@@ -152,4 +164,4 @@ def duration(s):
 
 def all_warnings(case, infos, pts, ids, end, seconds, limit=WALL_LIMIT):
     return (materials(case) + rounding(case) + layers(case, infos, pts, ids) + structures(case, infos, pts, ids, end)
-            + wall_time(case, seconds, limit))
+            + [s.shape.note for s in case.structures.values() if s.shape.note] + wall_time(case, seconds, limit))

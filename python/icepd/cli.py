@@ -151,7 +151,7 @@ def cmd_check(a):
     from .case import load
     from .estimate import check_report
 
-    from .checks import duration
+    from .checks import bending_remedy, duration
     from .errors import CaseError
     from .strength import fmt as strength_text
 
@@ -200,7 +200,8 @@ def cmd_check(a):
             print(f"  mass {b['mass']:.4g} kg; strength at this spacing: {strength_text(b['strength'])} "
                   "(docs/theory.md §9b)")
             if b["plate_moduli"] is not None and b["slender"]:  # how a plate or beam bends
-                print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin)}")
+                remedy = bending_remedy(case, name)
+                print(f"  {_bending_note(b['layers'], b['plate_moduli'], case.bodies[name].thin, remedy)}")
                 for key in b["held_at_particles"]:
                     print(f"  {key} holds it at its particles' centres, {case.bodies[name].spacing / 2 * 1e3:.3g} mm "
                           "behind its region's face, where a clamped beam bends as one that much longer; "
@@ -249,7 +250,7 @@ def _afloat_note(w):
             f"{'higher' if s > 0 else 'lower'} than placed and will heave from there")
 
 
-def _bending_note(layers, moduli, thin):
+def _bending_note(layers, moduli, thin, remedy):
     """How a body `layers` thick bends (docs/theory.md §6b): the plate moduli the engine computed."""
     m, b = moduli
     s = (f"{layers} layer{'s' if layers > 1 else ''} through its thinnest dimension: as a plate it has "
@@ -263,7 +264,7 @@ def _bending_note(layers, moduli, thin):
                     "over a 60 mm load zone, docs/theory.md §6c)")
     if thin:
         return s + " (thin = true)"
-    return s + "; thin = true corrects it (docs/theory.md §6b, §6c)" if abs(b - 1) > 0.05 else s
+    return s + "; " + remedy if abs(b - 1) > 0.05 else s
 
 
 def cmd_bench(a):

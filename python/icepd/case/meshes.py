@@ -1,5 +1,6 @@
 """Triangle meshes for structures: read STL or OBJ through trimesh, check that the surface is closed
-and consistently oriented with outward normals, apply scale and translation, write STL."""
+and consistently oriented (a file whose normals all point inward is turned outward), apply scale and
+translation, write STL."""
 from __future__ import annotations
 
 import codecs
@@ -39,7 +40,8 @@ def _stl_defect(path: Path):
 
 
 def read(path: Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0)):
-    """Vertices (n, 3) float64 and triangles (m, 3) uint32 of a closed, outward-oriented mesh."""
+    """Vertices (n, 3) float64 and triangles (m, 3) uint32 of a closed, outward-oriented mesh, and
+    whether the file's triangles all wound inward (they are then reversed)."""
     import trimesh
 
     why = _stl_defect(path) if path.suffix.lower() == ".stl" else None
@@ -51,7 +53,12 @@ def read(path: Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0)):
         raise MeshError(f"cannot read {path.name} as a triangle mesh: {e}") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise MeshError(f"{path.name} holds no triangles")
-    return check(np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces), path.name, scale, translate)
+    faces = np.asarray(mesh.faces)
+    inward = mesh.is_watertight and mesh.is_winding_consistent and mesh.volume < 0
+    if inward:  # consistently wound the wrong way: one meaning only, so turn it rather than refuse
+        faces = faces[:, ::-1]
+    v, t = check(np.asarray(mesh.vertices, dtype=np.float64), faces, path.name, scale, translate)
+    return v, t, bool(inward)
 
 
 def check(vertices, triangles, name: str, scale: float = 1.0, translate=(0.0, 0.0, 0.0)):

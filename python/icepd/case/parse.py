@@ -63,6 +63,7 @@ def _check_nesting(v, text):
             depth = max(0, depth - 1)
 
 
+DEFAULT_HORIZON = 3.015  # δ/Δx where a body gives none: the usual choice (docs/case-format.md)
 _SENTINEL = 7 ** 97  # stands in for an over-long integer to find its key (no case holds it: > 1e30)
 
 
@@ -257,14 +258,14 @@ def _bodies_section(v, raw, materials):
 def _body(v, name, b, k, mats):
     v.table(b, k, {"material", "spacing", "horizon", "shape", "velocity", "holes", "bond_constant",
                    "surface_correction", "thin", "floating"},
-            ("material", "spacing", "horizon", "shape"))
+            ("material", "spacing", "shape"))
     mat = v.string(b["material"], f"{k}.material")
     if mat not in mats:
         v.err(f"{k}.material", f"no material named {mat!r} (have: {', '.join(mats)})")
     spacing = v.number(b["spacing"], f"{k}.spacing", positive=True)
     if spacing < 1e-9:
         v.err(f"{k}.spacing", f"must be at least 1e-9 m, got {spacing:g}")
-    horizon = v.number(b["horizon"], f"{k}.horizon", positive=True)
+    horizon = v.number(b.get("horizon", DEFAULT_HORIZON), f"{k}.horizon", positive=True)
     if horizon < 1.0:
         v.err(f"{k}.horizon", f"is in multiples of spacing and must be at least 1 (3.015 is usual), got {horizon:g}")
     if horizon > 10:
@@ -550,10 +551,14 @@ def _structure_shape(v, sh, key):
         scale = v.number(spec.get("scale", 1.0), f"{k}.scale", positive=True)
         shift = v.vec3(spec.get("translate", [0.0, 0.0, 0.0]), f"{k}.translate")
         try:
-            verts, tris = meshes.read(path, scale, shift)
+            verts, tris, inward = meshes.read(path, scale, shift)
         except meshes.MeshError as e:
             v.err(f"{k}.file", str(e))
-        return _mesh_shape(v, verts, tris, k)
+        shape = _mesh_shape(v, verts, tris, k)
+        if inward:
+            shape.note = (f"{k}.file", f"{path.name}: its triangles wind inward (negative enclosed volume); "
+                                       "icepd reversed them so that its normals point out of the structure")
+        return shape
     if kind in ("hull", "propeller"):
         return _generated_shape(v, kind, spec, k)
     if kind in ("cone", "wedge"):

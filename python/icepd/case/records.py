@@ -10,6 +10,7 @@ class Shape:
     kind: str  # box | cylinder | sphere | points
     params: list  # numbers for the core (see icepd._core.lattice_points) or [] for points
     points: object = None  # (n,4) array x,y,z,volume for points files
+    note: tuple | None = None  # (key, message): what reading it changed, an `icepd check` warning
 
 
 @dataclass

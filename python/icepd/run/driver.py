@@ -73,7 +73,7 @@ def _files_from(node, src: Path, dst: Path):
 
 def resolved_case(model: Model, folder=None) -> dict:
     """The case as run, for DIR/case.toml: the file's keys with the defaults it left out written in
-    (the time step, output strides, ν of PMB, initial and structure motion, contact switches), and
+    (the time step, output strides, ν of PMB, the horizon, initial and structure motion, contact switches), and
     with `folder` the files it names (meshes, tables, points) named from there."""
     case = model.case
     raw = {k: v for k, v in case.raw.items()}
@@ -93,7 +93,8 @@ def resolved_case(model: Model, folder=None) -> dict:
     raw["output"] = out
     raw["materials"] = {name: dict(raw["materials"][name], poissons_ratio=m.poissons_ratio)
                         for name, m in case.materials.items()}
-    raw["bodies"] = {name: dict(raw["bodies"][name], velocity=list(b.velocity)) for name, b in case.bodies.items()}
+    raw["bodies"] = {name: dict(raw["bodies"][name], horizon=b.horizon, velocity=list(b.velocity))
+                     for name, b in case.bodies.items()}
     if case.structures:
         raw["structures"] = {
             name: dict(raw["structures"][name], velocity=list(s.velocity), angular_velocity=list(s.angular_velocity),
