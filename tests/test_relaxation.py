@@ -72,6 +72,9 @@ def test_one_row_per_load_step_and_the_clamp_balances_the_load(tmp_path):
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert s["status"] == "completed" and s["solver"]["kind"] == "dynamic_relaxation"
     assert s["solver"]["iterations"] == h[:, cols.index("solver.iterations")].sum()
+    # each iteration is one bond pass: the rate counts them, not the load steps
+    wall = s["bonds"] * s["solver"]["iterations"] / s["bond_updates_per_second"]
+    assert 0 < wall <= s["wall_seconds"], (wall, s["wall_seconds"])
     # the written-back case runs again to the same history
     rc, _, err = run_cli("run", tmp_path / "run" / "case.toml", "--out", tmp_path / "again", "--quiet")
     assert rc == 0, err

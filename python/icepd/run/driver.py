@@ -166,8 +166,7 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "dt": model.dt,
         "end_time": sim.time,
         "wall_seconds": wall,
-        "bond_updates_per_second": sim.bonds * (sim.step if steps_run is None else steps_run) / advance_wall
-        if advance_wall > 0 else 0.0,
+        "bond_updates_per_second": sim.bonds * _updates(model, steps_run) / advance_wall if advance_wall > 0 else 0.0,
         "peaks": peaks,
         "extremes": _extremes(hist, quantities),
         "bodies": {b.name: {"particles": b.particles, "bonds": b.bonds, "horizon": b.horizon,
@@ -184,6 +183,14 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
         "icepd_version": __version__,
         "icepd_build": checkpoint.build(),
     }
+
+
+def _updates(model, steps_run):
+    """Bond passes run in this process: its time steps, or a relaxation's iterations (each one pass)."""
+    sim = model.sim
+    if model.case.relaxation:
+        return sim.relaxed[3]
+    return sim.step if steps_run is None else steps_run
 
 
 def _mass(model, b):
