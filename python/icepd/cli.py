@@ -191,6 +191,10 @@ def cmd_check(a):
             if case.solver.viscous_damping or case.solver.local_damping:
                 print(f"damping       viscous {case.solver.viscous_damping:g} 1/s, local {case.solver.local_damping:g} "
                       "(not in the history's energies: docs/theory.md §16b)")
+        if case.stop:
+            st = case.stop
+            print(f"stop          when |{st.column}| falls below {st.below:g} of its peak"
+                  + (f", from t = {st.after:g} s" if st.after else "") + " (time.stop, judged at each history row)")
         for name, b in rep["bodies"].items():
             fail = (f"s0 = {b['critical_stretch']:.4g}" if b["critical_stretch"] is not None
                     else f"w_c = {b['critical_bond_energy']:.4g} J/m^6 (energy criterion)"

@@ -5,7 +5,7 @@ the file and the key."""
 from ..errors import CaseError
 from .parse import from_dict, load
 from .reader import COMPONENTS, FIELDS, MAX_MAGNITUDE, OUT_OF_RANGE
-from .records import (Shape, TimeFunction, Material, Body, Boundary, Load, Structure, Interface, Contact, Solver, Water, Watch, LineLoad, Case)
+from .records import (Shape, TimeFunction, Material, Body, Boundary, Load, Structure, Interface, Contact, Solver, Stop, Water, Watch, LineLoad, Case)
 
 __all__ = ["CaseError", "from_dict", "load", "COMPONENTS", "FIELDS", "MAX_MAGNITUDE", "OUT_OF_RANGE",
-           "Shape", "TimeFunction", "Material", "Body", "Boundary", "Load", "Structure", "Interface", "Contact", "Solver", "Water", "Watch", "LineLoad", "Case"]
+           "Shape", "TimeFunction", "Material", "Body", "Boundary", "Load", "Structure", "Interface", "Contact", "Solver", "Stop", "Water", "Watch", "LineLoad", "Case"]

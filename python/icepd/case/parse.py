@@ -11,7 +11,7 @@ import warnings
 from pathlib import Path
 from .toml import tomllib
 from ..errors import CaseError
-from .records import (Shape, TimeFunction, Material, Body, Boundary, Load, Structure, Interface, Contact, Solver, Water,
+from .records import (Shape, TimeFunction, Material, Body, Boundary, Load, Structure, Interface, Contact, Solver, Stop, Water,
     Watch, LineLoad, Case)
 from .reader import (MAX_CASE_BYTES, MAX_DEPTH, MAX_MAGNITUDE, OUT_OF_RANGE, STRENGTH_RANGE, DENSITY_RANGE,
     YOUNGS_MODULUS_RANGE, FRACTURE_ENERGY_RANGE, CRITICAL_STRETCH_RANGE, LEAST_RESTITUTION, RATE_RANGE,
@@ -127,7 +127,7 @@ def _from_dict(v, raw, path):
     it); later sections refer to earlier ones: bodies to materials, boundaries, loads and interfaces to bodies."""
     _top_level(v, raw)
     title = v.string(raw.get("title", ""), "title")
-    end, dt, safety = _time_section(v, raw)
+    end, dt, safety, stop = _time_section(v, raw)
     o, output = _output_section(v, raw)
     materials = _materials_section(v, raw)
     bodies = _bodies_section(v, raw, materials)
@@ -141,10 +141,17 @@ def _from_dict(v, raw, path):
     water = _water_section(v, raw, bodies, gravity if "gravity" in raw else None)
     watches, line_load, frags = _output_references(v, o, bodies, contact, end, output["pictures_at"])
     solver = _solver_section(v, raw, dt, safety)
-    return Case(path=Path(path) if path else Path("<case>"), title=title, end=end, dt=dt, safety=safety, **output,
+    case = Case(path=Path(path) if path else Path("<case>"), title=title, end=end, dt=dt, safety=safety, **output,
                 materials=materials, bodies=bodies, boundaries=boundaries, loads=loads, raw=raw,
                 structures=structures, contact=contact, interfaces=interfaces, max_displacement=watches,
-                line_load=line_load, fragments=frags, gravity=gravity, water=water, solver=solver)
+                line_load=line_load, fragments=frags, gravity=gravity, water=water, solver=solver, stop=stop)
+    if stop is not None:
+        from ..outputs.history import columns
+
+        cols = [c for c in columns(case) if c not in ("time", "step")]
+        if stop.column not in cols:
+            v.err("time.stop.column", f"no history column {stop.column!r} in this case (have: {', '.join(cols)})")
+    return case
 
 
 def _top_level(v, raw):
@@ -161,14 +168,28 @@ def _top_level(v, raw):
 
 
 def _time_section(v, raw):
-    """[time] → (end, dt or None for automatic, safety)."""
-    t = v.table(raw["time"], "time", {"end", "dt", "safety"}, ("end",))
+    """[time] → (end, dt or None for automatic, safety, stop or None)."""
+    t = v.table(raw["time"], "time", {"end", "dt", "safety", "stop"}, ("end",))
     end = v.number(t["end"], "time.end", positive=True)
     dt = v.number(t["dt"], "time.dt", positive=True) if "dt" in t else None
     safety = v.number(t.get("safety", 0.7), "time.safety", positive=True)
     if safety > 1:
         v.err("time.safety", f"must be at most 1, got {safety:g}")
-    return end, dt, safety
+    return end, dt, safety, (_stop(v, t["stop"], end) if "stop" in t else None)
+
+
+def _stop(v, st, end):
+    """time.stop = { column = "NAME.fz", below = 0.1, after = 0.0 } (the column is checked against the
+    model's history columns when it is built)."""
+    k = "time.stop"
+    v.table(st, k, {"column", "below", "after"}, ("column", "below"))
+    below = v.number(st["below"], f"{k}.below", positive=True)
+    if below >= 1:
+        v.err(f"{k}.below", f"is a share of the column's peak and must be below 1, got {below:g}")
+    after = v.number(st.get("after", 0.0), f"{k}.after", nonneg=True)
+    if after >= end:
+        v.err(f"{k}.after", f"{after:g} s is not before time.end ({end:g} s): the run could never stop early")
+    return Stop(v.string(st["column"], f"{k}.column"), below, after)
 
 
 def _output_section(v, raw):

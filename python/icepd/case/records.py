@@ -127,6 +127,16 @@ class Contact:
 
 
 @dataclass
+class Stop:
+    """time.stop (docs/case-format.md): end the run once |column| has fallen below `below` times its
+    largest magnitude so far, judged at each history row from `after` s on (a test machine's break
+    detection)."""
+    column: str
+    below: float
+    after: float = 0.0
+
+
+@dataclass
 class Solver:
     """[solver] (docs/case-format.md, docs/theory.md §16): explicit dynamics, or dynamic relaxation of
     load steps over the case's time taken as pseudo-time."""
@@ -197,6 +207,7 @@ class Case:
     gravity: list = field(default_factory=lambda: [0.0, 0.0, 0.0])  # m/s², on every body
     water: Water | None = None
     solver: Solver = field(default_factory=Solver)
+    stop: Stop | None = None
 
     @property
     def relaxation(self) -> bool:

@@ -407,6 +407,10 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
             r.advance(bar, sig)
             bar.update(sim.step, sim.time, force=True)
             r.status, r.message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
+            if r.stopped:
+                st = r.stopped
+                r.message += (f": stopped (time.stop) as |{st['column']}| fell to {st['value']:.4g}, below "
+                              f"{st['below']:g} of its peak {st['peak']:.4g}")
         except KeyboardInterrupt:
             if r.status == "running":
                 r.status, r.message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
@@ -473,10 +477,14 @@ class _Run:
         # (step, t) of the extra top-view pictures still ahead (plots.snapshot), in step order
         pics = sorted({(min(model.steps, round(t / model.dt)), t) for t in case.pictures_at})
         self.pics = [p for p in pics if p[0] > sim.step or (p[0] == 0 and not restored)]
+        self.stop_peak, self.stopped = None, None  # time.stop: the column's peak so far; why the run stopped
 
     def summarize(self):
-        return summary(self.model, self.status, self.message, self.wall_before + time.perf_counter() - self.t_start,
-                       self.advance_wall, self.hist.arrays(), self.sim.step - self.start_step)
+        s = summary(self.model, self.status, self.message, self.wall_before + time.perf_counter() - self.t_start,
+                    self.advance_wall, self.hist.arrays(), self.sim.step - self.start_step)
+        if self.stopped:
+            s["stopped"] = self.stopped
+        return s
 
     def write_summary(self):
         if self.out:
@@ -532,10 +540,32 @@ class _Run:
             chunk = max(1, min(10**6, int((nxt - s) * 0.25 / max(dtw, 1e-6))))
             if not self.hist.present():
                 raise FileNotFoundError(errno.ENOENT, "history.csv is gone")
+            rows = len(self.hist.rows)
             self.write_due(sim.step)
             bar.update(sim.step, sim.time, note=self.note())
             if sig.caught:
                 self.interrupt(sig.caught)
+            if len(self.hist.rows) > rows and self.stop_due():
+                if self.frames and (not self.frames.entries or self.frames.entries[-1][0] != sim.time):
+                    self.frames.write(sim)  # the state it stopped in
+                return
+
+    def stop_due(self):
+        """Whether time.stop ends the run at the history row just written (its peak counts the rows of
+        the earlier segments of a resumed run); sets `stopped` when it does."""
+        st = self.case.stop
+        if st is None:
+            return False
+        k = self.hist.cols.index(st.column)
+        if self.stop_peak is None:
+            self.stop_peak = max((abs(r[k]) for r in self.hist.rows[:-1]), default=0.0)
+        t, value = self.hist.rows[-1][0], abs(self.hist.rows[-1][k])
+        self.stop_peak = max(self.stop_peak, value)
+        if t < st.after or not value < st.below * self.stop_peak:
+            return False
+        self.stopped = {"column": st.column, "time": t, "step": self.sim.step, "value": value, "peak": self.stop_peak,
+                        "below": st.below}
+        return True
 
     def note(self):
         """What the progress line adds for a relaxation: the last load step's iterations and residual."""
@@ -654,7 +684,8 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
         # the same case, to the same end, written with the columns this icepd writes for it
         if (s.get("status") == "completed" and s.get("fingerprint") in checkpoint.accepted(case)
                 and s.get("icepd_build") == checkpoint.build()
-                and case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
+                and (case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
+                     or (case.stop is not None and isinstance(s.get("stopped"), dict)))
                 and header == columns(case)):
             return s
     ck = out / "checkpoints"
