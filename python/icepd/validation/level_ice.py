@@ -98,10 +98,11 @@ def icebreaker_water_fast(quick=False, threads=0):
 
 
 @register("icebreaker_water_sensitivity", "Icebreaker in level ice on water: the bow's resistance against the "
-          "sheet's edge condition and width", quick=False)
+          "sheet's edge condition, width and length", quick=False)
 def icebreaker_water_sensitivity(quick=False, threads=0):
     """The bow sailing into a 100 m sheet (h = 2 m, 2 layers, 2.572 m/s) with spring edges, fixed
-    edges and a sheet twice as wide: the mean resistance from 10 s to the stem 25 m from the far edge."""
+    edges, a sheet twice as wide and one twice as long: the mean resistance from 10 s to the stem 25 m
+    from the 100 m sheet's far edge (125 m from the long sheet's)."""
     from ..run.driver import ensure_run
 
     length = 100.0
@@ -110,30 +111,42 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
     example = load(EXAMPLE).raw
     width = example["bodies"]["sheet"]["shape"]["box"]["max"][1] * 2
     t_bow = (hull_of(**example["structures"]["hull"]["shape"]["hull"]).bow_length + 1.0) / SPEED
-    variants = [("spring edges", width, "spring"), ("fixed edges", width, "fixed"),
-                ("spring edges, twice as wide", 2 * width, "spring"), ("fixed edges, twice as wide", 2 * width, "fixed")]
+    variants = [("spring edges", width, length, "spring"), ("fixed edges", width, length, "fixed"),
+                ("spring edges, twice as wide", 2 * width, length, "spring"),
+                ("fixed edges, twice as wide", 2 * width, length, "fixed"),
+                ("spring edges, twice as long", width, 2 * length, "spring"),
+                ("fixed edges, twice as long", width, 2 * length, "fixed")]
     rows, means = [], []
-    for label, w, edges in variants:
-        case = level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=LAYERS, length=length, width=w, edges=edges)
-        folder = runs_dir() / f"icebreaker_water_sensitivity_{edges}_w{w:g}"
+    for label, w, ln, edges in variants:
+        case = level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=LAYERS, length=ln, width=w, edges=edges)
+        folder = runs_dir() / (f"icebreaker_water_sensitivity_{edges}_w{w:g}" + (f"_l{ln:g}" if ln != length else ""))
         s = ensure_run(case, folder, threads)
         res = resistance(read(folder / "history.csv"), window)
         means.append(res["resistance"])
-        rows.append(f"| {label} | {w:g} | {s['particles']:,} | {res['resistance'] / 1e3:.0f} | "
+        rows.append(f"| {label} | {w:g} | {ln:g} | {s['particles']:,} | {res['resistance'] / 1e3:.0f} | "
                     f"{res['resistance'] / means[0]:.3f} | {res['vertical'] / 1e3:.0f} | {s['wall_seconds'] / 60:.0f} |")
-    checks = [Check(f"mean resistance with {variants[k][0]} / with spring edges ({window[0]:.0f}–{window[1]:.1f} s)",
-                    means[k] / means[0], 1.0, 0.05, "issue 25: under 5% change") for k in (1, 2)]
-    checks.append(Check(f"mean resistance with fixed edges / with spring edges, both twice as wide ({window[0]:.0f}–"
-                        f"{window[1]:.1f} s)", means[3] / means[2], 1.0, 0.05, "issue 25: under 5% change"))
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = [Check(f"mean resistance with {variants[k][0]} / with spring edges {span}",
+                    means[k] / means[0], 1.0, 0.05, "issue 25: under 5% change") for k in (1, 2, 4)]
+    checks.append(Check(f"mean resistance with fixed edges / with spring edges, both twice as wide {span}",
+                        means[3] / means[2], 1.0, 0.05, "issue 25: under 5% change"))
+    checks.append(Check(f"mean resistance with fixed edges / with spring edges, both twice as long {span}",
+                        means[5] / means[4], 1.0, 0.05, "issue 25: under 5% change"))
     setup = (f"`examples/icebreaker_floating.toml` at h = {H:g} m (Δx = {H / LAYERS:g} m, {LAYERS} layers, "
              f"`thin = true`) at {SPEED:g} m/s into a {length:g} m long sheet floating at rest, its sides and far "
              f"edge held by far-field springs (as `icebreaker_water`) or fixed in the plane instead, each also "
-             f"with the sheet twice as wide. The mean resistance is over {window[0]:.0f}–{window[1]:.1f} s, the bow sailing in "
-             f"(the whole bow is in the ice from {t_bow:.1f} s) until the stem is 25 m from the far edge: a measure of "
-             f"the bow's breaking, not of the whole hull's steady state (`icebreaker_water`, 250 m).\n\n"
-             f"| edges | width (m) | particles | mean resistance (kN) | / spring edges, {width:g} m | mean vertical load "
-             "(kN) | wall (min) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows))
-    return setup, checks, "", {"means": means}
+             f"with the sheet twice as wide and twice as long. The mean resistance is over {window[0]:.0f}–{window[1]:.1f} s, "
+             f"the bow sailing in (the whole bow is in the ice from {t_bow:.1f} s) until the stem is 25 m from the "
+             f"{length:g} m sheet's far edge (125 m from the long sheet's): a measure of the bow's breaking, not of "
+             f"the whole hull's steady state (`icebreaker_water`, 250 m).\n\n"
+             f"| edges | width (m) | length (m) | particles | mean resistance (kN) | / spring edges, {width:g} x {length:g} m "
+             "| mean vertical load (kN) | wall (min) |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+    spring = max(abs(means[2] / means[0] - 1), abs(means[4] / means[0] - 1))
+    fixed = [means[1] / means[0], means[3] / means[2], means[5] / means[4]]
+    notes = (f"With spring edges the mean moves by at most {100 * spring:.1f}% for a sheet twice as wide or twice as "
+             f"long; fixed over spring edges is {fixed[0]:.3f} with the {length:g} m sheet, {fixed[1]:.3f} with the "
+             f"wide one and {fixed[2]:.3f} with the long one.")
+    return setup, checks, notes, {"means": means}
 
 
 def _level_ice(name, speed, threads):
