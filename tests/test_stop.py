@@ -85,3 +85,12 @@ def test_a_stopped_run_resumes_without_the_stop_to_the_same_history(tmp_path):
     assert run_cli("run", plain, "--out", tmp_path / "b", "--quiet")[0] == 0
     assert (tmp_path / "a" / "history.csv").read_bytes() == (tmp_path / "b" / "history.csv").read_bytes()
     assert "stopped" not in json.loads((tmp_path / "a" / "summary.json").read_text())
+
+
+def test_check_shows_the_stop(tmp_path):
+    path = _case(tmp_path, '{ column = "top.fy", below = 0.2, after = 1.0e-5 }')
+    rc, so, err = run_cli("check", path, "--json", "--no-probe")
+    assert rc == 0, err
+    assert json.loads(so)["stop"] == {"column": "top.fy", "below": 0.2, "after": 1.0e-5}
+    rc, so, err = run_cli("check", path, "--no-probe")
+    assert rc == 0 and "when |top.fy| falls below 0.2 of its peak, from t = 1e-05 s" in so, so

@@ -197,5 +197,6 @@ def check_report(case, threads=0, probe_model=True, wall_limit=checks.WALL_LIMIT
                      checks.all_warnings(case, infos, pts, ids, case.end, seconds, wall_limit)],
         "interfaces": interfaces,
         "gravity": list(case.gravity),
+        "stop": vars(case.stop) if case.stop else None,
         "water": water,
     }
