@@ -83,6 +83,7 @@ def _stem_near_far_edge(length, speed):
 # The sheet is long enough for the whole hull to sail into it (the submersion term of Lindqvist's
 # formula is the broken ice along the bottom, 0.7 L of it), at two layers (Δx = h/2) to afford it.
 H, SPEED, LAYERS, LENGTH = 2.0, 2.572, 2, 250.0
+NOISE_SAFETY = 0.69  # icebreaker_water_sensitivity's perturbed run: the time step 1.4% shorter
 
 
 @register("icebreaker_water", "Icebreaker in level ice on water: mean resistance against Lindqvist and Riska",
@@ -115,11 +116,16 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
                 ("spring edges, twice as wide", 2 * width, length, "spring"),
                 ("fixed edges, twice as wide", 2 * width, length, "fixed"),
                 ("spring edges, twice as long", width, 2 * length, "spring"),
-                ("fixed edges, twice as long", width, 2 * length, "fixed")]
+                ("fixed edges, twice as long", width, 2 * length, "fixed"),
+                (f"spring edges, time.safety {NOISE_SAFETY:g} (the noise floor)", width, length, "spring")]
     rows, means = [], []
     for label, w, ln, edges in variants:
         case = level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=LAYERS, length=ln, width=w, edges=edges)
         folder = runs_dir() / (f"icebreaker_water_sensitivity_{edges}_w{w:g}" + (f"_l{ln:g}" if ln != length else ""))
+        if "noise" in label:  # the same sheet at a 1.4% shorter step: how far the breaking's chaos moves the mean
+            raw = copy.deepcopy(case.raw)
+            raw["time"]["safety"] = NOISE_SAFETY
+            case, folder = from_dict(raw, case.path), folder.with_name(folder.name + f"_s{NOISE_SAFETY:g}")
         s = ensure_run(case, folder, threads)
         res = resistance(read(folder / "history.csv"), window)
         means.append(res["resistance"])
@@ -145,7 +151,9 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
     fixed = [means[1] / means[0], means[3] / means[2], means[5] / means[4]]
     notes = (f"With spring edges the mean moves by at most {100 * spring:.1f}% for a sheet twice as wide or twice as "
              f"long; fixed over spring edges is {fixed[0]:.3f} with the {length:g} m sheet, {fixed[1]:.3f} with the "
-             f"wide one and {fixed[2]:.3f} with the long one.")
+             f"wide one and {fixed[2]:.3f} with the long one. The noise floor of a mean over this window: the same "
+             f"case at time.safety {NOISE_SAFETY:g} instead of 0.7 (the breaking pattern then differs in its details) "
+             f"gives {means[6] / means[0]:.3f} of it.")
     return setup, checks, notes, {"means": means}
 
 
