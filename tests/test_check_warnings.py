@@ -48,6 +48,9 @@ shape = { cone = { base = [5.5, 0.0, -1.0], axis = [0, 0, 1], radius = 2.0, angl
      "range of ice"),
     # a floe three layers thick against a cone (0.1 m through 0.3 m) bends 0.4x too soft
     (FLOE.replace("SPACING", "0.1"), "bodies.floe.thin", "thin = true corrects"),
+    # thin = true is pmb-only: an lps floe is told what it can do instead
+    (FLOE.replace("SPACING", "0.1").replace('model = "pmb"', 'model = "lps"\npoissons_ratio = 0.3'),
+     "bodies.floe.thin", "is for pmb bodies only; more layers"),
     # two layers bend at a third of the continuum's stiffness
     (FLOE.replace("SPACING", "0.15"), "bodies.floe.thin", "breaks into particles instead of bending"),
     # 0.3 m of ice at 0.18 m: the lattice rounds it to two cells, 0.36 m (+20%)
