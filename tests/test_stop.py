@@ -94,3 +94,12 @@ def test_check_shows_the_stop(tmp_path):
     assert json.loads(so)["stop"] == {"column": "top.fy", "below": 0.2, "after": 1.0e-5}
     rc, so, err = run_cli("check", path, "--no-probe")
     assert rc == 0 and "when |top.fy| falls below 0.2 of its peak, from t = 1e-05 s" in so, so
+
+
+def test_the_cli_says_it_stopped_and_a_resume_finds_it_complete(tmp_path):
+    path = _case(tmp_path, '{ column = "top.fy", below = 0.2 }')
+    rc, so, err = run_cli("run", path, "--out", tmp_path / "run")
+    assert rc == 0, err
+    assert "stopped (time.stop) as |top.fy| fell to" in so and "of its peak" in so and ", at t = " in so, so
+    rc, so, err = run_cli("run", path, "--out", tmp_path / "run", "--resume")
+    assert rc == 0 and "already complete" in so, so + err
