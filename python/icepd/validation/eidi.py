@@ -233,7 +233,7 @@ def eidi_convergence(quick=False, threads=0):
              "2 ms. With `thin = true` and both bodies at 2 mm (until 2026-12-24) the coarse model's 3 mm ice box "
              "rounded to two cells, 4 mm, 2.4 times as stiff in bending: onset 0.159 against 0.140 ms, 38.2% "
              "against 53.2% at 1 ms, stripping rates up to 0.155 apart (at 1.02 ms) during the pulse, about 0.01 "
-             "apart at 2 ms. With the ice at 1.5 mm (its 3 mm in two cells) that gap closed.")
+             "apart at 2 ms. The run above puts the coarse ice at 1.5 mm (its 3 mm in two cells).")
     return setup, checks, notes, {"figure": fig}
 
 
