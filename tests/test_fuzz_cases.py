@@ -4,7 +4,6 @@ import copy
 import math
 from icepd.case.toml import tomllib
 
-import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from conftest import SMALL

@@ -369,7 +369,7 @@ def _propeller_figure(res, hists, path, case):
         keep = np.abs(x[:, 2]) < 0.6
         a.scatter(x[keep, 0], x[keep, 1], c=dmg[keep], s=2, cmap="inferno", vmin=0, vmax=1)
         a.axhline(2.06, color="0.5", ls="--", lw=0.6)  # blade tip radius
-        lo, hi = x0.min(axis=0), x0.max(axis=0)
+        hi = x0.max(axis=0)
         a.set_xlim(-1.0, hi[0] + 0.5)
         a.set_ylim(0.0, hi[1] + 0.5)
         a.set_aspect("equal")

@@ -24,7 +24,7 @@ def _case(ice_spacing=None, velocity=None, end=None):
     deep), another ice speed or end time."""
     path = EXAMPLES / "stiffened_plate.toml"
     raw = copy.deepcopy(load(path).raw)
-    ice, plate = raw["bodies"]["ice"], raw["bodies"]["plate"]
+    ice = raw["bodies"]["ice"]
     if ice_spacing is not None:
         ice["spacing"] = ice_spacing
         raw["boundaries"][0]["region"]["box"]["max"][0] = -1.2 + 3 * ice_spacing
@@ -215,7 +215,7 @@ def stiffened_plate(quick=False, threads=0):
     ]
     mats = case.materials
     ice_dx = case.bodies["ice"].spacing
-    setup = (f"`icepd run examples/stiffened_plate.toml`" + ("" if sp is None else f" with the ice at Δx = {1e3 * sp:g} mm")
+    setup = ("`icepd run examples/stiffened_plate.toml`" + ("" if sp is None else f" with the ice at Δx = {1e3 * sp:g} mm")
              + f" (ice at {1e3 * ice_dx:g} mm, plate at 4 mm with 3 particles through its 12 mm; run folder {out}): "
              f"ice 1200 x 800 x 200 mm (E = {mats['ice'].youngs_modulus / 1e9:g} GPa, ρ = {mats['ice'].density:g}, "
              f"s0 = {mats['ice'].critical_stretch:g}, compressive s_c = {mats['ice'].compressive_critical_stretch:g}) at "
