@@ -71,7 +71,7 @@ def cmd_run(a):
 def _run(a):
     from .case import load
     from .model import step_count
-    from .run.driver import run
+    from .run.driver import run, stop_reason, stopped_early
 
     case = load(a.case)
     if a.resume:
@@ -86,7 +86,7 @@ def _run(a):
         done = done if isinstance(done, dict) else {}
         # another time.end goes on from the newest checkpoint (run() refuses one before it)
         if done.get("status") == "completed" and (step_count(case.end, done.get("dt") or 0.0) == done.get("steps")
-                                                  or (case.stop is not None and isinstance(done.get("stopped"), dict))):
+                                                  or stopped_early(done, case)):
             print(f"{a.out} is already complete; nothing to resume")
             return 0
     res = run(case, out=a.out, threads=_threads(a.threads), progress=not a.quiet, overwrite=a.overwrite,
@@ -95,7 +95,7 @@ def _run(a):
     print(f"completed: {s['particles']} particles, {s['bonds']} bonds, {s['steps']} steps in "
           f"{s['wall_seconds']:.1f} s ({s['bond_updates_per_second']:.3g} bond-updates/s) -> {a.out}")
     if s.get("stopped"):
-        print(f"{s['message'].split(': ', 1)[-1]}, at t = {s['stopped']['time']:.6g} s")
+        print(f"{stop_reason(s['stopped'])}, at t = {s['stopped']['time']:.6g} s")
     for name, st in case.structures.items():  # a moving structure that never touched anything is news
         if (any(st.velocity) or any(st.angular_velocity)) and not any(
                 s["peaks"].get(f"{name}.{c}", 0.0) for c in ("fx", "fy", "fz", "mean_fx", "mean_fy", "mean_fz")):

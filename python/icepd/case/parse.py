@@ -180,7 +180,7 @@ def _time_section(v, raw):
 
 def _stop(v, st, end):
     """time.stop = { column = "NAME.fz", below = 0.1, after = 0.0 } (the column is checked against the
-    model's history columns when it is built)."""
+    case's history columns once the whole case is read, in _from_dict)."""
     k = "time.stop"
     v.table(st, k, {"column", "below", "after"}, ("column", "below"))
     below = v.number(st["below"], f"{k}.below", positive=True)

@@ -27,8 +27,8 @@ KEEP = 2
 
 def fingerprint(case, with_title=False, files=True) -> str:
     """What identifies a case's physics: everything except [output], the title, time.end (a run
-    may be resumed with a later end) and time.stop (or without the stop), plus the contents of every file it reads: points files, the
-    tables of boundaries, loads and structures, and structure meshes (as read: vertices and
+    may be resumed with a later end) and time.stop (or without the stop), plus the contents of every
+    file it reads: points files, the tables of boundaries, loads and structures, and structure meshes (as read: vertices and
     triangles). `with_title` and `files=False` give the forms written before the title was left out
     and before structure meshes and tables were covered (`accepted`)."""
     raw = {k: v for k, v in case.raw.items() if k != "output" and (with_title or k != "title")}
@@ -36,9 +36,8 @@ def fingerprint(case, with_title=False, files=True) -> str:
         # a relaxation's load step is time.end / load_steps, so its end is physics; its iteration
         # limits are not (a resume may allow more)
         raw["solver"] = {k: v for k, v in raw["solver"].items() if k not in ("max_iterations", "max_rounds")}
-        raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k != "stop"}
-    else:
-        raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k not in ("end", "stop")}
+    drop = ("stop",) if getattr(case, "relaxation", False) else ("end", "stop")
+    raw["time"] = {k: v for k, v in raw.get("time", {}).items() if k not in drop}
     h = hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode())
     for b in case.bodies.values():
         if b.shape.points is not None:

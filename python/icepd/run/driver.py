@@ -185,6 +185,17 @@ def summary(model: Model, status, message, wall, advance_wall, hist, steps_run=N
     }
 
 
+def stop_reason(st: dict) -> str:
+    """Why time.stop ended a run, from summary.json's `stopped`."""
+    return (f"stopped (time.stop) as |{st['column']}| fell to {st['value']:.4g}, below {st['below']:g} of its peak "
+            f"{st['peak']:.4g}")
+
+
+def stopped_early(s: dict, case: Case) -> bool:
+    """Whether the run that wrote summary `s` was ended by the case's time.stop (so it is finished)."""
+    return case.stop is not None and isinstance(s.get("stopped"), dict)
+
+
 def _updates(model, steps_run):
     """Bond passes run in this process: its time steps, or a relaxation's iterations (each one pass)."""
     sim = model.sim
@@ -408,9 +419,7 @@ def _drive(model: Model, out, restored, t_start, progress) -> Result:
             bar.update(sim.step, sim.time, force=True)
             r.status, r.message = "completed", f"{sim.step} steps to t = {sim.time:.6g} s"
             if r.stopped:
-                st = r.stopped
-                r.message += (f": stopped (time.stop) as |{st['column']}| fell to {st['value']:.4g}, below "
-                              f"{st['below']:g} of its peak {st['peak']:.4g}")
+                r.message += ": " + stop_reason(r.stopped)
         except KeyboardInterrupt:
             if r.status == "running":
                 r.status, r.message = "interrupted", f"interrupted at step {sim.step} (t = {sim.time:.6g} s)"
@@ -546,9 +555,7 @@ class _Run:
             if sig.caught:
                 self.interrupt(sig.caught)
             if len(self.hist.rows) > rows and self.stop_due():
-                if self.frames and (not self.frames.entries or self.frames.entries[-1][0] != sim.time):
-                    self.frames.write(sim)  # the state it stopped in
-                return
+                return  # _finish writes the state it stopped in as the last frame
 
     def stop_due(self):
         """Whether time.stop ends the run at the history row just written (its peak counts the rows of
@@ -652,9 +659,9 @@ def _finish(model, out, status, message, hist, lines, frames):
     if not hist.present():
         return message, _output_failure(gone, out)
     try:
-        if status != "completed" and (not frames.entries or frames.entries[-1][0] != sim.time):
-            # the state it stopped in, to look at (a resume continues from the checkpoint and removes
-            # this frame again)
+        if not frames.entries or frames.entries[-1][0] != sim.time:
+            # the state it stopped in (unstable, interrupted, or ended by time.stop), to look at (a
+            # resume continues from the checkpoint and removes this frame again)
             attempt("last frame", lambda: frames.write(sim))
         attempt("plots", plots)
     except OSError as e:
@@ -685,7 +692,7 @@ def ensure_run(case: Case, out, threads: int = 0, progress: bool = True) -> dict
         if (s.get("status") == "completed" and s.get("fingerprint") in checkpoint.accepted(case)
                 and s.get("icepd_build") == checkpoint.build()
                 and (case.end - 1e-9 * case.end <= s.get("end_time", 0.0) < case.end + s.get("dt", 0.0)
-                     or (case.stop is not None and isinstance(s.get("stopped"), dict)))
+                     or stopped_early(s, case))
                 and header == columns(case)):
             return s
     ck = out / "checkpoints"
