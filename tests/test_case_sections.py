@@ -209,6 +209,11 @@ ICE = {"model": "pmb", "density": 900.0, "youngs_modulus": 7.0e9, "fracture_ener
      "fracture_energy"),
     ({"compressive_critical_stretch": 1.5}, "materials.ice.compressive_critical_stretch", "must lie between 0 and 1"),
     ({"colour": "blue"}, "materials.ice.colour", "unknown key"),
+    ({"fracture_energy": None, "flexural_strength": 5.0e5, "flexural_failure": "face"},
+     "materials.ice.flexural_failure", "must be one of 'outer_layer', 'surface'"),
+    ({"flexural_failure": "surface"}, "materials.ice.flexural_failure", "give flexural_strength"),
+    ({"fracture_energy": None, "flexural_strength": 5.0e5, "flexural_failure": "surface", "pressure_hardening": 0.5},
+     "materials.ice.flexural_failure", "not combined with pressure_hardening"),
 ])
 def test_material_refused(change, key, says):
     m = {k: v for k, v in dict(ICE, **change).items() if v is not None}

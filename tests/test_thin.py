@@ -162,6 +162,76 @@ def test_flexural_strength_sets_the_outer_bonds_stretch(tmp_path):
     assert json.loads(out)["bodies"]["plate"]["critical_stretch"] == pytest.approx(0.5e6 / 210e9 * 2 / 3, rel=1e-12)
 
 
+def _first_tensile_break(layers, rule):
+    """The nominal strain at the first bond break of a free ice strip 12 mm thick, `layers` layers,
+    pulled along its length by its end columns (relaxed statically, 300 load steps)."""
+    from icepd.case import from_dict
+    from icepd.model import build
+    from icepd.validation.structures import EXAMPLES
+    from icepd.validation.thin import ICE, _box
+
+    sp, half, sf = THICK / layers, 0.06, 0.5e6
+    span = 2 * half - sp  # between the end columns' centres
+    pull = 1.5 * sf / ICE["youngs_modulus"] * span
+    band = lambda y: _box([-1, y - 0.5 * sp, -1], [1, y + 0.5 * sp, 1])
+    raw = {"title": "tension", "time": {"end": 1.0},
+           "solver": {"kind": "dynamic_relaxation", "load_steps": 300, "tolerance": 1e-4},
+           "output": {"history_every": 1.0},
+           "materials": {"ice": dict(ICE, flexural_strength=sf, flexural_failure=rule)},
+           "bodies": {"b": {"material": "ice", "spacing": sp, "horizon": 3.015, "thin": True,
+                            "shape": _box([0, -half, 0], [THICK, half, 0.036])}},
+           "boundaries": [{"body": "b", "region": band(-half + 0.5 * sp), "fixed": ["y"]},
+                          {"body": "b", "region": band(half - 0.5 * sp), "velocity": {"y": pull}}]}
+    m = build(from_dict(raw, EXAMPLES / "thin.toml"), 1)
+    while m.sim.step < m.steps:
+        m.sim.advance(1)
+        if m.sim.damage().max() > 0:
+            return m.sim.step / m.steps * pull / span
+    return float("inf")
+
+
+def test_flexural_strength_held_at_the_face_keeps_bending_and_raises_tension():
+    # docs/theory.md §6b: with flexural_failure = "surface" every bond holds to σ_f/E, the outermost
+    # layer's on the stretch extrapolated to the face. Four-point bending breaks at the same load step
+    # as with the outer-layer rule (the outer fibre at σ_f either way); a strip in tension breaks at
+    # 1/(1 − 1/n) = 2 times the outer-layer rule's strain at two layers (measured 1.98, 300 load steps)
+    for rule in ("outer_layer", "surface"):
+        case, _, _ = four_point_case(2, steps=400)
+        raw = dict(case.raw, materials={"ice": dict(case.raw["materials"]["ice"], flexural_failure=rule)})
+        from icepd.case import from_dict
+        moment, _, _, _ = _static_failure_moment(from_dict(raw, case.path))
+        assert 0.98 < moment / (0.5e6 * 0.036 * THICK ** 2 / 6) < 1.05, (rule, moment)
+    ratio = _first_tensile_break(2, "surface") / _first_tensile_break(2, "outer_layer")
+    assert ratio == pytest.approx(2.0, rel=0.04), ratio
+
+
+def test_flexural_strength_held_at_the_face_is_thread_independent():
+    # the restoring pass after the kernels decides each bond from both slots alike: a 2-layer beam
+    # bent past its strength gives bit-identical histories on 1 and 2 threads
+    from icepd.case import from_dict
+    from icepd.validation.thin import flexure_case
+
+    case = flexure_case(2, moment=2.0, end=0.04)
+    raw = dict(case.raw, materials={"ice": dict(case.raw["materials"]["ice"], flexural_failure="surface")})
+    case = from_dict(raw, case.path)
+    a = run(case, None, threads=1, progress=False).history
+    b = run(case, None, threads=2, progress=False).history
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    assert a["broken_bond_fraction"][-1] > 1e-3
+
+
+def test_flexural_strength_held_at_the_face_in_check(tmp_path):
+    # icepd check: tensile strength σ_f at any layer count (0.5 MPa at 3 layers, not 2/3 of it)
+    p = _plate(tmp_path, 0.012, "thin = true")
+    p.write_text(p.read_text().replace("critical_stretch = 0.01",
+                                       'flexural_strength = 0.5e6\nflexural_failure = "surface"'))
+    rc, out, err = _check(p)
+    assert rc == 0, err
+    st = json.loads(out)["bodies"]["plate"]["strength"]
+    assert st["tensile"] == pytest.approx(0.5e6, rel=1e-12) and st["flexural"] == 0.5e6
+
+
 def test_thin_body_meets_a_3d_body_through_an_interface_and_contact(tmp_path):
     # a 3-layer thin skin bonded to a 3-D ice block on top, with short-range contact on: builds and
     # runs, the skin's layer count is reported, and the interface holds bonds

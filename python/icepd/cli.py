@@ -199,7 +199,13 @@ def cmd_check(a):
             print(f"stop          when |{st.column}| falls below {st.below:g} of its peak"
                   + (f", from t = {st.after:g} s" if st.after else "") + " (time.stop, judged at each history row)")
         for name, b in rep["bodies"].items():
-            fail = (f"s0 = {b['critical_stretch']:.4g}" if b["critical_stretch"] is not None
+            mat = case.materials[case.bodies[name].material]
+            at_face = (mat.flexural_failure == "surface" and b["critical_stretch"] is not None
+                       and b["critical_stretch"] < mat.flexural_strength / mat.youngs_modulus)
+            fail = (f"s0 = {b['critical_stretch']:.4g}" + (f" as the kernels' first test, {mat.flexural_strength / mat.youngs_modulus:.4g} "
+                                                            "held (flexural_failure = \"surface\", docs/theory.md §6b)"
+                                                            if at_face else "")
+                    if b["critical_stretch"] is not None
                     else f"w_c = {b['critical_bond_energy']:.4g} J/m^6 (energy criterion)"
                     if b.get("critical_bond_energy") is not None else "no bond failure")
             print(f"body {name}: {b['particles']:,} particles, {b['bonds']:,} bonds, horizon {b['horizon']:.4g} m, "

@@ -20,7 +20,9 @@ def strengths(info, material) -> dict:
         # bonds ν of it in compression
         # (raised by α (1 − 2ν) ε under pressure_hardening, docs/theory.md §15d)
         room = nu - material.pressure_hardening * (1 - 2 * nu)
-        tension, lateral = info.critical_stretch, info.critical_stretch / room if room > 0 else math.inf
+        # held at the face: every bond at σ_f/E, the kernels' scaled stretch only the first test (§6b)
+        held = material.flexural_strength / E if material.flexural_failure == "surface" else info.critical_stretch
+        tension, lateral = held, held / room if room > 0 else math.inf
     out = {"tensile": E * tension if math.isfinite(tension) else None}
     # compression: the shortened axial bonds at the compressive limit (a given compressive strength
     # at its reference rate), or the stretched lateral ones first (splitting), whichever is lower
@@ -40,7 +42,9 @@ def strengths(info, material) -> dict:
     n = info.layers
     if flexural_input:
         out["flexural"] = material.flexural_strength
-        notes["flexural"] = f"as given (s0 scaled to the {n} layers, docs/theory.md §6b)"
+        notes["flexural"] = (f"as given, held at the face (s0 = σ_f/E at {n} layers, docs/theory.md §6b)"
+                             if material.flexural_failure == "surface" else
+                             f"as given (s0 scaled to the {n} layers, docs/theory.md §6b)")
     elif out["tensile"] is not None and n >= 2:  # (0: off the lattice, no layer count)
         # the outermost layer sees (1 − 1/n) of the outer fibre's strain (docs/theory.md §6b)
         out["flexural"] = out["tensile"] / (1 - 1 / n)

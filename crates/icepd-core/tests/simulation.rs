@@ -138,7 +138,14 @@ fn thread_count_does_not_change_lps_results() {
         pool.install(|| {
             let mut sim = block_with(
                 12,
-                BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false },
+                BodyParams {
+                    density: 900.0,
+                    bond,
+                    surface_correction: false,
+                    thin: false,
+                    flexural: false,
+                    at_surface: false,
+                },
             );
             shake(&mut sim, 2.0);
             sim.advance(30).unwrap();
@@ -273,7 +280,14 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
         inverse_length: true,
         horizon: d,
         spacing: dx,
-        failure: Criterion { s0: 1.0, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None, alpha: 0.0 },
+        failure: Criterion {
+            s0: 1.0,
+            s0c: f64::INFINITY,
+            wc: f64::INFINITY,
+            rate: None,
+            alpha: 0.0,
+            surface: f64::INFINITY,
+        },
     };
     let forces = |model: Model| {
         let bp = BodyParams {
@@ -282,6 +296,7 @@ fn lps_at_quarter_with_inverse_length_influence_is_pmb_in_the_bulk() {
             surface_correction: false,
             thin: false,
             flexural: false,
+            at_surface: false,
         };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
         sim.set_dt(1e-9);
@@ -326,7 +341,14 @@ fn lps_simd_and_portable_kernels_agree() {
             }
         }
         let bond = common::lps_bond(dx, 3e-4, inverse_length);
-        let bp = BodyParams { density: 900.0, bond, surface_correction: false, thin: false, flexural: false };
+        let bp = BodyParams {
+            density: 900.0,
+            bond,
+            surface_correction: false,
+            thin: false,
+            flexural: false,
+            at_surface: false,
+        };
         let mut sim = Simulation::new(&pts, &vec![dx * dx * dx; pts.len()], &vec![0; pts.len()], &[bp]).unwrap();
         assert_eq!(sim.fam().len.is_empty(), !jitter);
         sim.set_dt(0.5 * sim.stable_dt());

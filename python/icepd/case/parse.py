@@ -714,7 +714,7 @@ def _structure(v, name, s, k):
 def _material(v, name, m, k):
     v.table(m, k, {"model", "density", "youngs_modulus", "poissons_ratio", "fracture_energy",
                    "critical_stretch", "compressive_critical_stretch", "influence", "failure", "flexural_strength",
-                   "compressive_strength", "compressive_strength_rate", "pressure_hardening"},
+                   "compressive_strength", "compressive_strength_rate", "pressure_hardening", "flexural_failure"},
             ("model", "density", "youngs_modulus"))
     model = v.string(m["model"], f"{k}.model", ("pmb", "lps"))
     density = v.bounded(m["density"], f"{k}.density", DENSITY_RANGE, " kg/m³")
@@ -756,8 +756,14 @@ def _material(v, name, m, k):
               f"uniaxial compression), got {alpha:g}")
     if alpha and failure == "energy":
         v.err(f"{k}.pressure_hardening", "raises the critical stretch: it applies to failure = \"stretch\", not \"energy\"")
+    held = v.string(m.get("flexural_failure", "outer_layer"), f"{k}.flexural_failure", ("outer_layer", "surface"))
+    if held == "surface" and sf is None:
+        v.err(f"{k}.flexural_failure", "\"surface\" holds flexural_strength at a thin body's face; give flexural_strength")
+    if held == "surface" and alpha:
+        v.err(f"{k}.flexural_failure", "\"surface\" is not combined with pressure_hardening")
     return Material(name, model, density, e, nu, g0, s0, sc, influence, failure, flexural_strength=sf,
-                    compressive_strength=cs, compressive_strength_rate=rate, pressure_hardening=alpha or 0.0)
+                    compressive_strength=cs, compressive_strength_rate=rate, pressure_hardening=alpha or 0.0,
+                    flexural_failure=held)
 
 
 def _rate_law(v, r, k):

@@ -51,6 +51,7 @@ class Material:
     compressive_strength: float | None = None  # Pa: bonds break at s < -sigma_c/E (docs/theory.md §15)
     compressive_strength_rate: dict | None = None  # sigma_c (rate/reference_rate)^exponent on [lowest, highest]
     pressure_hardening: float = 0.0  # alpha: s0 + alpha max(0, -theta) under compression (docs/theory.md §15d)
+    flexural_failure: str = "outer_layer"  # where flexural_strength is held: "outer_layer" or "surface" (§6b)
 
 
 @dataclass

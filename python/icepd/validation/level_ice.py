@@ -165,9 +165,8 @@ def icebreaker_water_resolution(quick=False, threads=0):
     length, end, window = _bow_window()
     rows, res = [], []
     for layers in (LAYERS, LAYERS + 1):
-        case = level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=layers, length=length)
         folder = runs_dir() / f"icebreaker_water_resolution_{layers}"
-        s = ensure_run(case, folder, threads)
+        s = ensure_run(resolution_case(layers), folder, threads)
         r = resistance(read(folder / "history.csv"), window)
         res.append(r)
         rows.append(f"| {layers} | {H / layers:.3f} | {s['particles']:,} | {s['steps']:,} | {r['resistance'] / 1e3:.0f} | "
@@ -185,6 +184,116 @@ def icebreaker_water_resolution(quick=False, threads=0):
              "| / coarse | wall (min) |\n|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
     return setup, checks, _resolution_notes(res), {"resistance": [r["resistance"] for r in res],
                                                    "vertical": [r["vertical"] for r in res]}
+
+
+@register("icebreaker_water_strength", "Icebreaker in level ice on water: the bow's resistance with the flexural "
+          "strength held at the face, at two and three layers", quick=False)
+def icebreaker_water_strength(quick=False, threads=0):
+    """Whether the resolution trend of icebreaker_water_resolution is the in-plane strength's:
+    `flexural_failure = "outer_layer"` gives s0 = (σ_f/E)(1 − 1/n), so the in-plane tensile and
+    compressive strengths grow with the layer count n; `"surface"` holds every bond at σ_f/E and the
+    outermost layer's at the face (docs/theory.md §6b), so both are the same at any n. The 2-layer
+    sheet with each, and the 3-layer sheet held at the face."""
+    length, _, window = _bow_window()
+    variants = [(LAYERS, "outer_layer"), (LAYERS, "surface"), (LAYERS + 1, "surface")]
+    rows, res = _strength_runs(variants, threads)
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers, both held at the face {span}",
+                    res[2][k] / res[1][k], 1.0, 0.05, "issue 25: under 5% change for one step of resolution")
+              for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
+    setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
+             "edges, `flexural_strength = 0.5 MPa`) with the flexural strength held in the outermost layer "
+             "(`flexural_failure = \"outer_layer\"`, the default: s0 = (σ_f/E)(1 − 1/n), so the in-plane "
+             "strengths grow with the layer count n) or at the face (`\"surface\"`: s0 = σ_f/E, the outermost "
+             "layer's bonds on their stretch extrapolated to the face; docs/theory.md §6b). Strengths as "
+             f"`icepd check` gives them. Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n" + _strength_table(rows))
+    # the outer-layer runs of icebreaker_water_resolution, where they are finished in the same runs folder
+    ref = {}
+    for n in (LAYERS, LAYERS + 1):
+        folder = runs_dir() / f"icebreaker_water_resolution_{n}"
+        if _completed(folder):
+            ref[n] = resistance(read(folder / "history.csv"), window)["resistance"]
+    notes = (f"At {LAYERS} layers, holding the strength at the face changes the mean resistance by "
+             f"{_pct(res[1]['resistance'], res[0]['resistance'])} (the in-plane strengths {LAYERS / (LAYERS - 1):.2g} "
+             f"times the outer layer's). Held at the face, from {LAYERS} to {LAYERS + 1} layers the mean resistance "
+             f"changes by {_pct(res[2]['resistance'], res[1]['resistance'])} and the vertical load by "
+             f"{_pct(res[2]['vertical'], res[1]['vertical'])}.")
+    if ref:
+        notes += (" Held in the outer layer (icebreaker_water_resolution, the same runs folder): "
+                  + ", ".join(f"{n} layers {r / 1e3:.0f} kN" for n, r in ref.items()) + ".")
+    return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
+                                  "vertical": [r["vertical"] for r in res], "outer_layer_runs": ref}
+
+
+@register("icebreaker_water_strength_fine", "Icebreaker in level ice on water: the bow's resistance with the "
+          "flexural strength held at the face, three against four layers", quick=False)
+def icebreaker_water_strength_fine(quick=False, threads=0):
+    """icebreaker_water_strength's 3-layer sheet held at the face (the same run folder) against the
+    4-layer sheet held at the face: the next step of resolution."""
+    length, _, window = _bow_window()
+    rows, res = _strength_runs([(LAYERS + 1, "surface"), (LAYERS + 2, "surface")], threads)
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = [Check(f"mean {label} at {LAYERS + 2} layers / at {LAYERS + 1} layers, both held at the face {span}",
+                    res[1][k] / res[0][k], 1.0, 0.05, "issue 25: under 5% change for one step of resolution")
+              for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
+    setup = (f"The sheet of `icebreaker_water_strength` ({length:g} m, spring edges, `flexural_strength = 0.5 MPa` "
+             f"with `flexural_failure = \"surface\"`) at {LAYERS + 1} and {LAYERS + 2} layers. Means over "
+             f"{window[0]:.0f}–{window[1]:.1f} s.\n\n" + _strength_table(rows))
+    notes = (f"From {LAYERS + 1} to {LAYERS + 2} layers, held at the face, the mean resistance changes by "
+             f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
+             f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
+    return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
+                                  "vertical": [r["vertical"] for r in res]}
+
+
+def _strength_runs(variants, threads):
+    """The runs of `strength_case` for each (layers, rule): their table rows and bow-window means."""
+    from ..run.driver import ensure_run
+
+    window = _bow_window()[2]
+    rows, res = [], []
+    for layers, rule in variants:
+        name = f"icebreaker_water_strength_{layers}_{rule}"
+        s = ensure_run(strength_case(layers, rule), runs_dir() / name, threads)
+        r = resistance(read(runs_dir() / name / "history.csv"), window)
+        res.append(r)
+        st = s["bodies"]["sheet"]["strength"]
+        rows.append(f"| {layers} | `{rule}` | {st['tensile'] / 1e6:.3f} | {st['compressive'] / 1e6:.2f} | "
+                    f"{st['flexural'] / 1e6:.2f} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | "
+                    f"{r['vertical'] / 1e3:.0f} | {s['wall_seconds'] / 60:.0f} |")
+    return rows, res
+
+
+def _strength_table(rows):
+    return ("| layers | flexural_failure | tensile (MPa) | compressive (MPa) | flexural (MPa) | particles | "
+            "mean resistance (kN) | mean vertical load (kN) | wall (min) |\n"
+            "|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+
+
+def _pct(a, b):
+    return f"{100 * (a / b - 1):+.1f}%"
+
+
+def strength_case(layers, rule):
+    """The case of icebreaker_water_strength: `resolution_case(layers)` with `flexural_failure = rule`."""
+    raw = copy.deepcopy(resolution_case(layers).raw)
+    raw["materials"]["ice"]["flexural_failure"] = rule
+    return from_dict(raw, EXAMPLE)
+
+
+def _completed(folder):
+    """Whether `folder` holds a finished run (its summary says so)."""
+    import json
+    try:
+        return json.loads((folder / "summary.json").read_text()).get("status") == "completed"
+    except (OSError, ValueError):
+        return False
+
+
+def resolution_case(layers):
+    """The case of icebreaker_water_resolution at `layers` layers through the sheet."""
+    length, end, _ = _bow_window()
+    return level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=layers, length=length)
 
 
 def _resolution_notes(res):

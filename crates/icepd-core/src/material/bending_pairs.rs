@@ -388,6 +388,7 @@ mod tests {
             surface_correction: false,
             thin,
             flexural: false,
+            at_surface: false,
         }
     }
 

@@ -7,7 +7,7 @@ use super::failure::{self, Criterion};
 use super::{lps, pmb, BondParams, Model};
 use crate::error::Error;
 use crate::solver::simulation::BodyParams;
-use crate::spec::{BodyModel, BondConstant, Failure, Influence};
+use crate::spec::{BodyModel, BondConstant, Failure, FlexuralFailure, Influence};
 
 /// The PMB micromodulus of a P-wave modulus `K + 4G/3` (1.8 k for ν = 1/4) bounds the stable step
 /// of an LPS body (docs/physics.md §3, docs/theory.md §8).
@@ -75,6 +75,17 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
     if !(alpha >= 0.0 && alpha.is_finite()) {
         return Err(Error::invalid(mat.key(), format!("pressure_hardening must be a number >= 0, got {alpha}")));
     }
+    if mat.flexural_failure == FlexuralFailure::Surface {
+        if mat.flexural_strength.is_none() || mat.critical_stretch.is_some() {
+            return Err(Error::invalid(mat.key(), "flexural_failure = \"surface\" needs flexural_strength"));
+        }
+        if alpha > 0.0 {
+            return Err(Error::invalid(
+                mat.key(),
+                "flexural_failure = \"surface\" is not combined with pressure_hardening",
+            ));
+        }
+    }
     if alpha > 0.0 && mat.failure == Failure::Energy {
         return Err(Error::invalid(
             mat.key(),
@@ -91,10 +102,11 @@ pub fn body_params(m: &BodyModel) -> Result<BodyParams, Error> {
             inverse_length,
             horizon: delta,
             spacing: b.spacing,
-            failure: Criterion { s0, s0c, wc, rate, alpha },
+            failure: Criterion { s0, s0c, wc, rate, alpha, surface: f64::INFINITY },
         },
         surface_correction: b.surface_correction,
         thin: b.thin,
         flexural: mat.flexural_strength.is_some() && mat.critical_stretch.is_none(),
+        at_surface: mat.flexural_failure == FlexuralFailure::Surface,
     })
 }

@@ -20,12 +20,21 @@ pub struct Criterion {
     /// α: a bond whose ends are compressed breaks in tension only past `s0 + α max(0, −θ)`, θ the
     /// volumetric strain of the less compressed end (confinement.rs); `s0` is then its least.
     pub alpha: f64,
+    /// The critical stretch at the face of a thin body whose flexural strength is held there
+    /// (surface_failure.rs); `s0` is then `(1 − 1/n)` of it. Infinite: off.
+    pub surface: f64,
 }
 
 impl Criterion {
     /// No limit at all: the bonds never break.
-    pub const NEVER: Criterion =
-        Criterion { s0: f64::INFINITY, s0c: f64::INFINITY, wc: f64::INFINITY, rate: None, alpha: 0.0 };
+    pub const NEVER: Criterion = Criterion {
+        s0: f64::INFINITY,
+        s0c: f64::INFINITY,
+        wc: f64::INFINITY,
+        rate: None,
+        alpha: 0.0,
+        surface: f64::INFINITY,
+    };
 
     /// Whether a bond of elongation `e = r − l` and reference length `l` breaks; `energy` gives
     /// its energy measure, asked only for a stretched bond under an energy criterion.

@@ -13,6 +13,7 @@ pub mod crushing;
 pub mod failure;
 pub mod lps;
 pub mod pmb;
+pub mod surface_failure;
 
 use crate::discretization::neighbors::{alive_blocks, BondLengths, Families, BLOCK};
 use crate::discretization::record::Rec;

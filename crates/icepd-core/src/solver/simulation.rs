@@ -18,7 +18,7 @@ use crate::forces::load::Load;
 use crate::forces::water::Water;
 use crate::geometry::morton;
 use crate::material::bending_pairs::BendingPairs;
-use crate::material::{self, confinement, crushing, lps, BondParams, Model};
+use crate::material::{self, confinement, crushing, lps, surface_failure, BondParams, Model};
 use crate::solver::integrate::{auto_contact_stiffness, kick, kick_drift, stable_dt, stable_dt_with_contact};
 use crate::solver::relaxation::Relaxed;
 use crate::spec::{SolverKind, SolverSpec};
@@ -36,6 +36,8 @@ pub struct BodyParams {
     /// `bond.failure.s0` is the outer-fibre strain of a flexural strength, to be scaled by the
     /// body's layer count (`strength_for_layers`).
     pub flexural: bool,
+    /// The flexural strength is held at the face (`FlexuralFailure::Surface`).
+    pub at_surface: bool,
 }
 
 /// Per body: its layer count (thin.rs `layers`) where `wanted`, 0 elsewhere.
@@ -64,6 +66,9 @@ fn strength_for_layers(bodies: &[BodyParams], layers: &[usize]) -> Result<Vec<Bo
                     return Err(Error::invalid("bodies", format!("body {k}: {why}")));
                 }
                 if (2..=thin::MAX_LAYERS).contains(&n) {
+                    if b.at_surface {
+                        b.bond.failure.surface = b.bond.failure.s0;
+                    }
                     b.bond.failure.s0 *= 1.0 - 1.0 / n as f64;
                 }
                 b.flexural = false;
@@ -139,8 +144,12 @@ pub struct Simulation {
     /// Per body: contact radius (half the spacing) and density, as the contact pass reads them.
     contact_radius: Vec<f64>,
     pub(crate) body_density: Vec<f64>,
-    /// The alive bits before the force pass, where a rate law needs them (material/crushing.rs).
+    /// The alive bits before the force pass, where a rate law, pressure hardening or a flexural
+    /// strength held at the face needs them (material/crushing.rs, confinement.rs, surface_failure.rs).
     alive_before: Vec<u8>,
+    /// The outermost layers of the bodies whose flexural strength is held at the face
+    /// (material/surface_failure.rs); none where no body's is.
+    outer_layers: Option<surface_failure::Faces>,
     /// When each particle was first compressed (infinite: not yet), where a rate law needs it
     /// (material/crushing.rs).
     pub(crate) loading: Vec<f64>,
@@ -397,6 +406,11 @@ impl Simulation {
         let has_lps = params.iter().any(|p| p.model == Model::Lps);
         let lps_m = if has_lps { lps::weighted_volume(&vols, &fam, &body, &params) } else { vec![0.0; n] };
         let lps_pb = if has_lps { vec![[0.0; 2]; n] } else { Vec::new() };
+        let outer_layers = if surface_failure::any(&params) {
+            Some(surface_failure::Faces::build(&x0, &body_ranges, &params).map_err(|r| Error::invalid("bodies", r))?)
+        } else {
+            None
+        };
         Ok(Simulation {
             cur,
             vol: vols,
@@ -414,6 +428,7 @@ impl Simulation {
             body_bonds,
             fam,
             bending,
+            outer_layers,
             faces: FaceBonds::default(),
             face_held: Vec::new(),
             faces_stale: false,
@@ -509,7 +524,8 @@ impl Simulation {
         };
         let rated = crushing::any(&self.params);
         let confined = confinement::any(&self.params);
-        if rated || confined {
+        let at_face = self.outer_layers.is_some();
+        if rated || confined || at_face {
             self.alive_before.clone_from(&self.fam.alive);
         }
         if rated {
@@ -530,6 +546,17 @@ impl Simulation {
                 &self.x0,
                 &self.cur,
                 &self.vol,
+                &mut self.fam,
+                &self.body,
+                &self.params,
+                &self.alive_before,
+            );
+        }
+        if let (Some(faces), false) = (&self.outer_layers, self.hold_bonds) {
+            surface_failure::hold(
+                &self.x0,
+                &self.cur,
+                faces,
                 &mut self.fam,
                 &self.body,
                 &self.params,

@@ -25,6 +25,19 @@ pub enum Failure {
     Energy,
 }
 
+/// Where a flexural strength is held (docs/theory.md §6b).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlexuralFailure {
+    /// Every bond at `(σ_f/E)(1 − 1/n)`: the outermost layer breaks when the outer fibre reaches σ_f,
+    /// and the tensile strength is `(1 − 1/n) σ_f` (the default).
+    #[default]
+    OuterLayer,
+    /// Every bond at `σ_f/E`, the outermost layer's in-plane bonds on their stretch extrapolated
+    /// to the face (material/surface_failure.rs).
+    Surface,
+}
+
 /// How the micromodulus is set (docs/theory.md "Lattice-calibrated micromodulus").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -55,6 +68,9 @@ pub struct MaterialSpec {
     /// outer fibre reaches σ_f/E (docs/theory.md §6b); instead of the two above.
     #[serde(default)]
     pub flexural_strength: Option<f64>,
+    /// Where the flexural strength is held; `outer_layer` by default.
+    #[serde(default)]
+    pub flexural_failure: FlexuralFailure,
     /// Compressive critical stretch (positive, dimensionless); none by default.
     pub compressive_critical_stretch: Option<f64>,
     /// Compressive strength σ_c, Pa: bonds break at `s < −σ_c/E` (docs/theory.md §15); instead of

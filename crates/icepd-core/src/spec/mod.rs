@@ -13,7 +13,7 @@ mod solver;
 mod structure;
 mod water;
 
-pub use body::{BodyModel, BodySpec, BondConstant, Failure, Influence, MaterialSpec, RateSpec};
+pub use body::{BodyModel, BodySpec, BondConstant, Failure, FlexuralFailure, Influence, MaterialSpec, RateSpec};
 pub use contact::ContactSpec;
 pub use interface::{InterfaceSpec, ShearCalibration, Strength};
 pub use motion::{BoundarySpec, LoadSpec, SpringSpec};

@@ -18,6 +18,7 @@ pub fn material(model: Model, e: f64, nu: f64, density: f64, s0: f64) -> Materia
         fracture_energy: None,
         critical_stretch: Some(s0),
         flexural_strength: None,
+        flexural_failure: Default::default(),
         compressive_critical_stretch: None,
         compressive_strength: None,
         compressive_strength_rate: None,
