@@ -225,25 +225,98 @@ def icebreaker_water_strength(quick=False, threads=0):
                                   "vertical": [r["vertical"] for r in res], "outer_layer_runs": ref}
 
 
-@register("icebreaker_water_strength_fine", "Icebreaker in level ice on water: the bow's resistance with the "
-          "flexural strength held at the face, three against four layers", quick=False)
-def icebreaker_water_strength_fine(quick=False, threads=0):
-    """icebreaker_water_strength's 3-layer sheet held at the face (the same run folder) against the
-    4-layer sheet held at the face: the next step of resolution."""
+@register("icebreaker_water_drag", "Icebreaker in level ice on water: the bow's resistance at two and three "
+          "layers without the water's drag", quick=False)
+def icebreaker_water_drag(quick=False, threads=0):
+    """Whether the resolution trend of icebreaker_water_resolution is the drag's: the drag acts on each
+    particle's exposed faces (docs/theory.md §13b), so broken ice of one-particle pieces has an
+    exposed area per volume of 6/Δx and more drag at a finer Δx. The 2- and 3-layer sheets with
+    `drag_coefficient = 0`."""
+    from ..run.driver import ensure_run
+
     length, _, window = _bow_window()
-    rows, res = _strength_runs([(LAYERS + 1, "surface"), (LAYERS + 2, "surface")], threads)
+    rows, res = [], []
+    for layers in (LAYERS, LAYERS + 1):
+        raw = copy.deepcopy(resolution_case(layers).raw)
+        raw["water"]["drag_coefficient"] = 0.0
+        folder = runs_dir() / f"icebreaker_water_drag_{layers}"
+        s = ensure_run(from_dict(raw, EXAMPLE), folder, threads)
+        r = resistance(read(folder / "history.csv"), window)
+        res.append(r)
+        rows.append(f"| {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | "
+                    f"{s['wall_seconds'] / 60:.0f} |")
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = [Check(f"mean {label} at {LAYERS + 2} layers / at {LAYERS + 1} layers, both held at the face {span}",
+    checks = [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers, without drag {span}",
                     res[1][k] / res[0][k], 1.0, 0.05, "issue 25: under 5% change for one step of resolution")
               for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
-    setup = (f"The sheet of `icebreaker_water_strength` ({length:g} m, spring edges, `flexural_strength = 0.5 MPa` "
-             f"with `flexural_failure = \"surface\"`) at {LAYERS + 1} and {LAYERS + 2} layers. Means over "
-             f"{window[0]:.0f}–{window[1]:.1f} s.\n\n" + _strength_table(rows))
-    notes = (f"From {LAYERS + 1} to {LAYERS + 2} layers, held at the face, the mean resistance changes by "
+    setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
+             f"edges) with `[water] drag_coefficient = 0` (1.05 per exposed face by default), at {LAYERS} and "
+             f"{LAYERS + 1} layers. Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
+             "| layers | particles | mean resistance (kN) | mean vertical load (kN) | wall (min) |\n"
+             "|---|---|---|---|---|\n" + "\n".join(rows))
+    notes = (f"Without drag, from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
              f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
              f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
+    ref = {}
+    for n in (LAYERS, LAYERS + 1):
+        folder = runs_dir() / f"icebreaker_water_resolution_{n}"
+        if _completed(folder):
+            ref[n] = resistance(read(folder / "history.csv"), window)["resistance"]
+    if ref:
+        notes += (" With the default drag (icebreaker_water_resolution, the same runs folder): "
+                  + ", ".join(f"{n} layers {r / 1e3:.0f} kN" for n, r in ref.items()) + ".")
     return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
-                                  "vertical": [r["vertical"] for r in res]}
+                                  "vertical": [r["vertical"] for r in res], "with_drag": ref}
+
+
+@register("icebreaker_water_contact", "Icebreaker in level ice on water: the bow's resistance against the hull's "
+          "contact penalty", quick=False)
+def icebreaker_water_contact(quick=False, threads=0):
+    """The 2-layer sheet of icebreaker_water_resolution with the hull's contact stiffness at 0.5, 1 and
+    2 times the automatic one (docs/case-format.md `contact_stiffness`)."""
+    from ..model import build
+    from ..run.driver import ensure_run
+
+    length, _, window = _bow_window()
+    k = build(resolution_case(LAYERS), threads).contact_stiffness["hull"][0]
+    rows, res = [], []
+    for scale in CONTACT_SCALES:
+        folder = runs_dir() / f"icebreaker_water_contact_{scale:g}"
+        s = ensure_run(contact_case(scale, k), folder, threads)
+        r = resistance(read(folder / "history.csv"), window)
+        res.append(r)
+        rows.append(f"| {scale:g} | {scale * k:.4g} | {s['dt']:.4g} | {r['resistance'] / 1e3:.0f} | "
+                    f"{r['vertical'] / 1e3:.0f} | {s['wall_seconds'] / 60:.0f} |")
+    mid = CONTACT_SCALES.index(1.0)
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = [Check(f"mean resistance with the contact stiffness x{scale:g} / x1 {span}",
+                    res[i]["resistance"] / res[mid]["resistance"], 1.0, 0.05,
+                    "issue 26: loads that the contact penalty does not decide (under 5%)")
+              for i, scale in enumerate(CONTACT_SCALES) if scale != 1.0]
+    setup = (f"The sheet of `icebreaker_water_resolution` at {LAYERS} layers (h = {H:g} m, {SPEED:g} m/s, "
+             f"{length:g} m long, spring edges) with the hull's `contact_stiffness` at "
+             + ", ".join(f"{x:g}" for x in CONTACT_SCALES) + f" times the automatic {k:.4g} N/m (the time step "
+             f"follows the stiffer penalty). Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
+             "| scale | contact stiffness (N/m) | dt (s) | mean resistance (kN) | mean vertical load (kN) | wall (min) |\n"
+             "|---|---|---|---|---|---|\n" + "\n".join(rows))
+    notes = ("Against the automatic penalty: " + ", ".join(
+        f"x{scale:g} {_pct(res[i]['resistance'], res[mid]['resistance'])} in resistance and "
+        f"{_pct(res[i]['vertical'], res[mid]['vertical'])} in vertical load"
+        for i, scale in enumerate(CONTACT_SCALES) if scale != 1.0) + ".")
+    return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
+                                  "vertical": [r["vertical"] for r in res], "stiffness": k}
+
+
+CONTACT_SCALES = (0.5, 1.0, 2.0)
+
+
+def contact_case(scale, k):
+    """The 2-layer case of icebreaker_water_contact with the hull's contact stiffness `scale` x `k`
+    (k the automatic one; scale 1 keeps "auto")."""
+    raw = copy.deepcopy(resolution_case(LAYERS).raw)
+    if scale != 1.0:
+        raw["structures"]["hull"]["contact_stiffness"] = scale * k
+    return from_dict(raw, EXAMPLE)
 
 
 def _strength_runs(variants, threads):
