@@ -207,20 +207,12 @@ def icebreaker_water_strength(quick=False, threads=0):
              "strengths grow with the layer count n) or at the face (`\"surface\"`: s0 = σ_f/E, the outermost "
              "layer's bonds on their stretch extrapolated to the face; docs/theory.md §6b). Strengths as "
              f"`icepd check` gives them. Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n" + _strength_table(rows))
-    # the outer-layer runs of icebreaker_water_resolution, where they are finished in the same runs folder
-    ref = {}
-    for n in (LAYERS, LAYERS + 1):
-        folder = runs_dir() / f"icebreaker_water_resolution_{n}"
-        if _completed(folder):
-            ref[n] = resistance(read(folder / "history.csv"), window)["resistance"]
+    ref, beside = _resolution_means(window, "Held in the outer layer")
     notes = (f"At {LAYERS} layers, holding the strength at the face changes the mean resistance by "
              f"{_pct(res[1]['resistance'], res[0]['resistance'])} (the in-plane strengths {LAYERS / (LAYERS - 1):.2g} "
              f"times the outer layer's). Held at the face, from {LAYERS} to {LAYERS + 1} layers the mean resistance "
              f"changes by {_pct(res[2]['resistance'], res[1]['resistance'])} and the vertical load by "
-             f"{_pct(res[2]['vertical'], res[1]['vertical'])}.")
-    if ref:
-        notes += (" Held in the outer layer (icebreaker_water_resolution, the same runs folder): "
-                  + ", ".join(f"{n} layers {r / 1e3:.0f} kN" for n, r in ref.items()) + ".")
+             f"{_pct(res[2]['vertical'], res[1]['vertical'])}." + beside)
     return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
                                   "vertical": [r["vertical"] for r in res], "outer_layer_runs": ref}
 
@@ -257,14 +249,8 @@ def icebreaker_water_drag(quick=False, threads=0):
     notes = (f"Without drag, from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
              f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
              f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
-    ref = {}
-    for n in (LAYERS, LAYERS + 1):
-        folder = runs_dir() / f"icebreaker_water_resolution_{n}"
-        if _completed(folder):
-            ref[n] = resistance(read(folder / "history.csv"), window)["resistance"]
-    if ref:
-        notes += (" With the default drag (icebreaker_water_resolution, the same runs folder): "
-                  + ", ".join(f"{n} layers {r / 1e3:.0f} kN" for n, r in ref.items()) + ".")
+    ref, beside = _resolution_means(window, "With the default drag")
+    notes += beside
     return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
                                   "vertical": [r["vertical"] for r in res], "with_drag": ref}
 
@@ -352,6 +338,19 @@ def strength_case(layers, rule):
     raw = copy.deepcopy(resolution_case(layers).raw)
     raw["materials"]["ice"]["flexural_failure"] = rule
     return from_dict(raw, EXAMPLE)
+
+
+def _resolution_means(window, label):
+    """Per layer count, the mean resistance over `window` of icebreaker_water_resolution's runs that
+    are finished in the same runs folder (none elsewhere), and a sentence that gives them after `label`
+    ("" for none)."""
+    out = {}
+    for n in (LAYERS, LAYERS + 1):
+        folder = runs_dir() / f"icebreaker_water_resolution_{n}"
+        if _completed(folder):
+            out[n] = resistance(read(folder / "history.csv"), window)["resistance"]
+    said = ", ".join(f"{n} layers {r / 1e3:.0f} kN" for n, r in out.items())
+    return out, (f" {label} (icebreaker_water_resolution, the same runs folder): {said}." if out else "")
 
 
 def _completed(folder):
