@@ -173,9 +173,7 @@ def icebreaker_water_resolution(quick=False, threads=0):
                     f"{r['resistance'] / res[0]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
                     f"{r['vertical'] / res[0]['vertical']:.3f} | {s['wall_seconds'] / 60:.0f} |")
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers {span}", res[1][k] / res[0][k],
-                    1.0, 0.05, "issue 25: under 5% change for one step of resolution")
-              for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
+    checks = _step_checks(res[0], res[1], f" {span}")
     setup = (f"`examples/icebreaker_floating.toml` at h = {H:g} m, {SPEED:g} m/s, into a {length:g} m long sheet "
              f"floating at rest with spring edges (as the first row of `icebreaker_water_sensitivity`), at "
              f"{LAYERS} and {LAYERS + 1} layers through the thickness (`thin = true`; the far-field springs scale "
@@ -198,9 +196,7 @@ def icebreaker_water_strength(quick=False, threads=0):
     variants = [(LAYERS, "outer_layer"), (LAYERS, "surface"), (LAYERS + 1, "surface")]
     rows, res = _strength_runs(variants, threads)
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers, both held at the face {span}",
-                    res[2][k] / res[1][k], 1.0, 0.05, "issue 25: under 5% change for one step of resolution")
-              for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
+    checks = _step_checks(res[1], res[2], f", both held at the face {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
              "edges, `flexural_strength = 0.5 MPa`) with the flexural strength held in the outermost layer "
              "(`flexural_failure = \"outer_layer\"`, the default: s0 = (σ_f/E)(1 − 1/n), so the in-plane "
@@ -238,9 +234,7 @@ def icebreaker_water_drag(quick=False, threads=0):
         rows.append(f"| {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | "
                     f"{s['wall_seconds'] / 60:.0f} |")
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers, without drag {span}",
-                    res[1][k] / res[0][k], 1.0, 0.05, "issue 25: under 5% change for one step of resolution")
-              for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
+    checks = _step_checks(res[0], res[1], f", without drag {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
              f"edges) with `[water] drag_coefficient = 0` (1.05 per exposed face by default), at {LAYERS} and "
              f"{LAYERS + 1} layers. Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
@@ -366,6 +360,14 @@ def resolution_case(layers):
     """The case of icebreaker_water_resolution at `layers` layers through the sheet."""
     length, end, _ = _bow_window()
     return level_ice_case(H, SPEED, end=round(end + 0.5, 1), layers=layers, length=length)
+
+
+def _step_checks(coarse, fine, how):
+    """Issue 25's one step of resolution, LAYERS to LAYERS + 1: the mean resistance and vertical load of
+    `fine` over `coarse` (bow-window means) within 5%; `how` ends each label (" (10–29.5 s)", ", without drag (...)")."""
+    return [Check(f"mean {label} at {LAYERS + 1} layers / at {LAYERS} layers{how}", fine[k] / coarse[k],
+                  1.0, 0.05, "issue 25: under 5% change for one step of resolution")
+            for k, label in (("resistance", "resistance"), ("vertical", "vertical load"))]
 
 
 def _resolution_notes(res):
