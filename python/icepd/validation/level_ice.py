@@ -104,7 +104,6 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
     """The bow sailing into a 100 m sheet (h = 2 m, 2 layers, 2.572 m/s) with spring edges, fixed
     edges, a sheet twice as wide and one twice as long: the mean resistance from 10 s to the stem 25 m
     from the 100 m sheet's far edge (125 m from the long sheet's)."""
-    from ..run.driver import ensure_run
 
     length, end, window = _bow_window()
     example = load(EXAMPLE).raw
@@ -124,8 +123,7 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
             raw = copy.deepcopy(case.raw)
             raw["time"]["safety"] = NOISE_SAFETY
             case, folder = from_dict(raw, case.path), folder.with_name(folder.name + f"_s{NOISE_SAFETY:g}")
-        s = ensure_run(case, folder, threads)
-        res = resistance(read(folder / "history.csv"), window)
+        s, res = _bow_run(case, folder, threads)
         means.append(res["resistance"])
         rows.append(f"| {label} | {w:g} | {ln:g} | {s['particles']:,} | {res['resistance'] / 1e3:.0f} | "
                     f"{res['resistance'] / means[0]:.3f} | {res['vertical'] / 1e3:.0f} | {s['wall_seconds'] / 60:.0f} |")
@@ -160,14 +158,12 @@ def icebreaker_water_sensitivity(quick=False, threads=0):
 def icebreaker_water_resolution(quick=False, threads=0):
     """icebreaker_water_sensitivity's spring-edged 100 m sheet (h = 2 m, 2.572 m/s) at Δx = h/2 and one
     step finer, h/3: the mean resistance and vertical load over the same window."""
-    from ..run.driver import ensure_run
 
     length, end, window = _bow_window()
     rows, res = [], []
     for layers in (LAYERS, LAYERS + 1):
         folder = runs_dir() / f"icebreaker_water_resolution_{layers}"
-        s = ensure_run(resolution_case(layers), folder, threads)
-        r = resistance(read(folder / "history.csv"), window)
+        s, r = _bow_run(resolution_case(layers), folder, threads)
         res.append(r)
         rows.append(f"| {layers} | {H / layers:.3f} | {s['particles']:,} | {s['steps']:,} | {r['resistance'] / 1e3:.0f} | "
                     f"{r['resistance'] / res[0]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
@@ -220,7 +216,6 @@ def icebreaker_water_drag(quick=False, threads=0):
     particle's exposed faces (docs/theory.md §13b), so broken ice of one-particle pieces has an
     exposed area per volume of 6/Δx and more drag at a finer Δx. The 2- and 3-layer sheets with
     `drag_coefficient = 0`."""
-    from ..run.driver import ensure_run
 
     length, _, window = _bow_window()
     rows, res = [], []
@@ -228,8 +223,7 @@ def icebreaker_water_drag(quick=False, threads=0):
         raw = copy.deepcopy(resolution_case(layers).raw)
         raw["water"]["drag_coefficient"] = 0.0
         folder = runs_dir() / f"icebreaker_water_drag_{layers}"
-        s = ensure_run(from_dict(raw, EXAMPLE), folder, threads)
-        r = resistance(read(folder / "history.csv"), window)
+        s, r = _bow_run(from_dict(raw, EXAMPLE), folder, threads)
         res.append(r)
         rows.append(f"| {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | "
                     f"{s['wall_seconds'] / 60:.0f} |")
@@ -255,15 +249,13 @@ def icebreaker_water_contact(quick=False, threads=0):
     """The 2-layer sheet of icebreaker_water_resolution with the hull's contact stiffness at 0.5, 1 and
     2 times the automatic one (docs/case-format.md `contact_stiffness`)."""
     from ..model import build
-    from ..run.driver import ensure_run
 
     length, _, window = _bow_window()
     k = build(resolution_case(LAYERS), threads).contact_stiffness["hull"][0]
     rows, res = [], []
     for scale in CONTACT_SCALES:
         folder = runs_dir() / f"icebreaker_water_contact_{scale:g}"
-        s = ensure_run(contact_case(scale, k), folder, threads)
-        r = resistance(read(folder / "history.csv"), window)
+        s, r = _bow_run(contact_case(scale, k), folder, threads)
         res.append(r)
         rows.append(f"| {scale:g} | {scale * k:.4g} | {s['dt']:.4g} | {r['resistance'] / 1e3:.0f} | "
                     f"{r['vertical'] / 1e3:.0f} | {s['wall_seconds'] / 60:.0f} |")
@@ -301,14 +293,11 @@ def contact_case(scale, k):
 
 def _strength_runs(variants, threads):
     """The runs of `strength_case` for each (layers, rule): their table rows and bow-window means."""
-    from ..run.driver import ensure_run
 
-    window = _bow_window()[2]
     rows, res = [], []
     for layers, rule in variants:
         name = f"icebreaker_water_strength_{layers}_{rule}"
-        s = ensure_run(strength_case(layers, rule), runs_dir() / name, threads)
-        r = resistance(read(runs_dir() / name / "history.csv"), window)
+        s, r = _bow_run(strength_case(layers, rule), runs_dir() / name, threads)
         res.append(r)
         st = s["bodies"]["sheet"]["strength"]
         rows.append(f"| {layers} | `{rule}` | {st['tensile'] / 1e6:.3f} | {st['compressive'] / 1e6:.2f} | "
@@ -378,6 +367,15 @@ def _resolution_notes(res):
             + ("Both are within the 5% the issue asks." if max(abs(r - 1), abs(z - 1)) < 0.05 else
                f"Beyond 5%, the {LAYERS}-layer sheet is not yet a converged answer; a third resolution (4 layers, "
                "about 3x the cost of the 3-layer run) would say how far it is."))
+
+
+def _bow_run(case, folder, threads):
+    """The finished run of `case` in `folder` (ensure_run: reused, resumed or started) and its means
+    over the bow window (`resistance`)."""
+    from ..run.driver import ensure_run
+
+    s = ensure_run(case, folder, threads)
+    return s, resistance(read(folder / "history.csv"), _bow_window()[2])
 
 
 def _bow_window(length=100.0):
