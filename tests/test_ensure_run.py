@@ -65,3 +65,18 @@ def test_resume_refuses_other_history_columns(tmp_path):
     (out / "summary.json").write_text(json.dumps(dict(summary, status="interrupted")))
     s = ensure_run(case, out, progress=False)
     assert s["status"] == "completed" and "extra" not in (out / "history.csv").read_text().split("\n", 1)[0]
+
+
+def test_build_leaves_out_the_validation_cases():
+    """The build that ensure_run compares hashes the files that make a run (the driver, case loading,
+    outputs), not the validation cases, which only build cases and read runs."""
+    from pathlib import Path
+
+    import icepd
+    from icepd.run.checkpoint import build_files
+
+    root = Path(icepd.__file__).parent
+    names = {f.relative_to(root).as_posix() for f in build_files(root)}
+    assert {"run/driver.py", "run/checkpoint.py", "case/__init__.py", "validate.py"} <= names
+    assert not any(n.startswith("validation/") for n in names)
+    assert "validation/level_ice.py" in {f.relative_to(root).as_posix() for f in root.rglob("*.py")}

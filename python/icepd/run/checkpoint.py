@@ -61,13 +61,21 @@ def accepted(case) -> tuple:
 @functools.cache
 def build() -> str:
     """What identifies this icepd's code, beyond its version: a hash of the engine library and of the
-    package's Python files. `ensure_run` reuses or resumes only runs made by the same build."""
+    Python files that make a run (`build_files`). `ensure_run` reuses or resumes only runs made by the
+    same build."""
     from .. import _core
     h = hashlib.sha256(Path(_core.__file__).read_bytes())
-    root = Path(__file__).parent.parent  # the package, every subpackage too
-    for f in sorted(root.rglob("*.py")):
+    root = Path(__file__).parent.parent
+    for f in build_files(root):
         h.update(f.relative_to(root).as_posix().encode() + f.read_bytes())
     return h.hexdigest()[:16]
+
+
+def build_files(root):
+    """The package's Python files under `root`, every subpackage but validation/: the validation cases
+    build their cases (which a run's fingerprint checks) and read its outputs, but make no part of a
+    run, so mending how one reports does not redo hours of its runs."""
+    return [f for f in sorted(Path(root).rglob("*.py")) if f.relative_to(root).parts[0] != "validation"]
 
 
 def _sha256(path):

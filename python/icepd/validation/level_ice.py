@@ -75,6 +75,21 @@ def resistance(hist, window):
     return {"resistance": r, "vertical": z, "ratio": z / r}
 
 
+def intact_sag(folder, window, damage=0.2):
+    """The largest downward displacement (m, positive down) of the sheet's intact particles (damage
+    under `damage`) in the frames of the run in `folder` within `window` (s), and its time: how far the
+    bow bends the sheet before the sheet breaks."""
+    from ..outputs.frames import read_frames
+
+    worst = (0.0, None)
+    for fr in read_frames(folder):
+        if window[0] <= fr.time <= window[1]:
+            intact = np.asarray(fr.fields["damage"]) < damage
+            sag = -float(np.min(np.asarray(fr.fields["displacement"])[intact, 2], initial=0.0))
+            worst = max(worst, (sag, fr.time), key=lambda x: x[0])
+    return worst
+
+
 def _stem_near_far_edge(length, speed):
     """When the stem (starting at x = −1 m) is 25 m from the far edge of a sheet `length` long."""
     return (length - 25.0 + 1.0) / speed
@@ -241,6 +256,119 @@ def icebreaker_water_drag(quick=False, threads=0):
     notes += beside
     return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
                                   "vertical": [r["vertical"] for r in res], "with_drag": ref}
+
+
+# icebreaker_water_fragments' variants: the example's granular contact between fragments (its runs are
+# icebreaker_water_resolution's), the elastic frictionless pair law of docs/physics.md §4, and none
+FRAGMENT_CONTACTS = (("granular", None), ("elastic", {}), ("none", {"short_range": False}))
+
+
+def fragments_case(layers, contact):
+    """`resolution_case(layers)` with `[contact]` replaced by `contact` (None: the example's)."""
+    raw = copy.deepcopy(resolution_case(layers).raw)
+    if contact is not None:
+        raw["contact"] = dict(contact)
+    return from_dict(raw, EXAMPLE)
+
+
+@register("icebreaker_water_fragments", "Icebreaker in level ice on water: the bow's resistance with and without "
+          "contact between fragments, at two and three layers", quick=False)
+def icebreaker_water_fragments(quick=False, threads=0):
+    """How much of the bow's load, and of its resolution trend, the contact between fragments carries:
+    the example's (restitution 0.3, friction 0.3: docs/theory.md §14), the elastic frictionless pair law
+    (restitution 1, friction 0), and none (`short_range = false`: broken pieces pass through one
+    another and through the sheet; only the hull and the water act on them)."""
+    length, _, window = _bow_window()
+    rows, res = [], {}
+    for name, contact in FRAGMENT_CONTACTS:
+        for layers in (LAYERS, LAYERS + 1):
+            folder = runs_dir() / (f"icebreaker_water_resolution_{layers}" if contact is None
+                                   else f"icebreaker_water_fragments_{name}_{layers}")
+            s, r = _bow_run(fragments_case(layers, contact), folder, threads)
+            res[name, layers] = r
+            rows.append(f"| `{name}` | {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | "
+                        f"{r['resistance'] / res['granular', layers]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
+                        f"{s['wall_seconds'] / 60:.0f} |")
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = [c for name, _ in FRAGMENT_CONTACTS
+              for c in _step_checks(res[name, LAYERS], res[name, LAYERS + 1], f", fragment contact `{name}` {span}")]
+    setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
+             f"edges) at {LAYERS} and {LAYERS + 1} layers with three kinds of contact between fragments (and between "
+             "fragments and the sheet; the hull's contact is the same in all): `granular`, the example's "
+             "`[contact] restitution = 0.3, friction = 0.3` (docs/theory.md §14; the runs of "
+             "`icebreaker_water_resolution`); `elastic`, the elastic frictionless pair law (`[contact]` empty); "
+             "`none`, `short_range = false` (broken pieces pass through one another and through the sheet). "
+             f"Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
+             "| fragment contact | layers | particles | mean resistance (kN) | / granular | mean vertical load (kN) "
+             "| wall (min) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+    notes = " ".join(
+        f"`{name}`: from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
+        f"{_pct(res[name, LAYERS + 1]['resistance'], res[name, LAYERS]['resistance'])} and the vertical load by "
+        f"{_pct(res[name, LAYERS + 1]['vertical'], res[name, LAYERS]['vertical'])}." for name, _ in FRAGMENT_CONTACTS)
+    return setup, checks, notes, {f"{name}_{layers}": res[name, layers]["resistance"]
+                                  for name, _ in FRAGMENT_CONTACTS for layers in (LAYERS, LAYERS + 1)}
+
+
+CRUSHING = {"compressive_strength": 3.0e6, "pressure_hardening": 1.0}  # as ice_cone (validation/cone.py)
+
+
+def crushing_case(layers):
+    """`resolution_case(layers)` with the ice's `CRUSHING` keys (docs/theory.md §15, §15d)."""
+    raw = copy.deepcopy(resolution_case(layers).raw)
+    raw["materials"]["ice"].update(CRUSHING)
+    return from_dict(raw, EXAMPLE)
+
+
+def single_particle_share(folder):
+    """The share of the sheet's volume that the run in `folder` ends with as one-particle fragments
+    (its fragments.csv), or None where it has none."""
+    import csv
+
+    try:
+        with open(folder / "fragments.csv", newline="") as f:
+            rows = [r for r in csv.DictReader(f) if r["body"] == "sheet"]
+    except OSError:
+        return None
+    total = sum(float(r["volume"]) for r in rows)
+    return sum(float(r["volume"]) for r in rows if int(r["particles"]) == 1) / total if total else None
+
+
+@register("icebreaker_water_crushing", "Icebreaker in level ice on water: the bow's resistance with a compressive "
+          "strength and pressure hardening, at two and three layers", quick=False)
+def icebreaker_water_crushing(quick=False, threads=0):
+    """Whether the sheet crushes at the hull for want of a compressive strength: the example's ice has
+    only `flexural_strength`, so it fails in compression by splitting at about four times its tensile
+    strength (docs/theory.md §15d), as the cone's sheet did (ice_cone). The 2- and 3-layer sheets of
+    icebreaker_water_resolution with ice_cone's `compressive_strength = 3 MPa` and `pressure_hardening = 1`."""
+    length, _, window = _bow_window()
+    rows, res = [], []
+    for layers in (LAYERS, LAYERS + 1):
+        folder = runs_dir() / f"icebreaker_water_crushing_{layers}"
+        s, r = _bow_run(crushing_case(layers), folder, threads)
+        res.append(r)
+        st, share = s["bodies"]["sheet"]["strength"], single_particle_share(folder)
+        rows.append(f"| {layers} | {st['tensile'] / 1e6:.3f} | {st['compressive'] / 1e6:.2f} | {s['particles']:,} | "
+                    f"{r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | {100 * share:.0f}% | "
+                    f"{s['wall_seconds'] / 60:.0f} |")
+    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
+    checks = _step_checks(res[0], res[1], f", with a compressive strength {span}")
+    setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
+             f"edges) with the ice's `compressive_strength = {CRUSHING['compressive_strength'] / 1e6:g} MPa` and "
+             f"`pressure_hardening = {CRUSHING['pressure_hardening']:g}` (as `ice_cone`; docs/theory.md §15, §15d), "
+             f"at {LAYERS} and {LAYERS + 1} layers. Strengths as `icepd check` gives them; the last but one column is "
+             "the share of the sheet's volume that ends as one-particle fragments. Means over "
+             f"{window[0]:.0f}–{window[1]:.1f} s.\n\n"
+             "| layers | tensile (MPa) | compressive (MPa) | particles | mean resistance (kN) | mean vertical load (kN) "
+             "| one-particle fragments | wall (min) |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+    notes = (f"With the compressive strength, from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
+             f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
+             f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
+    ref, beside = _resolution_means(window, "Without it")
+    shares = {n: single_particle_share(runs_dir() / f"icebreaker_water_resolution_{n}") for n in ref}
+    notes += beside + "".join(f" Without it, {n} layers end with {100 * x:.0f}% of the sheet in one-particle "
+                              "fragments." for n, x in shares.items() if x is not None)
+    return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
+                                  "vertical": [r["vertical"] for r in res], "without": ref}
 
 
 @register("icebreaker_water_contact", "Icebreaker in level ice on water: the bow's resistance against the hull's "

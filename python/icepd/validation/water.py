@@ -1,7 +1,7 @@
 """Ice in water (docs/theory.md §13b) against closed forms: a floe's draught, heave period and terminal
 speed; the edge deflection line of a semi-infinite floating strip (Hetényi); the edge load that breaks
 it for the input flexural strength. Real sea water and gravity throughout; the strips are 3 layers
-thick with `thin = true` (docs/theory.md §6b)."""
+thick with `thin = true` (docs/theory.md §6b), the broken one also 2 and 4."""
 from __future__ import annotations
 
 import math
@@ -140,36 +140,55 @@ def water_strip(quick=False, threads=0):
     return setup, checks, "", {}
 
 
-@register("water_strip_break", "An ice strip floating in water broken by an edge load: the breaking load for the "
-                               "input flexural strength")
-def water_strip_break(quick=False, threads=0):
-    h, sigma = 2.0, 0.5e6
-    sp = h / 3
-    lam = decay(h)
-    b = 5 * sp
+# (layers, flexural_failure) of water_strip_break: the default rule at 2, 3 and 4 layers, and the rule
+# held at the face at 2 layers, where it doubles the in-plane strengths (docs/theory.md §6b)
+STRIP_BREAK_RUNS = ((2, "outer_layer"), (2, "surface"), (3, "outer_layer"), (4, "outer_layer"))
+STRIP_BREAK_WIDTH = 4.0  # m: 2, 3 and 4 layers of a 2 m sheet give 4, 6 and 8 spacings across
+
+
+def strip_break_load(h, sigma, layers, rule, threads):
+    """The edge load (N) at the first broken bond of a `STRIP_BREAK_WIDTH` wide strip `h` thick, `layers`
+    through it, and that of the beam on a Winkler foundation reaching `sigma` at its largest moment."""
+    sp = h / layers
+    cells = int(round(STRIP_BREAK_WIDTH / sp))
+    lam, b = decay(h), cells * sp
     # M = (P/λ) e^(-λx) sin(λx), largest at λx = π/4: 0.3224 P/λ; σ = 6M/(b h²)
     m_coef = math.exp(-math.pi / 4) * math.sin(math.pi / 4)
     p_ref = sigma * b * h * h * lam / (6 * m_coef)
     ramp, top = 30.0, 1.6 * p_ref
-    hist = _run(strip_case(h, top, ramp, ramp, sigma=sigma, length_per_decay=4.0, every=0.02), threads)
+    raw = strip_case(h, top, ramp, ramp, sigma=sigma, layers=layers, length_per_decay=4.0, width_cells=cells,
+                     every=0.02)
+    raw["materials"]["ice"]["flexural_failure"] = rule
+    hist = _run(raw, threads)
     broken = np.flatnonzero(hist["broken_bond_fraction"] > 0)
-    if broken.size == 0:
-        t_break = float("inf")
-    else:
-        t_break = float(hist["time"][broken[0]])
-    p_break = top * min(t_break, ramp) / ramp
+    t_break = float(hist["time"][broken[0]]) if broken.size else float("inf")
+    return top * min(t_break, ramp) / ramp, p_ref
+
+
+@register("water_strip_break", "An ice strip floating in water broken by an edge load: the breaking load for the "
+                               "input flexural strength at 2, 3 and 4 layers")
+def water_strip_break(quick=False, threads=0):
+    h, sigma = 2.0, 0.5e6
+    lam = decay(h)
+    rows, checks = [], []
+    for layers, rule in STRIP_BREAK_RUNS:
+        p_break, p_ref = strip_break_load(h, sigma, layers, rule, threads)
+        rows.append([str(layers), f"{h / layers:.3f}", f"`{rule}`", f"{p_break / 1e3:.1f}", f"{p_ref / 1e3:.1f}",
+                     f"{p_break / p_ref:.3f}"])
+        checks.append(Check(f"breaking edge load / σ_f b h² λ/(6 · 0.3224), {layers} layers, `{rule}`",
+                            p_break / p_ref, 1.0, 0.15,
+                            HETENYI + "; flexural strength 0.5 MPa at the largest moment, λx = π/4"))
     freeboard = h * (1 - RHO_I / RHO_W)
-    w_break = 2 * p_ref * lam / (K * b)
-    checks = [Check("breaking edge load / σ_f b h² λ/(6 · 0.3224)", p_break / p_ref, 1.0, 0.15,
-                    HETENYI + "; flexural strength 0.5 MPa at the largest moment, λx = π/4")]
-    setup = (f"A free ice strip {h:g} m thick, {b:.3g} m wide, {4 / lam:.0f} m long (4 decay lengths of {1 / lam:.1f} m), "
-             f"3 layers (Δx = {sp:.3f} m) with `thin = true` and `flexural_strength = 0.5 MPa`, floating in sea "
-             f"water, its end column pushed down by a load ramped to {top / 1e3:.1f} kN over {ramp:g} s (about ten "
-             "heave periods: quasi-static). The breaking load is the load at the first row with a broken bond "
-             f"(history every 0.02 s): {p_break / 1e3:.1f} kN, against {p_ref / 1e3:.1f} kN from the beam on a "
-             f"Winkler foundation. At that load the edge deflects {w_break:.3f} m in theory, under the freeboard "
+    w_break = 2 * sigma * h * h / (6 * math.exp(-math.pi / 4) * math.sin(math.pi / 4)) * lam * lam / K
+    setup = (f"A free ice strip {h:g} m thick, {STRIP_BREAK_WIDTH:g} m wide, {4 / lam:.0f} m long (4 decay lengths of "
+             f"{1 / lam:.1f} m), at 2, 3 and 4 layers (Δx = h/2, h/3, h/4) with `thin = true` and `flexural_strength "
+             "= 0.5 MPa`, floating in sea water, its end column pushed down by a load ramped to 1.6 times the "
+             "closed form's breaking load over 30 s (about ten heave periods: quasi-static). The breaking load is "
+             "the load at the first row with a broken bond (history every 0.02 s), against the beam on a Winkler "
+             f"foundation. At that load the edge deflects {w_break:.3f} m in theory, under the freeboard "
              f"{freeboard:.3f} m (a thinner sheet of this strength floods its edge before it breaks, and the "
-             "foundation stops being linear).")
+             "foundation stops being linear).\n\n"
+             + _table(["layers", "Δx (m)", "flexural_failure", "breaking load (kN)", "Hetényi (kN)", "ratio"], rows))
     return setup, checks, "", {}
 
 
