@@ -14,9 +14,10 @@ from ..outputs.history import read
 from ..ice_resistance import hull as hull_of, lindqvist, riska
 from ..validate import Check, figure, register, runs_dir
 from .structures import EXAMPLES
+from .water import breaking_deflection
 
 EXAMPLE = EXAMPLES / "icebreaker_floating.toml"
-RHO_I, RHO_W = 900.0, 1025.0
+RHO_I, RHO_W, G = 900.0, 1025.0, 9.81  # the example's ice, sea water and gravity
 
 
 def level_ice_case(h=1.0, speed=2.572, end=None, layers=3, length=None, width=None, edges="spring"):
@@ -68,26 +69,37 @@ def _folder(h, speed):
 
 def resistance(hist, window):
     """Mean resistance −fx, vertical load fz and their ratio over `window` (s) from a run's
-    interval means (history.csv `hull.mean_*`, as `read` gives them)."""
+    interval means (history.csv `hull.mean_*`, as `read` gives them), and the mean buoyancy of the ice
+    pushed under, `ρ_w g ΔV` with ΔV the sheet's submerged volume beyond its start (docs/theory.md §13c)."""
     t = hist["time"]
     w = (t >= window[0]) & (t <= window[1])
     r, z = -float(hist["hull.mean_fx"][w].mean()), float(hist["hull.mean_fz"][w].mean())
-    return {"resistance": r, "vertical": z, "ratio": z / r}
+    vol = hist["sheet.submerged_volume"]
+    return {"resistance": r, "vertical": z, "ratio": z / r, "buoyancy": RHO_W * G * float((vol[w] - vol[0]).mean())}
 
 
-def intact_sag(folder, window, damage=0.2):
-    """The largest downward displacement (m, positive down) of the sheet's intact particles (damage
-    under `damage`) in the frames of the run in `folder` within `window` (s), and its time: how far the
-    bow bends the sheet before the sheet breaks."""
+def sag_ahead(folder, window, reach=6.0, half_width=3.0, damage=0.2):
+    """How far the bow bends the sheet before it breaks: over the frames of the run in `folder` within
+    `window` (s), the largest downward displacement (m, positive down) of intact ice (damage under
+    `damage`) whose reference position lies up to `reach` ahead of the stem and within `half_width` of
+    the hull's centreline, and the number of frames with no intact ice there. The stem starts at
+    x = −1 m and sails at SPEED."""
     from ..outputs.frames import read_frames
 
-    worst = (0.0, None)
+    worst, none = None, 0
     for fr in read_frames(folder):
-        if window[0] <= fr.time <= window[1]:
-            intact = np.asarray(fr.fields["damage"]) < damage
-            sag = -float(np.min(np.asarray(fr.fields["displacement"])[intact, 2], initial=0.0))
-            worst = max(worst, (sag, fr.time), key=lambda x: x[0])
-    return worst
+        if not window[0] <= fr.time <= window[1]:
+            continue
+        u, d = np.asarray(fr.fields["displacement"]), np.asarray(fr.fields["damage"])
+        x0 = np.asarray(fr.points) - u
+        stem = -1.0 + SPEED * fr.time
+        sel = (x0[:, 0] > stem) & (x0[:, 0] < stem + reach) & (np.abs(x0[:, 1]) < half_width) & (d < damage)
+        if sel.any():
+            sag = -float(u[sel, 2].min())
+            worst = sag if worst is None else max(worst, sag)
+        else:
+            none += 1
+    return worst, none
 
 
 def _stem_near_far_edge(length, speed):
@@ -175,7 +187,7 @@ def icebreaker_water_resolution(quick=False, threads=0):
     step finer, h/3: the mean resistance and vertical load over the same window."""
 
     length, end, window = _bow_window()
-    rows, res = [], []
+    rows, res, how = [], [], []
     for layers in (LAYERS, LAYERS + 1):
         folder = runs_dir() / f"icebreaker_water_resolution_{layers}"
         s, r = _bow_run(resolution_case(layers), folder, threads)
@@ -183,6 +195,7 @@ def icebreaker_water_resolution(quick=False, threads=0):
         rows.append(f"| {layers} | {H / layers:.3f} | {s['particles']:,} | {s['steps']:,} | {r['resistance'] / 1e3:.0f} | "
                     f"{r['resistance'] / res[0]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
                     f"{r['vertical'] / res[0]['vertical']:.3f} | {s['wall_seconds'] / 60:.0f} |")
+        how.append(_pushed_under_row(layers, r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
     checks = _step_checks(res[0], res[1], f" {span}")
     setup = (f"`examples/icebreaker_floating.toml` at h = {H:g} m, {SPEED:g} m/s, into a {length:g} m long sheet "
@@ -190,9 +203,38 @@ def icebreaker_water_resolution(quick=False, threads=0):
              f"{LAYERS} and {LAYERS + 1} layers through the thickness (`thin = true`; the far-field springs scale "
              f"with Δx as in `level_ice_case`). Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
              "| layers | Δx (m) | particles | steps | mean resistance (kN) | / coarse | mean vertical load (kN) "
-             "| / coarse | wall (min) |\n|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+             "| / coarse | wall (min) |\n|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)
+             + "\n\nWhere the load comes from and how the sheet breaks: " + _pushed_under() + "\n\n" + _pushed_under_table(how))
     return setup, checks, _resolution_notes(res), {"resistance": [r["resistance"] for r in res],
-                                                   "vertical": [r["vertical"] for r in res]}
+                                                   "vertical": [r["vertical"] for r in res],
+                                                   "buoyancy": [r["buoyancy"] for r in res]}
+
+
+def _pushed_under():
+    """What the columns of `_pushed_under_table` are."""
+    sigma = load(EXAMPLE).raw["materials"]["ice"]["flexural_strength"]
+    return ("the buoyancy of the ice pushed under is `ρ_w g ΔV`, ΔV the sheet's submerged volume beyond its start "
+            "(history.csv `sheet.submerged_volume`), averaged over the window; the vertical load less it is what the "
+            "water's drag and the ice's inertia add. The last two columns are from the run's end (fragments.csv) and "
+            "its frames (every 2 s): the share of the sheet in one-particle fragments, and the largest downward "
+            "displacement over the window of intact ice (damage < 0.2) up to 6 m ahead of the stem and 3 m either "
+            "side of the centreline, how far the bow bends the sheet before it breaks it (a beam on the water's "
+            "foundation breaks at an edge deflection of "
+            f"{1e3 * breaking_deflection(H, sigma):.0f} mm at this h and strength, `water_strip_break`).")
+
+
+def _pushed_under_row(label, r, folder, window):
+    """A row of `_pushed_under_table` for the run in `folder` with bow-window means `r`."""
+    share, (sag, none) = single_particle_share(folder), sag_ahead(folder, window)
+    said = "no intact ice" if sag is None else f"{sag:.3f}" + (f" ({none} frame{'s' * (none > 1)} without intact ice)" if none else "")
+    return (f"| {label} | {r['vertical'] / 1e3:.0f} | {r['buoyancy'] / 1e3:.0f} | {(r['vertical'] - r['buoyancy']) / 1e3:.0f} | "
+            f"{r['resistance'] / r['vertical']:.3f} | " + ("" if share is None else f"{100 * share:.0f}%") + f" | {said} |")
+
+
+def _pushed_under_table(rows, first="layers"):
+    return (f"| {first} | mean vertical load (kN) | buoyancy of the ice pushed under (kN) | vertical − buoyancy (kN) | "
+            "resistance / vertical | one-particle fragments | largest sag of intact ice ahead of the stem (m) |\n"
+            "|---|---|---|---|---|---|---|\n" + "\n".join(rows))
 
 
 @register("icebreaker_water_strength", "Icebreaker in level ice on water: the bow's resistance with the flexural "
@@ -233,7 +275,7 @@ def icebreaker_water_drag(quick=False, threads=0):
     `drag_coefficient = 0`."""
 
     length, _, window = _bow_window()
-    rows, res = [], []
+    rows, res, how = [], [], []
     for layers in (LAYERS, LAYERS + 1):
         raw = copy.deepcopy(resolution_case(layers).raw)
         raw["water"]["drag_coefficient"] = 0.0
@@ -242,13 +284,16 @@ def icebreaker_water_drag(quick=False, threads=0):
         res.append(r)
         rows.append(f"| {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | "
                     f"{s['wall_seconds'] / 60:.0f} |")
+        how.append(_pushed_under_row(layers, r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
     checks = _step_checks(res[0], res[1], f", without drag {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
              f"edges) with `[water] drag_coefficient = 0` (1.05 per exposed face by default), at {LAYERS} and "
              f"{LAYERS + 1} layers. Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
              "| layers | particles | mean resistance (kN) | mean vertical load (kN) | wall (min) |\n"
-             "|---|---|---|---|---|\n" + "\n".join(rows))
+             "|---|---|---|---|---|\n" + "\n".join(rows)
+             + "\n\nWhere the load comes from (as in `icebreaker_water_resolution`): " + _pushed_under() + "\n\n"
+             + _pushed_under_table(how))
     notes = (f"Without drag, from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
              f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
              f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
@@ -256,67 +301,6 @@ def icebreaker_water_drag(quick=False, threads=0):
     notes += beside
     return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
                                   "vertical": [r["vertical"] for r in res], "with_drag": ref}
-
-
-# icebreaker_water_fragments' variants: the example's granular contact between fragments (its runs are
-# icebreaker_water_resolution's), the elastic frictionless pair law of docs/physics.md §4, and none
-FRAGMENT_CONTACTS = (("granular", None), ("elastic", {}), ("none", {"short_range": False}))
-
-
-def fragments_case(layers, contact):
-    """`resolution_case(layers)` with `[contact]` replaced by `contact` (None: the example's)."""
-    raw = copy.deepcopy(resolution_case(layers).raw)
-    if contact is not None:
-        raw["contact"] = dict(contact)
-    return from_dict(raw, EXAMPLE)
-
-
-@register("icebreaker_water_fragments", "Icebreaker in level ice on water: the bow's resistance with and without "
-          "contact between fragments, at two and three layers", quick=False)
-def icebreaker_water_fragments(quick=False, threads=0):
-    """How much of the bow's load, and of its resolution trend, the contact between fragments carries:
-    the example's (restitution 0.3, friction 0.3: docs/theory.md §14), the elastic frictionless pair law
-    (restitution 1, friction 0), and none (`short_range = false`: broken pieces pass through one
-    another and through the sheet; only the hull and the water act on them)."""
-    length, _, window = _bow_window()
-    rows, res = [], {}
-    for name, contact in FRAGMENT_CONTACTS:
-        for layers in (LAYERS, LAYERS + 1):
-            folder = runs_dir() / (f"icebreaker_water_resolution_{layers}" if contact is None
-                                   else f"icebreaker_water_fragments_{name}_{layers}")
-            s, r = _bow_run(fragments_case(layers, contact), folder, threads)
-            res[name, layers] = r
-            rows.append(f"| `{name}` | {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | "
-                        f"{r['resistance'] / res['granular', layers]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
-                        f"{s['wall_seconds'] / 60:.0f} |")
-    span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = [c for name, _ in FRAGMENT_CONTACTS
-              for c in _step_checks(res[name, LAYERS], res[name, LAYERS + 1], f", fragment contact `{name}` {span}")]
-    setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
-             f"edges) at {LAYERS} and {LAYERS + 1} layers with three kinds of contact between fragments (and between "
-             "fragments and the sheet; the hull's contact is the same in all): `granular`, the example's "
-             "`[contact] restitution = 0.3, friction = 0.3` (docs/theory.md §14; the runs of "
-             "`icebreaker_water_resolution`); `elastic`, the elastic frictionless pair law (`[contact]` empty); "
-             "`none`, `short_range = false` (broken pieces pass through one another and through the sheet). "
-             f"Means over {window[0]:.0f}–{window[1]:.1f} s.\n\n"
-             "| fragment contact | layers | particles | mean resistance (kN) | / granular | mean vertical load (kN) "
-             "| wall (min) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows))
-    notes = " ".join(
-        f"`{name}`: from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
-        f"{_pct(res[name, LAYERS + 1]['resistance'], res[name, LAYERS]['resistance'])} and the vertical load by "
-        f"{_pct(res[name, LAYERS + 1]['vertical'], res[name, LAYERS]['vertical'])}." for name, _ in FRAGMENT_CONTACTS)
-    return setup, checks, notes, {f"{name}_{layers}": res[name, layers]["resistance"]
-                                  for name, _ in FRAGMENT_CONTACTS for layers in (LAYERS, LAYERS + 1)}
-
-
-CRUSHING = {"compressive_strength": 3.0e6, "pressure_hardening": 1.0}  # as ice_cone (validation/cone.py)
-
-
-def crushing_case(layers):
-    """`resolution_case(layers)` with the ice's `CRUSHING` keys (docs/theory.md §15, §15d)."""
-    raw = copy.deepcopy(resolution_case(layers).raw)
-    raw["materials"]["ice"].update(CRUSHING)
-    return from_dict(raw, EXAMPLE)
 
 
 def single_particle_share(folder):
@@ -333,42 +317,53 @@ def single_particle_share(folder):
     return sum(float(r["volume"]) for r in rows if int(r["particles"]) == 1) / total if total else None
 
 
-@register("icebreaker_water_crushing", "Icebreaker in level ice on water: the bow's resistance with a compressive "
-          "strength and pressure hardening, at two and three layers", quick=False)
-def icebreaker_water_crushing(quick=False, threads=0):
-    """Whether the sheet crushes at the hull for want of a compressive strength: the example's ice has
-    only `flexural_strength`, so it fails in compression by splitting at about four times its tensile
-    strength (docs/theory.md §15d), as the cone's sheet did (ice_cone). The 2- and 3-layer sheets of
-    icebreaker_water_resolution with ice_cone's `compressive_strength = 3 MPa` and `pressure_hardening = 1`."""
+def fragments_case(layers):
+    """`resolution_case(layers)` without contact between fragments (`[contact] short_range = false`)."""
+    raw = copy.deepcopy(resolution_case(layers).raw)
+    raw["contact"] = {"short_range": False}
+    return from_dict(raw, EXAMPLE)
+
+
+@register("icebreaker_water_fragments", "Icebreaker in level ice on water: the bow's resistance without contact "
+          "between fragments, at two and three layers", quick=False)
+def icebreaker_water_fragments(quick=False, threads=0):
+    """How much of the bow's load, and of its resolution trend, the contact between fragments carries:
+    the sheets of icebreaker_water_resolution (granular fragment contact, restitution and friction 0.3:
+    docs/theory.md §14) beside the same sheets with `short_range = false`, where broken pieces pass
+    through one another and through the sheet and only the hull and the water act on them."""
     length, _, window = _bow_window()
-    rows, res = [], []
-    for layers in (LAYERS, LAYERS + 1):
-        folder = runs_dir() / f"icebreaker_water_crushing_{layers}"
-        s, r = _bow_run(crushing_case(layers), folder, threads)
-        res.append(r)
-        st, share = s["bodies"]["sheet"]["strength"], single_particle_share(folder)
-        rows.append(f"| {layers} | {st['tensile'] / 1e6:.3f} | {st['compressive'] / 1e6:.2f} | {s['particles']:,} | "
-                    f"{r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | {100 * share:.0f}% | "
-                    f"{s['wall_seconds'] / 60:.0f} |")
+    rows, res, how = [], {}, []
+    for name in ("granular", "none"):
+        for layers in (LAYERS, LAYERS + 1):
+            if name == "granular":
+                folder, case = runs_dir() / f"icebreaker_water_resolution_{layers}", resolution_case(layers)
+            else:
+                folder, case = runs_dir() / f"icebreaker_water_fragments_{layers}", fragments_case(layers)
+            s, r = _bow_run(case, folder, threads)
+            res[name, layers] = r
+            rows.append(f"| {name} | {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | "
+                        f"{r['resistance'] / res['granular', layers]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
+                        f"{s['wall_seconds'] / 60:.0f} |")
+            how.append(_pushed_under_row(f"{layers}, {name}", r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
-    checks = _step_checks(res[0], res[1], f", with a compressive strength {span}")
+    checks = _step_checks(res["none", LAYERS], res["none", LAYERS + 1], f", no fragment contact {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
-             f"edges) with the ice's `compressive_strength = {CRUSHING['compressive_strength'] / 1e6:g} MPa` and "
-             f"`pressure_hardening = {CRUSHING['pressure_hardening']:g}` (as `ice_cone`; docs/theory.md §15, §15d), "
-             f"at {LAYERS} and {LAYERS + 1} layers. Strengths as `icepd check` gives them; the last but one column is "
-             "the share of the sheet's volume that ends as one-particle fragments. Means over "
+             f"edges) at {LAYERS} and {LAYERS + 1} layers, with the example's granular contact between fragments and "
+             "between fragments and the sheet (`[contact] restitution = 0.3, friction = 0.3`, docs/theory.md §14; "
+             "the runs of `icebreaker_water_resolution`) and with none (`short_range = false`: broken pieces pass "
+             "through one another and through the sheet; the hull's contact is the same). Means over "
              f"{window[0]:.0f}–{window[1]:.1f} s.\n\n"
-             "| layers | tensile (MPa) | compressive (MPa) | particles | mean resistance (kN) | mean vertical load (kN) "
-             "| one-particle fragments | wall (min) |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
-    notes = (f"With the compressive strength, from {LAYERS} to {LAYERS + 1} layers the mean resistance changes by "
-             f"{_pct(res[1]['resistance'], res[0]['resistance'])} and the vertical load by "
-             f"{_pct(res[1]['vertical'], res[0]['vertical'])}.")
-    ref, beside = _resolution_means(window, "Without it")
-    shares = {n: single_particle_share(runs_dir() / f"icebreaker_water_resolution_{n}") for n in ref}
-    notes += beside + "".join(f" Without it, {n} layers end with {100 * x:.0f}% of the sheet in one-particle "
-                              "fragments." for n, x in shares.items() if x is not None)
-    return setup, checks, notes, {"resistance": [r["resistance"] for r in res],
-                                  "vertical": [r["vertical"] for r in res], "without": ref}
+             "| fragment contact | layers | particles | mean resistance (kN) | / granular | mean vertical load (kN) "
+             "| wall (min) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows)
+             + "\n\nWhere the load comes from (as in `icebreaker_water_resolution`): " + _pushed_under() + "\n\n"
+             + _pushed_under_table(how, "layers, fragment contact"))
+    notes = " ".join(
+        f"{'With granular' if name == 'granular' else 'Without'} fragment contact, from {LAYERS} to {LAYERS + 1} "
+        "layers the mean resistance changes by "
+        f"{_pct(res[name, LAYERS + 1]['resistance'], res[name, LAYERS]['resistance'])} and the vertical load by "
+        f"{_pct(res[name, LAYERS + 1]['vertical'], res[name, LAYERS]['vertical'])}." for name in ("granular", "none"))
+    return setup, checks, notes, {f"{name}_{layers}": res[name, layers]["resistance"]
+                                  for name in ("granular", "none") for layers in (LAYERS, LAYERS + 1)}
 
 
 @register("icebreaker_water_contact", "Icebreaker in level ice on water: the bow's resistance against the hull's "

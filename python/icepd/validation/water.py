@@ -98,6 +98,13 @@ def strip_case(h, load, ramp, end, probes=(), sigma=None, layers=3, length_per_d
             "gravity": {"acceleration": [0, 0, -G]}, "water": {}}
 
 
+def breaking_deflection(h, sigma):
+    """The edge deflection (m) of a strip h thick on the water's foundation at the end load that brings
+    its largest moment to the flexural strength `sigma`: 2 P λ/(k b) with P/b = σ h² λ/(6 · 0.3224)."""
+    lam = decay(h)
+    return 2 * sigma * h * h * lam * lam / (6 * math.exp(-math.pi / 4) * math.sin(math.pi / 4) * K)
+
+
 def decay(h):
     """λ = (k/(4 E I))^(1/4) per unit width of a strip h thick (free sides: E, not E/(1-ν²))."""
     return (K / (4 * E * h ** 3 / 12)) ** 0.25
@@ -179,7 +186,7 @@ def water_strip_break(quick=False, threads=0):
                             p_break / p_ref, 1.0, 0.15,
                             HETENYI + "; flexural strength 0.5 MPa at the largest moment, λx = π/4"))
     freeboard = h * (1 - RHO_I / RHO_W)
-    w_break = 2 * sigma * h * h / (6 * math.exp(-math.pi / 4) * math.sin(math.pi / 4)) * lam * lam / K
+    w_break = breaking_deflection(h, sigma)
     setup = (f"A free ice strip {h:g} m thick, {STRIP_BREAK_WIDTH:g} m wide, {4 / lam:.0f} m long (4 decay lengths of "
              f"{1 / lam:.1f} m), at 2, 3 and 4 layers (Δx = h/2, h/3, h/4) with `thin = true` and `flexural_strength "
              "= 0.5 MPa`, floating in sea water, its end column pushed down by a load ramped to 1.6 times the "
