@@ -53,8 +53,9 @@ def main():
                title=f"section {a.behind:g} m behind the stem: damage")
         fig.colorbar(sc, ax=ax, label="damage", shrink=0.8)
         sag, none = sag_ahead(Path(folder), a.window)
+        sag = float("nan") if sag is None else sag  # no intact ice there in any frame
         print(f"{label}: largest sag of intact ice (damage < 0.2) up to 6 m ahead of the stem over "
-              f"{a.window[0]:g}-{a.window[1]:g} s: {sag} m ({none} frames without intact ice there)")
+              f"{a.window[0]:g}-{a.window[1]:g} s: {sag:.3f} m ({none} frames without intact ice there)")
     fig.tight_layout()
     a.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(a.out, dpi=60)

@@ -41,10 +41,11 @@ def main():
     window = _bow_window()[2]
     r = resistance(read(folder / "history.csv"), window)
     sag, none = sag_ahead(folder, window)
+    sag = float("nan") if sag is None else sag  # no intact ice there in any frame
     share = single_particle_share(folder)
     print(f"{a.variant}, {a.layers} layers, {window[0]:g}-{window[1]:g} s: resistance {r['resistance'] / 1e3:.0f} kN, "
           f"vertical {r['vertical'] / 1e3:.0f} kN, buoyancy of the ice pushed under {r['buoyancy'] / 1e3:.0f} kN, "
-          f"one-particle fragments {100 * share:.0f}%, largest sag of intact ice ahead of the stem {sag} m ({none} frames without intact ice there)")
+          f"one-particle fragments {100 * share:.0f}%, largest sag of intact ice ahead of the stem {sag:.3f} m ({none} frames without intact ice there)")
 
 
 if __name__ == "__main__":

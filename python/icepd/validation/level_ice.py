@@ -226,7 +226,9 @@ def _pushed_under():
 def _pushed_under_row(label, r, folder, window):
     """A row of `_pushed_under_table` for the run in `folder` with bow-window means `r`."""
     share, (sag, none) = single_particle_share(folder), sag_ahead(folder, window)
-    said = "no intact ice" if sag is None else f"{sag:.3f}" + (f" ({none} frame{'s' * (none > 1)} without intact ice)" if none else "")
+    said = "no intact ice" if sag is None else f"{sag:.3f}"
+    if sag is not None and none:
+        said += f" ({none} frame{'s' * (none > 1)} without intact ice)"
     return (f"| {label} | {r['vertical'] / 1e3:.0f} | {r['buoyancy'] / 1e3:.0f} | {(r['vertical'] - r['buoyancy']) / 1e3:.0f} | "
             f"{r['resistance'] / r['vertical']:.3f} | " + ("" if share is None else f"{100 * share:.0f}%") + f" | {said} |")
 
@@ -543,7 +545,7 @@ def _level_ice(name, speed, threads):
     setup = (f"`icepd validate {name}` runs `examples/icebreaker_floating.toml` at h = {h:g} m (Δx = "
              f"{h / LAYERS:.3f} m, {LAYERS} layers, `thin = true`, σ_f = {mat.flexural_strength / 1e6:g} MPa, E = "
              f"{mat.youngs_modulus / 1e9:g} GPa, μ = {mu:g}) at {speed:g} m/s into a {LENGTH:g} m x {width:g} m sheet "
-             f"floating at rest in sea water, its sides and far edge held by far-field springs (run folder {folder}: "
+             f"floating at rest in sea water, its sides and far edge held by far-field springs (run folder {folder.name} in the runs folder: "
              f"{s['particles']:,} particles, {s['steps']:,} steps, {s['wall_seconds'] / 60:.0f} min). The sheet is "
              f"long enough for the whole hull ({hl.length:g} m) to sail into it: the mean is over "
              f"{window[0]:.1f}–{window[1]:.1f} s, from the stern passing the sheet's edge to the stem 25 m from the "
