@@ -148,7 +148,8 @@ def water_strip(quick=False, threads=0):
 
 
 # (layers, flexural_failure) of water_strip_break: the default rule at 2, 3 and 4 layers, and the rule
-# held at the face at 2 layers, where it doubles the in-plane strengths (docs/theory.md §6b)
+# held at the face at 2 layers, where it doubles the in-plane strengths (docs/theory.md §6b); --quick
+# runs the 3-layer one
 STRIP_BREAK_RUNS = ((2, "outer_layer"), (2, "surface"), (3, "outer_layer"), (4, "outer_layer"))
 STRIP_BREAK_WIDTH = 4.0  # m: 2, 3 and 4 layers of a 2 m sheet give 4, 6 and 8 spacings across
 
@@ -178,7 +179,9 @@ def water_strip_break(quick=False, threads=0):
     h, sigma = 2.0, 0.5e6
     lam = decay(h)
     rows, checks = [], []
-    for layers, rule in STRIP_BREAK_RUNS:
+    runs = [r for r in STRIP_BREAK_RUNS if not quick or r == (3, "outer_layer")]
+    counts = sorted({n for n, _ in runs})
+    for layers, rule in runs:
         p_break, p_ref = strip_break_load(h, sigma, layers, rule, threads)
         rows.append([str(layers), f"{h / layers:.3f}", f"`{rule}`", f"{p_break / 1e3:.1f}", f"{p_ref / 1e3:.1f}",
                      f"{p_break / p_ref:.3f}"])
@@ -188,8 +191,8 @@ def water_strip_break(quick=False, threads=0):
     freeboard = h * (1 - RHO_I / RHO_W)
     w_break = breaking_deflection(h, sigma)
     setup = (f"A free ice strip {h:g} m thick, {STRIP_BREAK_WIDTH:g} m wide, {4 / lam:.0f} m long (4 decay lengths of "
-             f"{1 / lam:.1f} m), at 2, 3 and 4 layers (Δx = h/2, h/3, h/4) with `thin = true` and `flexural_strength "
-             "= 0.5 MPa`, floating in sea water, its end column pushed down by a load ramped to 1.6 times the "
+             f"{1 / lam:.1f} m), at " + " and ".join(", ".join(map(str, counts)).rsplit(", ", 1)) + " layers (Δx = "
+             + ", ".join(f"h/{n}" for n in counts) + ") with `thin = true` and `flexural_strength = 0.5 MPa`, floating in sea water, its end column pushed down by a load ramped to 1.6 times the "
              "closed form's breaking load over 30 s (about ten heave periods: quasi-static). The breaking load is "
              "the load at the first row with a broken bond (history every 0.02 s), against the beam on a Winkler "
              f"foundation. At that load the edge deflects {w_break:.3f} m in theory, under the freeboard "
