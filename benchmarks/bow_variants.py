@@ -7,8 +7,8 @@ largest sag of intact ice ahead of the stem).
     python3 benchmarks/bow_variants.py VARIANT LAYERS [--threads 1]
 
 VARIANT: `elastic` (elastic frictionless fragment contact: `[contact]` empty), `crushing` (the ice
-with `compressive_strength = 3 MPa` and `pressure_hardening = 1`, as ice_cone), `none` (no fragment
-contact: `short_range = false`, as icebreaker_water_fragments)."""
+with `compressive_strength = 3 MPa` and `pressure_hardening = 1`, as ice_cone). No fragment contact
+at all is `icepd validate icebreaker_water_fragments`."""
 from __future__ import annotations
 
 import argparse
@@ -24,7 +24,6 @@ from icepd.validation.level_ice import (EXAMPLE, _bow_window, resistance, sag_ah
 VARIANTS = {
     "elastic": lambda raw: raw.update(contact={}),
     "crushing": lambda raw: raw["materials"]["ice"].update(compressive_strength=3.0e6, pressure_hardening=1.0),
-    "none": lambda raw: raw.update(contact={"short_range": False}),
 }
 
 
@@ -37,12 +36,12 @@ def main():
     raw = copy.deepcopy(resolution_case(a.layers).raw)
     VARIANTS[a.variant](raw)
     folder = Path("runs/validation") / f"bow_{a.variant}_{a.layers}"
-    ensure_run(from_dict(raw, EXAMPLE), folder, a.threads)
+    s = ensure_run(from_dict(raw, EXAMPLE), folder, a.threads)
     window = _bow_window()[2]
     r = resistance(read(folder / "history.csv"), window)
     sag, none = sag_ahead(folder, window)
     sag = float("nan") if sag is None else sag  # no intact ice there in any frame
-    share = single_particle_share(folder)
+    share = single_particle_share(s)
     print(f"{a.variant}, {a.layers} layers, {window[0]:g}-{window[1]:g} s: resistance {r['resistance'] / 1e3:.0f} kN, "
           f"vertical {r['vertical'] / 1e3:.0f} kN, buoyancy of the ice pushed under {r['buoyancy'] / 1e3:.0f} kN, "
           f"one-particle fragments {100 * share:.0f}%, largest sag of intact ice ahead of the stem {sag:.3f} m ({none} frames without intact ice there)")

@@ -195,7 +195,7 @@ def icebreaker_water_resolution(quick=False, threads=0):
         rows.append(f"| {layers} | {H / layers:.3f} | {s['particles']:,} | {s['steps']:,} | {r['resistance'] / 1e3:.0f} | "
                     f"{r['resistance'] / res[0]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
                     f"{r['vertical'] / res[0]['vertical']:.3f} | {s['wall_seconds'] / 60:.0f} |")
-        how.append(_pushed_under_row(layers, r, folder, window))
+        how.append(_pushed_under_row(layers, s, r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
     checks = _step_checks(res[0], res[1], f" {span}")
     setup = (f"`examples/icebreaker_floating.toml` at h = {H:g} m, {SPEED:g} m/s, into a {length:g} m long sheet "
@@ -223,9 +223,9 @@ def _pushed_under():
             f"{1e3 * breaking_deflection(H, sigma):.0f} mm at this h and strength, `water_strip_break`).")
 
 
-def _pushed_under_row(label, r, folder, window):
-    """A row of `_pushed_under_table` for the run in `folder` with bow-window means `r`."""
-    share, (sag, none) = single_particle_share(folder), sag_ahead(folder, window)
+def _pushed_under_row(label, s, r, folder, window):
+    """A row of `_pushed_under_table` for the run in `folder` with summary `s` and bow-window means `r`."""
+    share, (sag, none) = single_particle_share(s), sag_ahead(folder, window)
     said = "no intact ice" if sag is None else f"{sag:.3f}"
     if sag is not None and none:
         said += f" ({none} frame{'s' * (none > 1)} without intact ice)"
@@ -286,7 +286,7 @@ def icebreaker_water_drag(quick=False, threads=0):
         res.append(r)
         rows.append(f"| {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | {r['vertical'] / 1e3:.0f} | "
                     f"{s['wall_seconds'] / 60:.0f} |")
-        how.append(_pushed_under_row(layers, r, folder, window))
+        how.append(_pushed_under_row(layers, s, r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
     checks = _step_checks(res[0], res[1], f", without drag {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "
@@ -305,18 +305,11 @@ def icebreaker_water_drag(quick=False, threads=0):
                                   "vertical": [r["vertical"] for r in res], "with_drag": ref}
 
 
-def single_particle_share(folder):
-    """The share of the sheet's volume that the run in `folder` ends with as one-particle fragments
-    (its fragments.csv), or None where it has none."""
-    import csv
-
-    try:
-        with open(folder / "fragments.csv", newline="") as f:
-            rows = [r for r in csv.DictReader(f) if r["body"] == "sheet"]
-    except OSError:
-        return None
-    total = sum(float(r["volume"]) for r in rows)
-    return sum(float(r["volume"]) for r in rows if int(r["particles"]) == 1) / total if total else None
+def single_particle_share(summary):
+    """The share of the sheet that a run ends with in one-particle fragments, from its summary's
+    fragment statistics (the sheet's particles all have one volume), or None where it has none."""
+    frag = (summary.get("fragments") or {}).get("sheet")
+    return frag["single_particles"] / summary["bodies"]["sheet"]["particles"] if frag else None
 
 
 def fragments_case(layers):
@@ -346,7 +339,7 @@ def icebreaker_water_fragments(quick=False, threads=0):
             rows.append(f"| {name} | {layers} | {s['particles']:,} | {r['resistance'] / 1e3:.0f} | "
                         f"{r['resistance'] / res['granular', layers]['resistance']:.3f} | {r['vertical'] / 1e3:.0f} | "
                         f"{s['wall_seconds'] / 60:.0f} |")
-            how.append(_pushed_under_row(f"{layers}, {name}", r, folder, window))
+            how.append(_pushed_under_row(f"{layers}, {name}", s, r, folder, window))
     span = f"({window[0]:.0f}–{window[1]:.1f} s)"
     checks = _step_checks(res["none", LAYERS], res["none", LAYERS + 1], f", no fragment contact {span}")
     setup = (f"The sheet of `icebreaker_water_resolution` (h = {H:g} m, {SPEED:g} m/s, {length:g} m long, spring "

@@ -98,11 +98,16 @@ def strip_case(h, load, ramp, end, probes=(), sigma=None, layers=3, length_per_d
             "gravity": {"acceleration": [0, 0, -G]}, "water": {}}
 
 
+def breaking_load(h, sigma, b):
+    """The end load (N) that brings the largest moment of a strip h thick and b wide on the water's
+    foundation to the flexural strength `sigma`: M = (P/λ) e^(-λx) sin(λx) is largest at λx = π/4,
+    0.3224 P/λ, and σ = 6M/(b h²)."""
+    return sigma * b * h * h * decay(h) / (6 * math.exp(-math.pi / 4) * math.sin(math.pi / 4))
+
+
 def breaking_deflection(h, sigma):
-    """The edge deflection (m) of a strip h thick on the water's foundation at the end load that brings
-    its largest moment to the flexural strength `sigma`: 2 P λ/(k b) with P/b = σ h² λ/(6 · 0.3224)."""
-    lam = decay(h)
-    return 2 * sigma * h * h * lam * lam / (6 * math.exp(-math.pi / 4) * math.sin(math.pi / 4) * K)
+    """The edge deflection (m) of that strip at its `breaking_load`: 2 P λ/(k b)."""
+    return 2 * breaking_load(h, sigma, 1.0) * decay(h) / K
 
 
 def decay(h):
@@ -159,10 +164,7 @@ def strip_break_load(h, sigma, layers, rule, threads):
     through it, and that of the beam on a Winkler foundation reaching `sigma` at its largest moment."""
     sp = h / layers
     cells = int(round(STRIP_BREAK_WIDTH / sp))
-    lam, b = decay(h), cells * sp
-    # M = (P/λ) e^(-λx) sin(λx), largest at λx = π/4: 0.3224 P/λ; σ = 6M/(b h²)
-    m_coef = math.exp(-math.pi / 4) * math.sin(math.pi / 4)
-    p_ref = sigma * b * h * h * lam / (6 * m_coef)
+    p_ref = breaking_load(h, sigma, cells * sp)
     ramp, top = 30.0, 1.6 * p_ref
     raw = strip_case(h, top, ramp, ramp, sigma=sigma, layers=layers, length_per_decay=4.0, width_cells=cells,
                      every=0.02)
@@ -190,9 +192,11 @@ def water_strip_break(quick=False, threads=0):
                             HETENYI + "; flexural strength 0.5 MPa at the largest moment, λx = π/4"))
     freeboard = h * (1 - RHO_I / RHO_W)
     w_break = breaking_deflection(h, sigma)
+    said = ", ".join(map(str, counts[:-1])) + " and " * (len(counts) > 1) + str(counts[-1])
     setup = (f"A free ice strip {h:g} m thick, {STRIP_BREAK_WIDTH:g} m wide, {4 / lam:.0f} m long (4 decay lengths of "
-             f"{1 / lam:.1f} m), at " + " and ".join(", ".join(map(str, counts)).rsplit(", ", 1)) + " layers (Δx = "
-             + ", ".join(f"h/{n}" for n in counts) + ") with `thin = true` and `flexural_strength = 0.5 MPa`, floating in sea water, its end column pushed down by a load ramped to 1.6 times the "
+             f"{1 / lam:.1f} m), at {said} layers (Δx = " + ", ".join(f"h/{n}" for n in counts) + ") with `thin = "
+             "true` and `flexural_strength = 0.5 MPa`, floating in sea water, its end column pushed down by a load "
+             "ramped to 1.6 times the "
              "closed form's breaking load over 30 s (about ten heave periods: quasi-static). The breaking load is "
              "the load at the first row with a broken bond (history every 0.02 s), against the beam on a Winkler "
              f"foundation. At that load the edge deflects {w_break:.3f} m in theory, under the freeboard "
